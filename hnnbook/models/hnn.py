@@ -1,0 +1,51 @@
+"""Model B: a Hamiltonian neural network, Ĥ_θ: R^{2d} -> R, with field J∇Ĥ (paper §3.2).
+
+The input gradient ∇Ĥ of the tanh network is computed by an explicit reverse pass
+(``g <- (g ⊙ (1 - h²)) W``), which is exactly what autograd computes, but built from ordinary
+differentiable tensor operations: training then needs one backward pass instead of a double
+backward through ``autograd.grad(create_graph=True)``, and inference needs no autograd graph
+at all. :meth:`HNN.vector_field_autograd` is the autograd reference; a test asserts the two
+agree to round-off.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from hnnbook.models import kernels
+from hnnbook.models.network import tanh_mlp
+
+
+class HNN(nn.Module):
+    """Ĥ_θ with ``vector_field = (∂Ĥ/∂p, -∂Ĥ/∂q)``; 8,577 parameters at d = 1."""
+
+    kind = "hnn"
+    separable = False
+
+    def __init__(self, dim: int, *, hidden: tuple[int, ...] = (64, 64, 64), generator: torch.Generator):
+        super().__init__()
+        self.dim = dim
+        self.net = tanh_mlp((2 * dim, *hidden, 1), generator)
+
+    def hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
+        """Ĥ(x), shape ``(batch,)``."""
+        return kernels.mlp_forward(list(self.net.parameters()), x).squeeze(-1)
+
+    forward = hamiltonian
+
+    def grad_hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
+        """∇Ĥ(x) = (∂Ĥ/∂q, ∂Ĥ/∂p), shape ``(batch, 2*dim)``, by the explicit reverse pass."""
+        return kernels.hnn_input_grad(list(self.net.parameters()), x)
+
+    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
+        """J∇Ĥ(x) = (∂Ĥ/∂p, -∂Ĥ/∂q)."""
+        return kernels.hnn_forward(list(self.net.parameters()), x, self.dim)
+
+    def vector_field_autograd(self, x: torch.Tensor, *, create_graph: bool = False) -> torch.Tensor:
+        """J∇Ĥ(x) by ``torch.autograd.grad`` (the reference the paper describes)."""
+        with torch.enable_grad():
+            x = x.detach().requires_grad_(True)
+            (g,) = torch.autograd.grad(self.hamiltonian(x).sum(), x, create_graph=create_graph)
+        d = self.dim
+        return torch.cat([g[..., d:], -g[..., :d]], dim=-1)

@@ -1,0 +1,27 @@
+"""Model A: a standard network that predicts the vector field directly (paper §3.2)."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from hnnbook.models import kernels
+from hnnbook.models.network import tanh_mlp
+
+
+class MLP(nn.Module):
+    """f_φ: R^{2d} -> R^{2d}, ``(q, p) -> (dq/dt, dp/dt)``; 8,642 parameters at d = 1."""
+
+    kind = "mlp"
+    separable = False
+
+    def __init__(self, dim: int, *, hidden: tuple[int, ...] = (64, 64, 64), generator: torch.Generator):
+        super().__init__()
+        self.dim = dim
+        self.net = tanh_mlp((2 * dim, *hidden, 2 * dim), generator)
+
+    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
+        """Predicted ``dx/dt`` for ``x`` of shape ``(batch, 2*dim)``."""
+        return kernels.mlp_forward(list(self.net.parameters()), x)
+
+    forward = vector_field

@@ -1,0 +1,51 @@
+"""The plain reference implementation: what a straightforward PyTorch port of the paper does.
+
+``nn.Sequential`` with ``nn.Tanh``, the HNN field by ``torch.autograd.grad(create_graph=True)``
+and ``torch.optim.Adam``. It is the oracle the tests compare the fast path against and the
+baseline every benchmark ratio is measured against, in the same process. It is never used to
+produce the book's results.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+
+def plain_network(sizes: tuple[int, ...], generator: torch.Generator) -> nn.Sequential:
+    """The same network and initialisation as :func:`hnnbook.models.network.tanh_mlp`."""
+    from hnnbook.models.network import tanh_mlp
+    return tanh_mlp(sizes, generator)
+
+
+def plain_field(kind: str, net: nn.Sequential, x: torch.Tensor, *, create_graph: bool) -> torch.Tensor:
+    """The model's vector field the plain way (MLP: ``net(x)``; HNN: autograd J∇Ĥ)."""
+    if kind == "mlp":
+        return net(x)
+    d = x.shape[-1] // 2
+    with torch.enable_grad():
+        x = x.detach().requires_grad_(True)
+        (g,) = torch.autograd.grad(net(x).sum(), x, create_graph=create_graph)
+    return torch.cat([g[:, d:], -g[:, :d]], dim=1)
+
+
+def plain_train_step(kind: str, net: nn.Sequential, opt: torch.optim.Optimizer, x, y) -> float:
+    """One Adam step on the MSE loss; returns the loss."""
+    opt.zero_grad(set_to_none=True)
+    loss = ((plain_field(kind, net, x, create_graph=True) - y) ** 2).sum(-1).mean()
+    loss.backward()
+    opt.step()
+    return float(loss)
+
+
+def plain_train(kind: str, sizes, x, y, *, epochs: int, batch_size: int, seed: int, lr: float = 1e-3):
+    """The paper's loop, plainly: returns the final network (no checkpointing)."""
+    gen = torch.Generator().manual_seed(seed)
+    net = plain_network(tuple(sizes), gen)
+    opt = torch.optim.Adam(net.parameters(), lr=lr, betas=(0.9, 0.999), eps=1e-8)
+    for _ in range(epochs):
+        perm = torch.randperm(x.shape[0], generator=gen)
+        for i in range(0, x.shape[0], batch_size):
+            idx = perm[i:i + batch_size]
+            plain_train_step(kind, net, opt, x[idx], y[idx])
+    return net

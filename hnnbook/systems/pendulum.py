@@ -1,0 +1,68 @@
+"""The normalised nonlinear pendulum, H(q, p) = p²/2 + (1 - cos q).
+
+Paper: §2 "The pendulum"; §3.1 (initial conditions restricted to libration, H0 < 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+
+@dataclass(frozen=True)
+class Pendulum:
+    """Unit mass, length and gravity; state ``x = (q, p)`` of shape ``(batch, 2)``."""
+
+    name: str = "pendulum"
+    dim: int = 1
+    separable: bool = True
+
+    @staticmethod
+    def kinetic(p: torch.Tensor) -> torch.Tensor:
+        """T(p) = p²/2, summed over the last axis."""
+        return 0.5 * (p * p).sum(-1)
+
+    @staticmethod
+    def potential(q: torch.Tensor) -> torch.Tensor:
+        """V(q) = 1 - cos q, summed over the last axis."""
+        return (1.0 - torch.cos(q)).sum(-1)
+
+    @staticmethod
+    def grad_kinetic(p: torch.Tensor) -> torch.Tensor:
+        """∂T/∂p = p."""
+        return p
+
+    @staticmethod
+    def grad_potential(q: torch.Tensor) -> torch.Tensor:
+        """∂V/∂q = sin q."""
+        return torch.sin(q)
+
+    def hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
+        """H(x) for ``x`` of shape ``(..., 2)``; returns shape ``(...)``."""
+        return self.kinetic(x[..., 1:]) + self.potential(x[..., :1])
+
+    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
+        """Hamilton's equations: (dq/dt, dp/dt) = (p, -sin q)."""
+        return torch.cat([self.grad_kinetic(x[..., 1:]), -self.grad_potential(x[..., :1])], dim=-1)
+
+    def sample_initial_conditions(self, n: int, rng: np.random.Generator, *, box: float = 1.0,
+                                  max_energy: float = 2.0) -> np.ndarray:
+        """``n`` initial conditions from U([-box, box]²) with H0 < max_energy, by rejection.
+
+        Args:
+            n: number of initial conditions.
+            rng: the data generator (seeded from ``DataConfig.seed``).
+            box: half-width of the sampling square.
+            max_energy: rejection threshold (2 is the separatrix).
+
+        Returns:
+            Array of shape ``(n, 2)``, float64.
+        """
+        out = np.empty((0, 2))
+        while len(out) < n:
+            x = rng.uniform(-box, box, size=(n, 2))
+            h = 0.5 * x[:, 1] ** 2 + 1.0 - np.cos(x[:, 0])
+            out = np.concatenate([out, x[h < max_energy]])
+        return out[:n]

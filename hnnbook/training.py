@@ -1,0 +1,199 @@
+"""Training: Adam on central-difference targets, best-validation checkpoint (paper §3.3).
+
+Contract: :func:`train` is a pure function of (data config, model config, train config):
+the seed comes from ``TrainConfig.seed`` through an explicit ``torch.Generator`` (weight
+initialisation first, then the batch order), the thread count is fixed for the duration,
+so the same configs give bit-identical weights. :func:`train_cached` adds the result store.
+
+The hot path uses the closed-form gradients of :mod:`hnnbook.models.kernels` on one flat
+parameter vector and an Adam update that follows ``torch.optim.Adam``'s arithmetic exactly.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from hnnbook import config as C
+from hnnbook import models, store
+from hnnbook.data import Dataset, generate
+from hnnbook.models import kernels
+
+#: Source files a trained model depends on (besides the system's own module).
+#: Registries (``__init__.py``) are left out: adding a system or a model kind changes no result.
+CODE = ("training.py", "data.py", "integrators/integrate.py", "integrators/rk4.py", "models/network.py", "models/kernels.py")
+
+
+class TrainingDiverged(RuntimeError):
+    """A non-finite training loss."""
+
+
+@dataclass(frozen=True, eq=False)
+class TrainedModel:
+    """A trained model and its record.
+
+    Attributes:
+        model: the best-validation model (eval mode, float64).
+        history: per-epoch ``[train_loss, val_loss]``, shape ``(epochs, 2)``.
+        best_epoch: epoch (1-based) of the retained checkpoint.
+        meta: the sidecar (config, key, counts, timings).
+    """
+
+    model: torch.nn.Module
+    history: np.ndarray
+    best_epoch: int
+    meta: dict
+
+    @property
+    def best_val(self) -> float:
+        return float(self.history[self.best_epoch - 1, 1])
+
+
+@contextlib.contextmanager
+def torch_threads(n: int):
+    """Run with ``n`` torch threads (results depend on the thread count), then restore."""
+    old = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old)
+
+
+def _loss_fn(kind: str, dim: int):
+    if kind == "mlp":
+        return kernels.mlp_loss_and_grad, lambda p, x: kernels.mlp_forward(p, x)
+    return (lambda p, g, x, y: kernels.hnn_loss_and_grad(p, g, x, y, dim),
+            lambda p, x: kernels.hnn_forward(p, x, dim))
+
+
+def mse(pred: torch.Tensor, target: torch.Tensor) -> float:
+    """Mean over samples of the squared Euclidean error (paper §3.2 loss)."""
+    r = pred - target
+    return float(torch.einsum("ij,ij->", r, r)) / r.shape[0]
+
+
+def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, progress=None) -> TrainedModel:
+    """Train one model under the paper's protocol.
+
+    Args:
+        data: the dataset (its train and validation splits are used).
+        model_cfg: the architecture.
+        train_cfg: the protocol and seed.
+        progress: optional ``callable(epoch, epochs, train_loss, val_loss)`` after each epoch.
+
+    Returns:
+        The best-validation model with its loss history.
+
+    Raises:
+        TrainingDiverged: a non-finite loss, naming system, model, seed and epoch.
+    """
+    t0 = time.perf_counter()
+    system = data.system
+    with torch_threads(train_cfg.threads):
+        gen = torch.Generator().manual_seed(train_cfg.seed)
+        model = models.build(model_cfg, system.dim, generator=gen)
+        sizes = tuple(models.widths(model.net))
+        theta = torch.cat([p.detach().reshape(-1) for p in model.net.parameters()])
+        grad = torch.zeros_like(theta)
+        m, v = torch.zeros_like(theta), torch.zeros_like(theta)
+        params, grads = kernels.views(theta, sizes), kernels.views(grad, sizes)
+        loss_and_grad, forward = _loss_fn(model_cfg.kind, system.dim)
+
+        x_tr, y_tr = data.pairs("train", train_cfg.n_train_trajectories)
+        x_val, y_val = data.pairs("val")
+        n, bs = x_tr.shape[0], train_cfg.batch_size
+        lr, b1, b2, eps = train_cfg.lr, train_cfg.beta1, train_cfg.beta2, train_cfg.eps
+        history = np.empty((train_cfg.epochs, 2))
+        best, best_val, best_epoch, step = theta.clone(), float("inf"), 0, 0
+        for epoch in range(1, train_cfg.epochs + 1):
+            perm = torch.randperm(n, generator=gen)
+            total = 0.0
+            for i in range(0, n, bs):
+                idx = perm[i:i + bs]
+                loss = loss_and_grad(params, grads, x_tr[idx], y_tr[idx])
+                if not np.isfinite(loss):
+                    raise TrainingDiverged(
+                        f"non-finite training loss {loss} for system={system.name}, model={model_cfg.kind}, "
+                        f"seed={train_cfg.seed}, epoch={epoch}")
+                total += loss * idx.numel()
+                # torch.optim.Adam's update, on the flat vector
+                step += 1
+                m.lerp_(grad, 1 - b1)
+                v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
+                denom = (v.sqrt() / ((1 - b2 ** step) ** 0.5)).add_(eps)
+                theta.addcdiv_(m, denom, value=-lr / (1 - b1 ** step))
+            with torch.no_grad():
+                val = mse(forward(params, x_val), y_val)
+            history[epoch - 1] = (total / n, val)
+            if not np.isfinite(val):
+                raise TrainingDiverged(
+                    f"non-finite validation loss for system={system.name}, model={model_cfg.kind}, "
+                    f"seed={train_cfg.seed}, epoch={epoch}")
+            if val < best_val:
+                best_val, best_epoch = val, epoch
+                best.copy_(theta)
+            if progress is not None:
+                progress(epoch, train_cfg.epochs, total / n, val)
+        with torch.no_grad():
+            for p, b in zip(model.net.parameters(), kernels.views(best, sizes)):
+                p.copy_(b)
+    model.eval()
+    meta = {
+        "system": system.name, "kind": model_cfg.kind, "widths": list(sizes), "activation": model_cfg.activation,
+        "seed": train_cfg.seed, "n_parameters": models.count_parameters(model),
+        "n_train_trajectories": train_cfg.n_train_trajectories or data.config.split_counts[0],
+        "n_train_pairs": int(n), "best_epoch": best_epoch, "best_val": best_val,
+        "history": {"train": history[:, 0].tolist(), "val": history[:, 1].tolist()},
+        "train_seconds": time.perf_counter() - t0, "torch": torch.__version__,
+    }
+    return TrainedModel(model=model, history=history, best_epoch=best_epoch, meta=meta)
+
+
+def model_key(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig) -> str:
+    cfg = {"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg), "train": C.to_dict(train_cfg)}
+    return store.make_key("trained-model", json.dumps(cfg, sort_keys=True),
+                          CODE + (f"systems/{data_cfg.system}.py", f"models/{model_cfg.kind}.py"))
+
+
+def model_path(data_cfg, model_cfg, train_cfg, key: str, root: Path | None = None) -> Path:
+    n = train_cfg.n_train_trajectories or data_cfg.split_counts[0]
+    name = f"{model_cfg.kind}-seed{train_cfg.seed}-n{n}-{key[:12]}.pt"
+    return (root or store.root()) / "models" / data_cfg.system / name
+
+
+def load(path: Path) -> TrainedModel:
+    """A stored model from its weights file and sidecar (safe load: ``weights_only``)."""
+    meta = store.read_json(store.sidecar_path(path))
+    model = _from_meta(meta)
+    model.load_state_dict(store.read_state_dict(path))
+    model.eval()
+    history = np.stack([meta["history"]["train"], meta["history"]["val"]], axis=1)
+    return TrainedModel(model=model, history=history, best_epoch=meta["best_epoch"], meta=meta)
+
+
+def _from_meta(meta: dict) -> torch.nn.Module:
+    w = meta["widths"]
+    cfg = C.ModelConfig(kind=meta["kind"], hidden=tuple(w[1:-1]), activation=meta["activation"])
+    return models.build(cfg, w[0] // 2)
+
+
+def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *,
+                 root: Path | None = None, progress=None) -> TrainedModel:
+    """:func:`train` through the store: a hit loads, a miss trains and writes atomically."""
+    key = model_key(data_cfg, model_cfg, train_cfg)
+    path = model_path(data_cfg, model_cfg, train_cfg, key, root)
+    if store.lookup(path, key) is not None:
+        return load(path)
+    result = train(generate(data_cfg), model_cfg, train_cfg, progress=progress)
+    store.write_state_dict(path, result.model.state_dict())
+    meta = dict(result.meta, key=key, weights=path.name, sha256=store.sha256_file(path),
+                config={"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg), "train": C.to_dict(train_cfg)})
+    store.write_json(store.sidecar_path(path), meta)
+    return TrainedModel(model=result.model, history=result.history, best_epoch=result.best_epoch, meta=meta)
