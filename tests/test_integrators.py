@@ -1,0 +1,82 @@
+"""hnnbook.integrators: observed order, energy behaviour, the separability contract."""
+
+import numpy as np
+import pytest
+import torch
+
+from hnnbook import integrators as I
+from hnnbook import models, systems
+from hnnbook.config import ModelConfig
+
+P = systems.Pendulum()
+X0 = torch.tensor([[0.8, 0.3], [-0.5, 0.9], [0.1, -0.2]], dtype=torch.float64)
+
+
+def _error(method, dt, t_end=2.0):
+    n = int(round(t_end / dt))
+    ref = I.integrate(P, X0, dt=dt / 16, n_steps=16 * n, method=I.RK4_METHOD)[-1]
+    return float((I.integrate(P, X0, dt=dt, n_steps=n, method=method)[-1] - ref).abs().max())
+
+
+@pytest.mark.parametrize("method", [I.RK4_METHOD, I.VERLET, I.VERLET_DIAGNOSTIC], ids=lambda m: m.name)
+def test_observed_order_matches_declared(method):
+    """The slope of log(error) vs log(dt) equals the declared order (within 0.15)."""
+    dts = np.array([0.2, 0.1, 0.05])
+    errs = np.array([_error(method, dt) for dt in dts])
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    assert abs(slope - method.order) < 0.15, (method.name, slope)
+
+
+def test_rk4_energy_at_noise_floor_over_t100():
+    """RK4 at dt = 1e-2 keeps the pendulum's energy to < 1e-10 over T = 100 (paper: ~1e-11)."""
+    traj = I.integrate(P, X0, dt=1e-2, n_steps=10_000, method=I.RK4_METHOD)
+    h = P.hamiltonian(traj)
+    assert float((h - h[0]).abs().max()) < 1e-10
+
+
+def test_verlet_energy_error_bounded_not_growing():
+    """Velocity Verlet (symplectic) keeps a bounded energy error: the max over [0, 100] is no
+    more than 1.2x the max over [0, 10], at a step coarse enough to see it (dt = 0.1)."""
+    traj = I.integrate(P, X0, dt=0.1, n_steps=1000, method=I.VERLET)
+    err = (P.hamiltonian(traj) - P.hamiltonian(traj[:1])).abs()
+    assert float(err.max()) < 1.2 * float(err[:101].max())
+    assert float(err.max()) > 1e-5  # the check is not vacuous: the error is visible at this step
+
+
+def test_rk4_energy_error_grows_where_verlet_does_not():
+    """At dt = 0.5, RK4's energy error keeps growing (not symplectic) while Verlet's stays bounded."""
+    rk = I.integrate(P, X0, dt=0.5, n_steps=2000, method=I.RK4_METHOD)
+    e = (P.hamiltonian(rk) - P.hamiltonian(rk[:1])).abs()
+    assert float(e.max()) > 3 * float(e[:200].max())
+
+
+def test_declared_properties():
+    """Each method declares order, symplecticity and whether it needs a separable H."""
+    assert (I.RK4_METHOD.order, I.RK4_METHOD.symplectic, I.RK4_METHOD.needs_separable) == (4, False, False)
+    assert (I.VERLET.order, I.VERLET.symplectic, I.VERLET.needs_separable) == (2, True, True)
+    assert (I.VERLET_DIAGNOSTIC.symplectic, I.VERLET_DIAGNOSTIC.needs_separable) == (False, False)
+    assert "diagnostic" in I.VERLET_DIAGNOSTIC.name
+
+
+def test_verlet_refuses_a_generic_hnn_unless_diagnostic():
+    """Velocity Verlet on a non-separable learned Ĥ is refused, naming the diagnostic path."""
+    hnn = models.build(ModelConfig(kind="hnn"), 1)
+    with pytest.raises(ValueError, match="VERLET_DIAGNOSTIC"):
+        I.integrate(hnn, X0, dt=0.01, n_steps=2, method=I.VERLET)
+    assert I.integrate(hnn, X0, dt=0.01, n_steps=2, method=I.VERLET_DIAGNOSTIC).shape == (3, 3, 2)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(dt=0.0, n_steps=1), "dt"), (dict(dt=-1.0, n_steps=1), "dt"),
+    (dict(dt=0.1, n_steps=-1), "n_steps"), (dict(dt=0.1, n_steps=1.5), "n_steps"),
+])
+def test_bad_rollout_arguments(kw, match):
+    """Bad step sizes and step counts raise a ValueError naming the argument."""
+    with pytest.raises(ValueError, match=match):
+        I.integrate(P, X0, method=I.RK4_METHOD, **kw)
+
+
+def test_float32_is_refused():
+    """The physics path is float64: a float32 state is refused."""
+    with pytest.raises(ValueError, match="float64"):
+        I.integrate(P, X0.float(), dt=0.1, n_steps=1, method=I.RK4_METHOD)

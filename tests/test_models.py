@@ -1,0 +1,95 @@
+"""hnnbook.models: parameter counts, J∇Ĥ, closed-form gradients equal autograd's."""
+
+import pytest
+import torch
+
+from hnnbook import models, reference
+from hnnbook.config import ModelConfig
+from hnnbook.models import kernels
+
+
+def _build(kind, dim=1, seed=0):
+    return models.build(ModelConfig(kind=kind), dim, generator=torch.Generator().manual_seed(seed))
+
+
+@pytest.mark.parametrize("kind, dim, hidden, count", [
+    ("mlp", 1, (64, 64, 64), 8_642), ("hnn", 1, (64, 64, 64), 8_577),      # paper §3.2
+    ("mlp", 3, (128, 128, 128), 34_694), ("hnn", 3, (128, 128, 128), 34_049),  # paper §6
+])
+def test_parameter_counts(kind, dim, hidden, count):
+    """Exact trainable-parameter counts of the paper's architectures."""
+    m = models.build(ModelConfig(kind=kind, hidden=hidden), dim)
+    assert models.count_parameters(m) == count
+
+
+def test_hnn_field_equals_j_grad_h():
+    """The HNN's field equals (∂Ĥ/∂p, -∂Ĥ/∂q) computed by autograd on Ĥ."""
+    m = _build("hnn")
+    x = torch.randn(200, 2, dtype=torch.float64, requires_grad=True)
+    (g,) = torch.autograd.grad(m.hamiltonian(x).sum(), x)
+    assert torch.allclose(m.vector_field(x.detach()), torch.stack([g[:, 1], -g[:, 0]], 1), atol=1e-14)
+
+
+def _divergence(field, x):
+    """∂f_q/∂q + ∂f_p/∂p per sample, by autograd (samples are independent)."""
+    x = x.clone().requires_grad_(True)
+    f = field(x)
+    return sum(torch.autograd.grad(f[:, i].sum(), x, retain_graph=True)[0][:, i] for i in range(x.shape[1]))
+
+
+def test_hnn_field_is_divergence_free():
+    """A Hamiltonian field has zero divergence: ∂(∂Ĥ/∂p)/∂q - ∂(∂Ĥ/∂q)/∂p = 0."""
+    m = _build("hnn")
+
+    def field(z):
+        (g,) = torch.autograd.grad(m.hamiltonian(z).sum(), z, create_graph=True)
+        return torch.stack([g[:, 1], -g[:, 0]], 1)
+
+    div = _divergence(field, torch.randn(50, 2, dtype=torch.float64))
+    assert float(div.abs().max()) < 1e-13
+
+
+def test_mlp_field_is_not_divergence_free():
+    """The MLP has no such structure (so the previous test can fail)."""
+    m = _build("mlp")
+    div = _divergence(m.net, torch.randn(50, 2, dtype=torch.float64))
+    assert float(div.abs().max()) > 1e-3
+
+
+def test_state_dict_loads_into_plain_sequential():
+    """A stored model loads into a plain nn.Sequential(Linear, Tanh, ...) without hnnbook."""
+    m = _build("hnn")
+    plain = torch.nn.Sequential(*[torch.nn.Linear(a, b, dtype=torch.float64) if i % 2 == 0 else torch.nn.Tanh()
+                                  for i, (a, b) in enumerate([(2, 64), (0, 0), (64, 64), (0, 0), (64, 64), (0, 0), (64, 1)])])
+    plain.load_state_dict({k.removeprefix("net."): v for k, v in m.state_dict().items()})
+    x = torch.randn(30, 2, dtype=torch.float64)
+    assert torch.allclose(plain(x).squeeze(-1), m.hamiltonian(x), atol=1e-14)
+
+
+def test_tanh_kernel_matches_torch_tanh():
+    """tanh = 2σ(2z) - 1 agrees with torch.tanh to 4e-16 absolute."""
+    z = torch.linspace(-40, 40, 100_001, dtype=torch.float64)
+    assert float((kernels.tanh(z) - torch.tanh(z)).abs().max()) < 4e-16
+
+
+@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("mlp", 3), ("hnn", 3)])
+def test_closed_form_gradient_equals_autograd(kind, dim):
+    """Loss and parameter gradient of the kernels equal the plain autograd path (double
+    backward for the HNN) to round-off."""
+    m = _build(kind, dim, seed=5)
+    x = torch.randn(257, 2 * dim, dtype=torch.float64)
+    y = torch.randn(257, 2 * dim, dtype=torch.float64)
+    sizes = tuple(models.widths(m.net))
+    params = [p.detach() for p in m.net.parameters()]
+    flat = torch.zeros(sum(p.numel() for p in params), dtype=torch.float64)
+    grads = kernels.views(flat, sizes)
+    if kind == "mlp":
+        loss = kernels.mlp_loss_and_grad(params, grads, x, y)
+    else:
+        loss = kernels.hnn_loss_and_grad(params, grads, x, y, dim)
+    ref = ((reference.plain_field(kind, m.net, x, create_graph=True) - y) ** 2).sum(-1).mean()
+    ref.backward()
+    ref_g = torch.cat([(p.grad if p.grad is not None else torch.zeros_like(p)).reshape(-1)
+                       for p in m.net.parameters()])
+    assert loss == pytest.approx(float(ref), rel=1e-13)
+    assert float((flat - ref_g).abs().max()) <= 1e-13 * float(ref_g.abs().max())
