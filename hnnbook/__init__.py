@@ -3,6 +3,7 @@
 Chapters use it as ``import hnnbook as hb`` and nothing else from the project.
 """
 
-from hnnbook import config, integrators, models, systems
+from hnnbook import analysis, book, config, data, experiments, integrators, metrics, models, paper, plotting, store, systems, training
 
-__all__ = ["config", "integrators", "models", "systems"]
+__all__ = ["analysis", "book", "config", "data", "experiments", "integrators", "metrics", "models", "paper",
+           "plotting", "store", "systems", "training"]

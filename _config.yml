@@ -1,0 +1,26 @@
+# Jupyter Book 1.x configuration (jupyter-book==1.0.4.post1).
+title: "Matched-integrator HNNs: a reproduction"
+author: hnnbook developers
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: ["chapters/*.ipynb", "_build", "README.md", "benchmarks", "data", "tests", ".ci", ".pytest_cache", "**/.ipynb_checkpoints"]
+
+execute:
+  # Every build executes every chapter; a failing cell fails the build.
+  execute_notebooks: force
+  timeout: 3600
+  allow_errors: false
+
+html:
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+
+sphinx:
+  config:
+    nb_execution_raise_on_error: true
+    nb_execution_show_tb: true
+    # Maths renders offline: MathJax 3 is vendored under _static/mathjax.
+    mathjax_path: mathjax/es5/tex-mml-chtml.js
+    html_static_path: ["_static"]
+    html_show_copyright: false

@@ -1,0 +1,104 @@
+"""Figures: a result in, a ``matplotlib`` Figure out, drawn from the arrays it shows.
+
+Colours are fixed per rollout across the book: truth black, MLP orange, HNN green,
+HNN + Verlet purple (paper figures use the same roles).
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from hnnbook.analysis import LABELS
+
+COLORS = {"rk4_truth": "black", "mlp": "tab:orange", "hnn": "tab:green", "hnn_verlet": "tab:purple"}
+ROLLOUTS = ("mlp", "hnn", "hnn_verlet")
+
+
+def data_phase_portrait(data):
+    """Training, validation and test trajectories in the (q, p) plane (paper §3.1)."""
+    fig, ax = plt.subplots(figsize=(4.6, 4.2))
+    for name, c in (("train", "tab:blue"), ("val", "tab:orange"), ("test", "tab:red")):
+        tr = data.trajectories[data.split[name]]
+        for k, t in enumerate(tr):
+            ax.plot(t[:, 0], t[:, 1], color=c, lw=0.6, alpha=0.7, label=f"{name} ({len(tr)})" if k == 0 else None)
+    ax.set(xlabel="q", ylabel="p", title="Reference trajectories by split", aspect="equal")
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def drift_bar(res, horizon: float | None = None):
+    """Mean maximum energy drift at ``horizon`` (default: the last) for the four rollouts, log scale,
+    error bars ±1 std over seeds; dots are the individual seeds (paper Fig. 5a)."""
+    hs = list(res["horizons"])
+    i = hs.index(horizon) if horizon is not None else len(hs) - 1
+    fig, ax = plt.subplots(figsize=(5.5, 3.4))
+    names = ("rk4_truth",) + ROLLOUTS
+    for x, k in enumerate(names):
+        per_seed = res["ref_drift"][None, :, i].mean(1) if k == "rk4_truth" else res[f"drift_{k}"][:, :, i].mean(1)
+        m = per_seed.mean()
+        s = per_seed.std(ddof=1) if len(per_seed) > 1 else 0.0
+        ax.bar(x, m, color=COLORS[k], alpha=0.75, yerr=s, capsize=4)
+        ax.plot(np.full(len(per_seed), x), per_seed, "k.", ms=4)
+    ax.set_xticks(range(len(names)), [LABELS[k] for k in names], rotation=12, fontsize=8)
+    ax.set(yscale="log", ylabel=f"max |H(t) − H(0)|, T = {hs[i]:g}", title=f"Energy drift at T = {hs[i]:g}")
+    fig.tight_layout()
+    return fig
+
+
+def drift_vs_time(res):
+    """Running maximum drift vs time, mean over test trajectories, mean ± std band over seeds:
+    the bounded-versus-growing signature (paper §4.3)."""
+    t = res["t_fig"]
+    fig, ax = plt.subplots(figsize=(6.5, 3.4))
+    for k in ROLLOUTS:
+        e = res[f"energy_{k}"]  # (S, K, N)
+        run = np.maximum.accumulate(np.abs(e - e[:, :1]), axis=1).mean(axis=2)  # (S, K)
+        m, s = run.mean(0), run.std(0, ddof=1) if len(run) > 1 else np.zeros(run.shape[1])
+        ax.plot(t[1:], m[1:], color=COLORS[k], label=LABELS[k])
+        ax.fill_between(t[1:], np.maximum(m - s, 1e-12)[1:], (m + s)[1:], color=COLORS[k], alpha=0.2)
+    e = res["states_ref"]
+    ax.set(xscale="log", yscale="log", xlabel="t", ylabel="max_{s≤t} |H(s) − H(0)|",
+           title="Energy drift vs horizon (mean over test trajectories, ±1σ over seeds)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def energy_vs_time(res, *, t_max: float = 10.0, seed_index: int = 0, trajectory: int = 0):
+    """H(t) and |H(t) − H(0)| to ``t_max`` for one test trajectory and seed (paper Fig. 5b)."""
+    t = res["t_fig"]
+    n = int(np.searchsorted(t, t_max, side="right"))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.2))
+    for k in ROLLOUTS:
+        e = res[f"energy_{k}"][seed_index, :n, trajectory]
+        a1.plot(t[:n], e, color=COLORS[k], label=LABELS[k])
+        a2.plot(t[1:n], np.abs(e[1:] - e[0]), color=COLORS[k])
+    a1.axhline(res["h0"][trajectory], color="black", ls="--", lw=1, label="true H0")
+    a1.set(xlabel="t", ylabel="H(t)", title="True energy along each rollout")
+    a2.set(xlabel="t", ylabel="|H(t) − H(0)|", yscale="log", title="Energy error")
+    a1.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def long_horizon_portrait(res, *, seed_index: int = 0, trajectory: int = 0):
+    """Phase portrait, H(t) and log10 |H(t) − H(0)| over the whole rollout (paper Fig. 6)."""
+    t = res["t_fig"]
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(11, 3.4))
+    ref = res["states_ref"][:, trajectory]
+    a1.plot(ref[:, 0], ref[:, 1], color="black", lw=2.5, alpha=0.4, label=LABELS["rk4_truth"])
+    for k in ROLLOUTS:
+        x = res[f"states_{k}"][seed_index, :, trajectory]
+        e = res[f"energy_{k}"][seed_index, :, trajectory]
+        a1.plot(x[:, 0], x[:, 1], color=COLORS[k], lw=0.7, label=LABELS[k])
+        a2.plot(t, e, color=COLORS[k], lw=0.8)
+        a3.plot(t[1:], np.log10(np.abs(e[1:] - e[0]) + 1e-18), color=COLORS[k], lw=0.6)
+    a1.set(xlabel="q", ylabel="p", title="Phase space")
+    a2.axhline(res["h0"][trajectory], color="black", ls="--", lw=1)
+    a2.set(xlabel="t", ylabel="H(t)", title="True energy")
+    a3.set(xlabel="t", ylabel="log10 |H(t) − H(0)|", title="Energy error", ylim=(-9, None))
+    a1.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
