@@ -20,6 +20,8 @@ sphinx:
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
+    # Tables from hnnbook.book are Markdown outputs: render them with MyST (tables, maths).
+    nb_render_markdown_format: myst
     # Maths renders offline: MathJax 3 is vendored under _static/mathjax.
     mathjax_path: mathjax/es5/tex-mml-chtml.js
     html_static_path: ["_static"]

@@ -93,17 +93,24 @@ def long_horizon(res) -> Report:
     mse_table = Table(("T", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)", "A/B (paper)"),
                       tuple(rows), "Trajectory MSE, mean ± std over seeds (both models rolled out by RK4)")
     rows = []
-    s42 = 0  # seed 42 is the first seed
     for i, h in enumerate(hs):
-        da, db, dv = (mean_std(drift[k][:, i]) for k in ("mlp", "hnn", "hnn_verlet"))
-        rows.append((f"{h:g}", sci(truth[i]), pm(*da), pm(*db), sci(drift["hnn_verlet"][s42, i]), pm(*dv),
+        da, db = (mean_std(drift[k][:, i]) for k in ("mlp", "hnn"))
+        j = p_idx.get(h)
+        rows.append((f"{h:g}", sci(truth[i]), sci(paper.DRIFT["rk4_truth"][j]) if j is not None else "—",
+                     pm(*da), paper_pm("mlp", paper.DRIFT, h), pm(*db), paper_pm("hnn", paper.DRIFT, h),
                      times(da[0] / db[0]),
-                     sci(paper.DRIFT["rk4_truth"][p_idx[h]]) if h in p_idx else "—",
-                     paper_pm("mlp", paper.DRIFT, h), paper_pm("hnn", paper.DRIFT, h),
-                     sci(paper.DRIFT["hnn_verlet_seed42"][p_idx[h]]) if h in p_idx else "—"))
-    drift_table = Table(("T", "RK4 truth", "A (ours)", "B (ours)", "B+Verlet s42 (ours)", "B+Verlet 5 seeds (ours)",
-                         "A/B (ours)", "RK4 truth (paper)", "A (paper)", "B (paper)", "B+Verlet s42 (paper)"),
-                        tuple(rows), "Maximum energy drift max_{t≤T} |H(t) − H(0)| under the true H")
+                     times(paper.DRIFT["mlp"][j][0] / paper.DRIFT["hnn"][j][0]) if j is not None else "—"))
+    drift_table = Table(("T", "RK4 truth (ours)", "RK4 truth (paper)", "A (ours)", "A (paper)", "B (ours)",
+                         "B (paper)", "A/B (ours)", "A/B (paper)"), tuple(rows),
+                        "Maximum energy drift max_{t≤T} |H(t) − H(0)| under the true H, mean ± std over seeds")
+    rows = []
+    for i, h in enumerate(hs):
+        j = p_idx.get(h)
+        rows.append((f"{h:g}", sci(drift["hnn_verlet"][0, i]),
+                     sci(paper.DRIFT["hnn_verlet_seed42"][j]) if j is not None else "—",
+                     pm(*mean_std(drift["hnn_verlet"][:, i]))))
+    verlet_table = Table(("T", "B + Verlet, seed 42 (ours)", "B + Verlet, seed 42 (paper)", "B + Verlet, all seeds (ours)"),
+                         tuple(rows), "The HNN + Verlet column of the drift table (the §5 diagnostic)")
     # the paper's T = 5 and T = 100; the last horizon and the first stand in for a shorter profile
     t_short = 5.0 if 5.0 in hs and hs[-1] > 5.0 else hs[0]
     i5, i100 = _hi(res, t_short), _hi(res, hs[-1])
@@ -136,4 +143,251 @@ def long_horizon(res) -> Report:
               "long_horizon.hnn_drift_100": float(mb100), "long_horizon.mlp_drift_100": float(ma100),
               "long_horizon.cv_mlp_100": float(cv_a * 100), "long_horizon.cv_hnn_100": float(cv_b * 100),
               "long_horizon.n_hold": claims.n_hold, "long_horizon.n_claims": len(claims.items)}
-    return Report(tables={"mse": mse_table, "drift": drift_table}, claims=claims, values=values)
+    return Report(tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table}, claims=claims,
+                  values=values)
+
+
+def fit_quality(res, *, cd_steps: tuple[float, ...] = (0.04, 0.02, 0.01, 0.005)) -> Report:
+    """Derivative MSE (paper §4.1), short-horizon MSE (§4.2) and the central-difference floor.
+
+    Args:
+        res: the pendulum result.
+        cd_steps: sample spacings at which the error of the central-difference targets is
+            measured against the true field (it is O(dt²)).
+    """
+    cfg = res.config
+    kinds = [m.kind for m in cfg.models]
+    rows = []
+    for split, arr in (("best validation", res["val_mse"]), ("test", res["test_mse"])):
+        a, b = mean_std(arr[kinds.index("mlp")]), mean_std(arr[kinds.index("hnn")])
+        key = "val" if split.startswith("best") else "test"
+        rows.append((split, pm(*a), pm(*b), times(a[0] / b[0]), pm(*paper.FIT[key]["mlp"]),
+                     pm(*paper.FIT[key]["hnn"]),
+                     times(paper.FIT[key]["mlp"][0] / paper.FIT[key]["hnn"][0])))
+    a, b = mean_std(res["test_mse_true"][kinds.index("mlp")]), mean_std(res["test_mse_true"][kinds.index("hnn")])
+    rows.append(("test, against the true field", pm(*a), pm(*b), times(a[0] / b[0]), "—", "—", "—"))
+    fit_table = Table(("derivative MSE", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)",
+                       "A/B (paper)"), tuple(rows), "Derivative MSE on the central-difference targets, mean ± std")
+    i2 = _hi(res, 2.0) if 2.0 in list(res["horizons"]) else 0
+    ma, mb = mean_std(_per_seed(res, "mse_mlp")[:, i2]), mean_std(_per_seed(res, "mse_hnn")[:, i2])
+    short = Table(("T", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)", "A/B (paper)"),
+                  ((f"{res['horizons'][i2]:g}", pm(*ma), pm(*mb), times(ma[0] / mb[0]), pm(*paper.TRAJ_MSE["mlp"][0]),
+                    pm(*paper.TRAJ_MSE["hnn"][0]), times(paper.TRAJ_MSE["ratio"][0])),),
+                  "Short-horizon trajectory MSE")
+    cd = cd_floor(cfg.data, cd_steps)
+    order = float(np.polyfit(np.log(cd_steps), np.log(cd), 1)[0])
+    cd_table = Table(("Δt", "MSE of CD targets vs true field"),
+                     tuple((f"{dt:g}", sci(e)) for dt, e in zip(cd_steps, cd)),
+                     f"The target floor: error of central differences (observed order {order / 2:.2f} in Δt)")
+    floor = float(res["cd_target_mse"])
+    test_b = float(res["test_mse"][kinds.index("hnn")].mean())
+    test_a = float(res["test_mse"][kinds.index("mlp")].mean())
+    claims = Claims((
+        Claim("the HNN fits the supervised objective better: 1.8× lower test derivative MSE (ratio of means)",
+              "ratio of mean test MSE A/B > 1", times(paper.FIT["test_ratio"]), times(test_a / test_b),
+              bool(test_a > test_b)),
+        Claim("at T = 2 the HNN's trajectory MSE is lower (ratio 2.2×)", "ratio of means A/B at T = 2 > 1",
+              times(paper.TRAJ_MSE["ratio"][0]), times(ma[0] / mb[0]), bool(ma[0] > mb[0])),
+        Claim("(ours) both models fit above the floor set by the targets: the CD targets' own error is far "
+              "below the models' test MSE", "CD-target MSE < 1/10 of each model's test MSE", "not reported",
+              f"floor {sci(floor)}; A {sci(test_a)}, B {sci(test_b)}", bool(10 * floor < min(test_a, test_b))),
+        Claim("(ours) the central-difference targets are second order in Δt", "observed order in Δt within 0.1 of 2",
+              "O(Δt²) by construction", f"{order / 2:.2f}", bool(abs(order / 2 - 2) < 0.1)),
+    ))
+    values = {"fit_quality.test_ratio": test_a / test_b, "fit_quality.cd_floor": floor,
+              "fit_quality.floor_share_hnn": 100 * floor / test_b}
+    return Report(tables={"fit": fit_table, "short": short, "cd": cd_table}, claims=claims, values=values)
+
+
+def cd_floor(data_cfg: C.DataConfig, steps) -> np.ndarray:
+    """Mean squared error of central-difference targets against the true field on the test
+    split, for reference trajectories sampled at each step in ``steps`` (same ICs)."""
+    import dataclasses
+
+    out = []
+    for dt in steps:
+        d = generate(dataclasses.replace(data_cfg, dt=dt))
+        x, y = d.pairs("test")
+        r = (y - d.system.vector_field(x)).numpy()
+        out.append(float((r ** 2).sum(1).mean()))
+    return np.array(out)
+
+
+def learned_hamiltonian(res) -> Report:
+    """Ĥ against H on the 200 x 200 grid (paper §4.4)."""
+    rng = float(res["h_range"])
+    gnorm = float(res["grad_norm_mean"])
+    rm, li, ge = (mean_std(res[k]) for k in ("h_rmse", "h_linf", "grad_err_mean"))
+    rows = (("RMSE of mean-centred Ĥ", pm(*rm), f"{rm[0] / rng:.3%}", sci(7.3e-5), "0.01%"),
+            ("L∞ of mean-centred Ĥ", pm(*li), f"{li[0] / rng:.3%}", sci(2.0e-4), "0.02%"),
+            ("mean ‖∇Ĥ − ∇H‖", pm(*ge), f"{ge[0] / gnorm:.3%}", sci(3.0e-4), "0.04%"))
+    table = Table(("metric", "ours (mean ± std)", "ours, share", "paper", "paper, share"), rows,
+                  f"Learned vs true Hamiltonian on a {len(res['grid'])}² grid over [−1, 1]² "
+                  "(share: of the range of H, or of the mean ‖∇H‖)")
+    i100 = len(res["horizons"]) - 1
+    drift_b = float(_per_seed(res, "drift_hnn")[:, i100].mean())
+    claims = Claims((
+        Claim("Ĥ matches H to RMSE 7.3e-5 (0.01% of the range)", "our mean RMSE within 10× of 7.3e-5",
+              sci(7.3e-5), sci(rm[0]), bool(rm[0] <= 10 * 7.3e-5)),
+        Claim("the gradient error is 3.0e-4 on average (0.04% of ‖∇H‖)", "our mean gradient error within 10× of 3.0e-4",
+              sci(3.0e-4), sci(ge[0]), bool(ge[0] <= 10 * 3.0e-4)),
+        Claim("the learned-H error is on the same order of magnitude as the saturated HNN drift",
+              "L∞ error and mean drift at the last horizon within 10× of each other",
+              "2.0e-4 vs 2.16e-4", f"{sci(li[0])} vs {sci(drift_b)}", bool(0.1 <= li[0] / drift_b <= 10)),
+    ))
+    values = {"learned_hamiltonian.rmse": rm[0], "learned_hamiltonian.linf": li[0],
+              "learned_hamiltonian.grad_err": ge[0], "learned_hamiltonian.drift": drift_b}
+    return Report(tables={"grid": table}, claims=claims, values=values)
+
+
+def terciles(h0: np.ndarray) -> list[np.ndarray]:
+    """Indices of the low, medium and high thirds of ``h0`` (sizes differ by at most one)."""
+    return [np.sort(a) for a in np.array_split(np.argsort(h0, kind="stable"), 3)]
+
+
+def energy_stratified(res, horizon: float = 10.0) -> Report:
+    """Test trajectories bucketed by H0 into terciles, metrics at ``horizon`` (paper §4.5, Table 4)."""
+    hs = list(res["horizons"])
+    i = hs.index(horizon) if horizon in hs else len(hs) - 1
+    h0 = res["h0"]
+    buckets = terciles(h0)
+    p_rows = {"Low": ("[0.041, 0.148]", "0.090", (1.24e-6, 1.16e-6), (4.56e-6, 2.65e-6), (4.16e-4, 2.23e-4),
+                      (1.26e-4, 0.41e-4)),
+              "Medium": ("[0.169, 0.266]", "0.218", (2.08e-6, 1.73e-6), (1.38e-6, 1.06e-6), (7.58e-4, 5.60e-4),
+                         (2.11e-4, 0.89e-4)),
+              "High": ("[0.340, 0.846]", "0.567", (5.07e-6, 5.38e-6), (9.29e-7, 7.19e-7), (1.78e-3, 1.35e-3),
+                       (3.12e-4, 1.48e-4))}
+    rows, ours, paper_rows = [], {}, []
+    for name, b in zip(("Low", "Medium", "High"), buckets):
+        stats = {(m, k): mean_std(res[f"{m}_{k}"][:, b, i].mean(1)) for k in ("mlp", "hnn") for m in ("mse", "drift")}
+        ours[name] = stats
+        rows.append((name, f"[{h0[b].min():.3f}, {h0[b].max():.3f}]", f"{h0[b].mean():.3f}",
+                     pm(*stats["mse", "mlp"]), pm(*stats["mse", "hnn"]), pm(*stats["drift", "mlp"]),
+                     pm(*stats["drift", "hnn"])))
+        p = p_rows[name]
+        paper_rows.append((name, p[0], p[1], pm(*p[2]), pm(*p[3]), pm(*p[4]), pm(*p[5])))
+    heads = ("bucket", "H0 range", "mean H0", "A traj. MSE", "B traj. MSE", "A drift", "B drift")
+    t_ours = Table(heads, tuple(rows), f"Ours: energy-stratified test analysis at T = {hs[i]:g}, mean ± std over seeds")
+    t_paper = Table(heads, tuple(paper_rows), "Paper, Table 4 (T = 10)")
+    ga = ours["High"]["drift", "mlp"][0] / ours["Low"]["drift", "mlp"][0]
+    gb = ours["High"]["drift", "hnn"][0] / ours["Low"]["drift", "hnn"][0]
+    max_b = max(ours[n]["drift", "hnn"][0] for n in ours)
+    adv_low = ours["Low"]["drift", "mlp"][0] / ours["Low"]["drift", "hnn"][0]
+    adv_high = ours["High"]["drift", "mlp"][0] / ours["High"]["drift", "hnn"][0]
+    claims = Claims((
+        Claim("the MLP's mean drift grows ~4.3× from the low- to the high-energy tercile",
+              "growth factor A (high/low) ≥ 2", "4.3×", times(ga), bool(ga >= 2)),
+        Claim("the HNN's drift grows less (2.5×) than the MLP's", "growth factor B < growth factor A",
+              "2.5× vs 4.3×", f"{times(gb)} vs {times(ga)}", bool(gb < ga)),
+        Claim("the HNN's bucket-mean drift never exceeds 3.2e-4", "max bucket-mean B drift ≤ 3.2e-4",
+              "3.12e-4", sci(max_b), bool(max_b <= 3.2e-4)),
+        Claim("the architectural advantage widens with orbital energy", "drift ratio A/B higher in the high than the low bucket",
+              "3.3× → 5.7×", f"{times(adv_low)} → {times(adv_high)}", bool(adv_high > adv_low)),
+    ))
+    values = {"energy_stratified.growth_mlp": ga, "energy_stratified.growth_hnn": gb}
+    return Report(tables={"ours": t_ours, "paper": t_paper}, claims=claims, values=values)
+
+
+def sample_efficiency(res) -> Report:
+    """Test derivative MSE vs training budget (paper §4.6, Table 5) and the crossover."""
+    cfg = res.config
+    kinds = [m.kind for m in cfg.experiment.models]
+    ia, ib = kinds.index("mlp"), kinds.index("hnn")
+    p = {8: ((3.31e-5, 0.38e-5), (6.59e-5, 1.72e-5), 0.50), 16: ((1.04e-5, 0.09e-5), (3.46e-6, 1.45e-6), 3.0),
+         32: ((2.05e-6, 0.53e-6), (3.89e-7, 1.20e-7), 5.3), 64: ((2.53e-7, 0.73e-7), (9.25e-8, 3.99e-8), 2.7)}
+    rows, ratios = [], []
+    for k, n in enumerate(res["budgets"]):
+        a, b = mean_std(res["test_mse"][k, ia]), mean_std(res["test_mse"][k, ib])
+        ratios.append(a[0] / b[0])
+        pp = p.get(int(n))
+        rows.append((str(n), pm(*a), pm(*b), times(a[0] / b[0]),
+                     *((pm(*pp[0]), pm(*pp[1]), times(pp[2])) if pp else ("—",) * 3)))
+    table = Table(("N_traj", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)", "A/B (paper)"),
+                  tuple(rows), "Test derivative MSE by training budget, mean ± std over seeds")
+    budgets = list(map(int, res["budgets"]))
+    mlp_better = [n for n, r in zip(budgets, ratios) if r < 1]
+    crossover = ("the MLP is better at N = " + ", ".join(map(str, mlp_better))) if mlp_better else \
+        "the HNN is better at every budget"
+    claims = Claims((
+        Claim("a low-data crossover: at N_traj = 8 the MLP is ~2× better than the HNN",
+              "ratio A/B at the smallest budget < 1", "0.50×", times(ratios[0]), bool(ratios[0] < 1)),
+        Claim("above that budget the HNN wins consistently", "ratio A/B > 1 at every larger budget",
+              "3.0×, 5.3×, 2.7×", ", ".join(times(r) for r in ratios[1:]), bool(all(r > 1 for r in ratios[1:]))),
+    ))
+    values = {"sample_efficiency.ratio_smallest": ratios[0]}
+    return Report(tables={"sweep": table, "crossover": Table(("finding",), ((crossover,),))}, claims=claims,
+                  values=values)
+
+
+def verlet_diagnostic(res) -> Report:
+    """HNN + velocity Verlet vs HNN + RK4, and why Verlet cannot be symplectic here (paper §5)."""
+    hs = list(res["horizons"])
+    rk, vv = _per_seed(res, "drift_hnn"), _per_seed(res, "drift_hnn_verlet")
+    rows = []
+    for i, h in enumerate(hs):
+        j = paper.HORIZONS.index(h) if h in paper.HORIZONS else None
+        rows.append((f"{h:g}", sci(rk[0, i]), sci(vv[0, i]), times(vv[0, i] / rk[0, i]), pm(*mean_std(rk[:, i])),
+                     pm(*mean_std(vv[:, i])), times(vv[:, i].mean() / rk[:, i].mean()),
+                     sci(paper.DRIFT["hnn_verlet_seed42"][j]) if j is not None else "—"))
+    drift = Table(("T", "B+RK4 s42", "B+Verlet s42", "Verlet/RK4 s42", "B+RK4 5 seeds", "B+Verlet 5 seeds",
+                   "Verlet/RK4 5 seeds", "B+Verlet s42 (paper)"), tuple(rows),
+                  "Energy drift of the trained HNN under RK4 and under velocity Verlet (diagnostic)")
+    mixed, mmax = mean_std(res["mixed_abs_mean"]), mean_std(res["mixed_abs_max"])
+    hqq, hpp = mean_std(res["hqq_abs_mean"]), mean_std(res["hpp_abs_mean"])
+    sep = Table(("quantity on the grid", "true H", "learned Ĥ (mean ± std over seeds)"),
+                (("mean |∂²H/∂q∂p|", "0 (exactly)", pm(*mixed)), ("max |∂²H/∂q∂p|", "0 (exactly)", pm(*mmax)),
+                 ("mean |∂²H/∂q²|", f"{np.mean(np.abs(np.cos(res['grid']))):.3f}", pm(*hqq)),
+                 ("mean |∂²H/∂p²|", "1", pm(*hpp))),
+                "Non-separability of the learned Ĥ: its mixed second derivative")
+    i = len(hs) - 1
+    r42 = vv[0, i] / rk[0, i]
+    claims = Claims((
+        Claim("HNN + Verlet does not improve on HNN + RK4 at long horizon (seed 42: 7.71e-4 vs 2.89e-4, 2.7×)",
+              "seed-42 Verlet drift at the last horizon ≥ RK4 drift", "2.7×", times(r42), bool(r42 >= 1)),
+        Claim("(ours, 5 seeds) the same holds on average", "mean Verlet drift ≥ mean RK4 drift at the last horizon",
+              "seed 42 only", times(vv[:, i].mean() / rk[:, i].mean()), bool(vv[:, i].mean() >= rk[:, i].mean())),
+        Claim("the learned Ĥ is not separable, so Verlet's symplecticity guarantee does not apply",
+              "mean |∂²Ĥ/∂q∂p| > 1e-6 (it is exactly 0 for H = T(p) + V(q))", "argued, not measured",
+              sci(mixed[0]), bool(mixed[0] > 1e-6)),
+    ))
+    values = {"verlet.ratio_s42": r42, "verlet.mixed_mean": mixed[0], "verlet.mixed_share": mixed[0] / hpp[0] * 100}
+    return Report(tables={"drift": drift, "separability": sep}, claims=claims, values=values)
+
+
+def compute_cost(res, *, rollout_steps: int = 10_000) -> Report:
+    """Per-step and per-rollout cost of the inference paths, paper beside ours (paper §4.7)."""
+    import platform
+
+    names = list(res["names"])
+    single, batched = res["single_s"] * 1e6, res["batched_s"] * 1e6
+    rows = []
+    for i, n in enumerate(names):
+        m, s = single[i].mean(), single[i].std()
+        pu = res["paper_us"][i]
+        rows.append((n, str(res["evals"][i]), f"{m:,.0f} ± {s:,.0f}", f"{m * rollout_steps / 1e3:,.0f}",
+                     f"{batched[i].mean():,.0f}", "—" if np.isnan(pu) else f"{pu:,.0f}",
+                     "—" if np.isnan(pu) else f"{pu * rollout_steps / 1e3:,.0f}"))
+    cpu = platform.processor() or platform.machine()
+    table = Table(("path", "field evals / step", "µs / step (ours)", f"T = 100 rollout, ms (ours)",
+                   f"µs / step, batch {int(res['batch'][0])} (ours)", "µs / step (paper)", "rollout ms (paper)"),
+                  tuple(rows), f"Per-step cost, one CPU thread, float64, on {cpu}; the paper's machine differs")
+    mean = {n: single[i].mean() for i, n in enumerate(names)}
+    analytic = mean[names[0]]
+    learned = [mean[n] for n in names[1:]]
+    a_rk, h_rk, h_vv = mean[names[1]], mean[names[2]], mean[names[3]]
+    fast_rk, fast_vv = mean[names[5]], mean[names[6]]
+    claims = Claims((
+        Claim("RK4 with the analytic field is the fastest path", "every learned path ≥ 2× slower per step",
+              "≥ 9×", f"≥ {times(min(learned) / analytic)}", bool(min(learned) >= 2 * analytic)),
+        Claim("the HNN + autograd path costs more than the MLP path under RK4", "HNN + autograd + RK4 > MLP + RK4",
+              "2.7×", times(h_rk / a_rk), bool(h_rk > a_rk)),
+        Claim("Verlet is cheaper than RK4 for the HNN (three field calls per step instead of four)",
+              "HNN + autograd + Verlet < HNN + autograd + RK4", "0.62×", times(h_vv / h_rk), bool(h_vv < h_rk)),
+        Claim("(ours) the closed-form J∇Ĥ is faster than autograd at inference",
+              "closed-form + RK4 < autograd + RK4, and the same for Verlet", "—",
+              f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster", bool(fast_rk < h_rk and fast_vv < h_vv)),
+    ))
+    # timings vary run to run: only the claims with a wide margin are shown where nbval compares
+    robust = claims.items[:2]
+    verdicts = Table(("claim (robust to timing noise)", "verdict"), tuple((c.statement, c.verdict) for c in robust))
+    return Report(tables={"cost": table, "verdicts": verdicts}, claims=claims)

@@ -149,7 +149,7 @@ class Report:
         from myst_nb import glue
 
         for k, v in self.values.items():
-            glue(k, v, display=False)
+            glue(k, v.item() if hasattr(v, "item") else v, display=False)  # numpy scalars as Python numbers
 
 
 def environment() -> Table:

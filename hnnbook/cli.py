@@ -1,10 +1,12 @@
-"""Command line: ``python -m hnnbook reproduce [EXPERIMENT ...] [--jobs N]``.
+"""Command line: ``python -m hnnbook reproduce [EXPERIMENT ...] [--jobs N]`` and
+``python -m hnnbook notebooks [CHAPTER ...]``.
 
 ``reproduce`` regenerates the committed artifacts of the named experiments (all by default):
 independent trainings run in a local process pool (one torch thread each, so results are
 bit-identical to a serial run), with a progress bar of models done / total and time left;
 models already in the store are not retrained. Then each experiment is evaluated and its
-results written to the store. Bad arguments exit with code 2 and one readable line.
+results written to the store. ``notebooks`` writes each chapter's paired, executed ``.ipynb``
+(what nbval checks). Bad arguments exit with code 2 and one readable line.
 """
 
 from __future__ import annotations
@@ -15,10 +17,11 @@ import multiprocessing as mp
 import os
 import sys
 import time
+from pathlib import Path
 
 from tqdm import tqdm
 
-from hnnbook import experiments
+from hnnbook import experiments, store
 
 
 def _run(job) -> tuple[str, float]:
@@ -59,6 +62,54 @@ def reproduce(names: list[str], n_jobs: int) -> None:
         run(preset())
 
 
+def verify(root: Path | None = None) -> list[str]:
+    """Problems with the store: missing, corrupt, unloadable or stale artifacts (empty: all good)."""
+    root = root or store.root()
+    problems, wanted = [], set()
+    for name, label, path, key in experiments.expected_artifacts(root=root):
+        wanted |= {path, store.sidecar_path(path)}
+        fix = f"python -m hnnbook reproduce {name}"
+        if not path.exists() or not store.sidecar_path(path).exists():
+            problems.append(f"{path}: missing ({label}); regenerate with `{fix}`")
+            continue
+        meta = store.read_json(store.sidecar_path(path))
+        if meta.get("sha256") != store.sha256_file(path):
+            problems.append(f"{path}: checksum differs from its sidecar ({label}); regenerate with `{fix}`")
+            continue
+        try:
+            store.read_state_dict(path) if path.suffix == ".pt" else store.read_arrays(path)
+        except Exception as e:  # any load failure is a bad artifact
+            problems.append(f"{path}: does not load safely ({type(e).__name__}: {e}); regenerate with `{fix}`")
+            continue
+        if meta.get("key") != key:
+            problems.append(f"{path}: key is not current ({label}); regenerate with `{fix}`")
+    for path in sorted(p for p in root.rglob("*") if p.is_file()):
+        if path not in wanted:
+            problems.append(f"{path}: not an artifact of the current code and configs; "
+                            "remove it with `python -m hnnbook reproduce --prune`")
+    return problems
+
+
+def chapters(root: Path) -> list[Path]:
+    """The chapters listed in ``_toc.yml``, in book order."""
+    import re
+    toc = (root / "_toc.yml").read_text()
+    return [root / f"{m}.md" for m in re.findall(r"(?:root|file):\s*(\S+)", toc)]
+
+
+def notebooks(root: Path, names: list[str]) -> None:
+    """Write each chapter's paired ``.ipynb`` from its ``.md`` and execute it in place."""
+    import jupytext
+    import nbclient
+
+    paths = [p for p in chapters(root) if not names or p.stem in names]
+    for path in tqdm(paths, desc="executing", unit="chapter", file=sys.stderr):
+        nb = jupytext.read(path)
+        nbclient.NotebookClient(nb, timeout=3600, kernel_name="python3",
+                                resources={"metadata": {"path": str(path.parent)}}).execute()
+        jupytext.write(nb, path.with_suffix(".ipynb"), fmt="ipynb")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m hnnbook", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -66,7 +117,19 @@ def main(argv: list[str] | None = None) -> int:
     rep.add_argument("experiments", nargs="*", metavar="EXPERIMENT",
                      help=f"any of {', '.join(experiments.EXPERIMENTS)} (default: all)")
     rep.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel trainings (default: cores)")
+    rep.add_argument("--prune", action="store_true",
+                     help="afterwards, delete store files that no current experiment uses")
+    sub.add_parser("verify", help="check every committed artifact; exit 1 naming each bad file")
+    nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter")
+    nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
     args = parser.parse_args(argv)
+    if args.command == "notebooks":
+        root = Path(__file__).resolve().parent.parent
+        known = {p.stem for p in chapters(root)}
+        bad = [n for n in args.chapters if n not in known]
+        if bad:
+            parser.error(f"unknown chapter {bad[0]!r}: allowed {', '.join(sorted(known))}")
+        notebooks(root, args.chapters)
     if args.command == "reproduce":
         names = args.experiments or list(experiments.EXPERIMENTS)
         bad = [n for n in names if n not in experiments.EXPERIMENTS]
@@ -75,5 +138,16 @@ def main(argv: list[str] | None = None) -> int:
         if args.jobs < 1:
             parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
         reproduce(names, args.jobs)
+        if args.prune:
+            keep = {q for *_, p, _ in experiments.expected_artifacts() for q in (p, store.sidecar_path(p))}
+            for path in [p for p in store.root().rglob("*") if p.is_file() and p not in keep]:
+                path.unlink()
+    if args.command == "verify":
+        problems = verify()
+        for line in problems:
+            print(line, file=sys.stderr)
+        n = len(experiments.expected_artifacts())
+        print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
+        return 1 if problems else 0
     return 0
 

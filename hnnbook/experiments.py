@@ -44,9 +44,13 @@ class Job:
     def run(self, root: Path | None = None, progress=None) -> training.TrainedModel:
         return training.train_cached(self.data, self.model, self.train, root=root, progress=progress)
 
-    def done(self, root: Path | None = None) -> bool:
+    def location(self, root: Path | None = None) -> tuple[Path, str]:
+        """Path and key of this training's stored model."""
         key = training.model_key(self.data, self.model, self.train)
-        return store.lookup(training.model_path(self.data, self.model, self.train, key, root), key) is not None
+        return training.model_path(self.data, self.model, self.train, key, root), key
+
+    def done(self, root: Path | None = None) -> bool:
+        return store.lookup(*self.location(root)) is not None
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,9 +70,14 @@ def experiment_jobs(cfg: C.ExperimentConfig, n_train: int | None = None) -> list
             for s in cfg.seeds for m in cfg.models]
 
 
-def _cached(what: str, cfg_json: str, model_keys: list[str], compute, root: Path | None):
+def result_location(what: str, cfg_json: str, model_keys: list[str], root: Path | None = None) -> tuple[Path, str]:
+    """Path and key of an experiment's evaluated result."""
     key = store.make_key(what, json.dumps({"config": cfg_json, "models": model_keys}), CODE + training.CODE)
-    path = (root or store.root()) / "results" / f"{what}-{key[:12]}.npz"
+    return (root or store.root()) / "results" / f"{what}-{key[:12]}.npz", key
+
+
+def _cached(what: str, cfg_json: str, model_keys: list[str], compute, root: Path | None):
+    path, key = result_location(what, cfg_json, model_keys, root)
     if store.lookup(path, key) is not None:
         return store.read_arrays(path)
     arrays = compute()
@@ -140,7 +149,63 @@ def _evaluate(cfg: C.ExperimentConfig, trained: list[training.TrainedModel]) -> 
         out["test_mse"] = np.array([[training.mse(by[k, s].model.vector_field(x_te), y_te) for s in cfg.seeds]
                                     for k in kinds])
     out["history"] = np.array([[by[k, s].history for s in cfg.seeds] for k in kinds])
+    # the fit against the *true* field, and the error of the central-difference targets themselves
+    f_true = system.vector_field(x_te)
+    with torch.no_grad():
+        out["test_mse_true"] = np.array([[training.mse(by[k, s].model.vector_field(x_te), f_true)
+                                          for s in cfg.seeds] for k in kinds])
+    out["cd_target_mse"] = np.array(training.mse(y_te, f_true))
+    if "hnn" in kinds:
+        out |= _hamiltonian_grid(system, [by["hnn", s].model for s in cfg.seeds], cfg.data.ic_box)
     return out
+
+
+GRID = 200
+
+
+def _hamiltonian_grid(system, hnns, box: float) -> dict:
+    """Learned vs true Hamiltonian on a GRID x GRID grid over [-box, box]² (paper §4.4), and the
+    mixed derivative ∂²Ĥ/∂q∂p, exactly 0 for the separable true H (the cause in §5).
+
+    Returns: ``grid (G,)``; per seed ``h_rmse, h_linf, grad_err_mean, mixed_abs_mean, mixed_abs_max,
+    hqq_abs_mean, hpp_abs_mean`` (S,); ``h_range``, ``grad_norm_mean`` (scalars);
+    ``hhat_grid (G, G)`` (first seed, mean-centred, [i, j] = (q_i, p_j)); ``mixed_grid (G, G)``.
+    """
+    g = np.linspace(-box, box, GRID)
+    qq, pp = np.meshgrid(g, g, indexing="ij")
+    x = torch.from_numpy(np.stack([qq.ravel(), pp.ravel()], 1))
+    h = system.hamiltonian(x).numpy()
+    hc = h - h.mean()
+    f = system.vector_field(x)
+    grad_true = torch.stack([-f[:, 1], f[:, 0]], 1)  # ∇H = (∂H/∂q, ∂H/∂p) = (-ṗ, q̇)
+    keys = ("h_rmse", "h_linf", "grad_err_mean", "mixed_abs_mean", "mixed_abs_max", "hqq_abs_mean", "hpp_abs_mean")
+    out = {k: [] for k in keys} | {"hhat_grid": [], "mixed_grid": []}
+    for m in hnns:
+        with torch.no_grad():
+            hh = m.hamiltonian(x).numpy()
+            gh = m.grad_hamiltonian(x)
+        hhc = hh - hh.mean()
+        out["h_rmse"].append(np.sqrt(np.mean((hhc - hc) ** 2)))
+        out["h_linf"].append(np.abs(hhc - hc).max())
+        out["grad_err_mean"].append(float((gh - grad_true).norm(dim=1).mean()))
+        with torch.enable_grad():
+            xg = x.clone().requires_grad_(True)
+            (gr,) = torch.autograd.grad(m.hamiltonian(xg).sum(), xg, create_graph=True)
+            hq_row = torch.autograd.grad(gr[:, 0].sum(), xg, retain_graph=True)[0]  # (Ĥ_qq, Ĥ_qp)
+            hpp = torch.autograd.grad(gr[:, 1].sum(), xg)[0][:, 1]
+        mixed = hq_row[:, 1].detach().numpy()
+        out["mixed_abs_mean"].append(np.abs(mixed).mean())
+        out["mixed_abs_max"].append(np.abs(mixed).max())
+        out["hqq_abs_mean"].append(float(hq_row[:, 0].abs().mean()))
+        out["hpp_abs_mean"].append(float(hpp.abs().mean()))
+        if not out["hhat_grid"]:  # the first seed's fields, for figures
+            out["hhat_grid"].append(hhc.reshape(GRID, GRID))
+            out["mixed_grid"].append(mixed.reshape(GRID, GRID))
+    res = {k: np.array(v) for k, v in out.items()}
+    res["hhat_grid"], res["mixed_grid"] = res["hhat_grid"][0], res["mixed_grid"][0]
+    res |= {"grid": g, "h_range": np.array(h.max() - h.min()),
+            "grad_norm_mean": np.array(float(grad_true.norm(dim=1).mean()))}
+    return res
 
 
 def sample_efficiency_jobs(cfg: C.SweepConfig) -> list[Job]:
@@ -178,3 +243,49 @@ def sample_efficiency(cfg: C.SweepConfig | None = None, *, root: Path | None = N
 
 EXPERIMENTS = {"pendulum": (C.pendulum, lambda c: experiment_jobs(c), pendulum),
                "sample_efficiency": (C.sample_efficiency, sample_efficiency_jobs, sample_efficiency)}
+
+
+def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:
+    """Every artifact the named experiments (default: all) need now: ``(experiment, label, path, key)``.
+
+    Keys are computed from configs and code alone, so this trains nothing.
+    """
+    out = []
+    for name in names or EXPERIMENTS:
+        preset, jobs, _ = EXPERIMENTS[name]
+        cfg = preset()
+        js = jobs(cfg)
+        keys = []
+        for j in js:
+            path, key = j.location(root)
+            out.append((name, j.label, path, key))
+            keys.append(key)
+        path, key = result_location(name, C.to_json(cfg), keys, root)
+        out.append((name, f"{name} results", path, key))
+    return out
+
+
+def compute_cost(cfg: C.ExperimentConfig | None = None, *, calls: int = 10_000, warmup: int = 1_000,
+                 batched_calls: int = 1_000, root: Path | None = None) -> Result:
+    """Per-step wall-clock cost of each inference path (paper §4.7), measured now (never cached).
+
+    One trajectory (batch 1) for ``calls`` steps after ``warmup``, the paper's protocol, and all
+    test trajectories in one batch for ``batched_calls`` steps. Uses the seed-42 models.
+
+    Returns arrays: ``names``, ``evals (P,)``, ``paper_us (P,)`` (NaN: not in the paper),
+    ``single_s (P, calls)``, ``batched_s (P, batched_calls)``, ``batch (1,)``.
+    """
+    from hnnbook import timing
+
+    cfg = cfg or C.pendulum()
+    seed = cfg.seeds[0]
+    mlp, hnn = (Job(cfg.data, m, dataclasses.replace(cfg.train, seed=seed)).run(root).model for m in cfg.models)
+    data = generate(cfg.data)
+    x0 = data.initial_conditions("test")
+    ps = timing.paths(data.system, mlp, hnn)
+    single = [timing.per_step(p, x0[:1], dt=cfg.data.dt, calls=calls, warmup=warmup) for p in ps]
+    batched = [timing.per_step(p, x0, dt=cfg.data.dt, calls=batched_calls, warmup=warmup // 10) for p in ps]
+    return Result(config=cfg, arrays={
+        "names": np.array([p.name for p in ps]), "evals": np.array([p.evals_per_step for p in ps]),
+        "paper_us": np.array([np.nan if p.paper_us is None else p.paper_us for p in ps]),
+        "single_s": np.stack(single), "batched_s": np.stack(batched), "batch": np.array([len(x0)])})

@@ -102,3 +102,107 @@ def long_horizon_portrait(res, *, seed_index: int = 0, trajectory: int = 0):
     a1.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def loss_curves(res, seed_index: int = 0):
+    """Training and validation loss over the epochs, one panel per model (paper Fig. 4)."""
+    kinds = [m.kind for m in res.config.models]
+    fig, axes = plt.subplots(1, len(kinds), figsize=(8, 3.2), sharey=True)
+    for ax, k, hist in zip(np.atleast_1d(axes), kinds, res["history"][:, seed_index]):
+        ep = np.arange(1, len(hist) + 1)
+        ax.plot(ep, hist[:, 0], color=COLORS[k], label="train")
+        ax.plot(ep, hist[:, 1], color="black", lw=0.8, label="validation")
+        best = int(np.argmin(hist[:, 1]))
+        ax.plot(ep[best], hist[best, 1], "k*", ms=8, label=f"best (epoch {best + 1})")
+        ax.set(yscale="log", xlabel="epoch", title=f"{LABELS[k]}, seed {res.config.seeds[seed_index]}")
+        ax.legend(fontsize=7)
+    np.atleast_1d(axes)[0].set_ylabel("derivative MSE")
+    fig.tight_layout()
+    return fig
+
+
+def short_horizon(res, *, t_max: float = 2.0, trajectories=(0, 1, 2), seed_index: int = 0):
+    """Rollouts to ``t_max`` of three test trajectories against the RK4 reference (paper Fig. 5)."""
+    t = res["t_fig"]
+    n = int(np.searchsorted(t, t_max, side="right"))
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.6), sharey=True)
+    for ax, k in zip(axes, ("mlp", "hnn")):
+        for j in trajectories:
+            ref = res["states_ref"][:n, j]
+            x = res[f"states_{k}"][seed_index, :n, j]
+            ax.plot(ref[:, 0], ref[:, 1], color="black", lw=3, alpha=0.3)
+            ax.plot(x[:, 0], x[:, 1], color=COLORS[k], lw=1)
+            ax.plot(ref[0, 0], ref[0, 1], "ko", ms=3)
+        ax.set(xlabel="q", title=f"{LABELS[k]} vs RK4 (grey), T = {t_max:g}")
+    axes[0].set_ylabel("p")
+    fig.tight_layout()
+    return fig
+
+
+def hamiltonian_contours(res):
+    """Mean-centred true H and learned Ĥ (first seed) on the grid, and their difference (paper Fig. 7)."""
+    g = res["grid"]
+    qq, pp = np.meshgrid(g, g, indexing="ij")
+    h = 0.5 * pp ** 2 + 1 - np.cos(qq)
+    h -= h.mean()
+    hh = res["hhat_grid"]
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
+    levels = np.linspace(h.min(), h.max(), 15)
+    for ax, z, title in ((axes[0], h, "true H (mean-centred)"), (axes[1], hh, "learned Ĥ (mean-centred)")):
+        cs = ax.contourf(qq, pp, z, levels=levels, cmap="viridis")
+        ax.contour(qq, pp, h, levels=levels, colors="white", linewidths=0.5)
+        ax.set(xlabel="q", ylabel="p", title=title, aspect="equal")
+    fig.colorbar(cs, ax=axes[:2], shrink=0.85)
+    d = axes[2].pcolormesh(qq, pp, hh - h, cmap="RdBu_r", shading="auto")
+    axes[2].set(xlabel="q", title="Ĥ − H (white lines in the others: H)", aspect="equal")
+    fig.colorbar(d, ax=axes[2], shrink=0.85)
+    return fig
+
+
+def mixed_derivative(res):
+    """∂²Ĥ/∂q∂p of the learned Hamiltonian (first seed); the true H has exactly 0 (paper §5)."""
+    g = res["grid"]
+    qq, pp = np.meshgrid(g, g, indexing="ij")
+    m = res["mixed_grid"]
+    v = np.abs(m).max()
+    fig, ax = plt.subplots(figsize=(4.6, 3.8))
+    c = ax.pcolormesh(qq, pp, m, cmap="RdBu_r", vmin=-v, vmax=v, shading="auto")
+    fig.colorbar(c, ax=ax)
+    ax.set(xlabel="q", ylabel="p", aspect="equal", title="∂²Ĥ/∂q∂p (true H: 0 everywhere)")
+    fig.tight_layout()
+    return fig
+
+
+def stratified_drift(res, horizon: float = 10.0):
+    """Mean drift per H0 tercile at ``horizon`` for both models, error bars over seeds (paper §4.5)."""
+    from hnnbook.analysis import terciles
+
+    hs = list(res["horizons"])
+    i = hs.index(horizon) if horizon in hs else len(hs) - 1
+    fig, ax = plt.subplots(figsize=(5.5, 3.4))
+    for off, k in ((-0.18, "mlp"), (0.18, "hnn")):
+        per = np.array([res[f"drift_{k}"][:, b, i].mean(1) for b in terciles(res["h0"])])  # (3, S)
+        sd = per.std(1, ddof=1) if per.shape[1] > 1 else np.zeros(3)
+        ax.bar(np.arange(3) + off, per.mean(1), width=0.36, yerr=sd, capsize=3, color=COLORS[k], label=LABELS[k])
+    ax.set_xticks(range(3), ["low H0", "medium H0", "high H0"])
+    ax.set(yscale="log", ylabel=f"max drift, T = {hs[i]:g}", title="Energy drift by initial-energy tercile")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def sample_efficiency(res):
+    """Test derivative MSE vs training budget, log-log, mean ± std over seeds (paper Fig. 8)."""
+    kinds = [m.kind for m in res.config.experiment.models]
+    n = res["budgets"]
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for m, k in enumerate(kinds):
+        v = res["test_mse"][:, m]
+        sd = v.std(1, ddof=1) if v.shape[1] > 1 else np.zeros(len(n))
+        ax.errorbar(n, v.mean(1), yerr=sd, color=COLORS[k], marker="o", capsize=3, label=LABELS[k])
+    ax.set(xscale="log", yscale="log", xlabel="training trajectories N_traj", ylabel="test derivative MSE",
+           title="Sample efficiency")
+    ax.set_xticks(n, [str(int(b)) for b in n])
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

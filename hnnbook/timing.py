@@ -1,0 +1,63 @@
+"""Wall-clock cost of the inference paths (paper §4.7, Table 6).
+
+Contract: measurements, not results: nothing here is cached, and the numbers vary from run to
+run and machine to machine. Each path is timed per call with ``time.perf_counter`` after a
+warm-up, on one torch thread, float64, the paper's way (mean ± std over the calls).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from hnnbook import integrators, reference
+
+
+@dataclass(frozen=True)
+class Path:
+    """One inference path: a stepper, a field, and what it costs in field evaluations."""
+
+    name: str
+    method: object
+    field: object
+    evals_per_step: int
+    paper_us: float | None = None
+
+
+def paths(system, mlp, hnn) -> list[Path]:
+    """The paper's four paths, plus the two closed-form HNN paths the book uses."""
+    rk4, vv = integrators.RK4_METHOD, integrators.VERLET_DIAGNOSTIC
+    plain = lambda x: reference.plain_field("hnn", hnn.net, x, create_graph=False)  # noqa: E731
+    return [
+        Path("RK4 with analytic ∇H", rk4, system.vector_field, rk4.evals_per_step, 85.0),
+        Path("Model A forward + RK4", rk4, mlp.net, rk4.evals_per_step, 801.0),
+        Path("Model B (HNN) + autograd + RK4", rk4, plain, rk4.evals_per_step, 2193.0),
+        Path("Model B (HNN) + autograd + Verlet", vv, plain, vv.evals_per_step, 1370.0),
+        Path("Model A closed-form kernels + RK4 (ours)", rk4, mlp.vector_field, rk4.evals_per_step),
+        Path("Model B closed-form J∇Ĥ + RK4 (ours)", rk4, hnn.vector_field, rk4.evals_per_step),
+        Path("Model B closed-form J∇Ĥ + Verlet (ours)", vv, hnn.vector_field, vv.evals_per_step),
+    ]
+
+
+def per_step(path: Path, x0: torch.Tensor, *, dt: float = 1e-2, calls: int = 10_000, warmup: int = 1_000) -> np.ndarray:
+    """Seconds per step for ``calls`` timed steps after ``warmup`` untimed ones, rolling forward."""
+    old = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        x = x0
+        step, f = path.method.step, path.field
+        with torch.no_grad():
+            for _ in range(warmup):
+                x = step(f, x, dt)
+            x = x0
+            out = np.empty(calls)
+            for i in range(calls):
+                t = time.perf_counter()
+                x = step(f, x, dt)
+                out[i] = time.perf_counter() - t
+    finally:
+        torch.set_num_threads(old)
+    return out

@@ -1,0 +1,69 @@
+"""The chapters: thin callers of hnnbook, paired with executed notebooks, in the TOC."""
+
+import ast
+import json
+import re
+from pathlib import Path
+
+import jupytext
+import pytest
+
+from hnnbook.cli import chapters
+
+ROOT = Path(__file__).resolve().parent.parent
+CHAPTERS = chapters(ROOT)
+ALLOWED_IMPORTS = {"hnnbook", "dataclasses"}
+
+
+def _cells(nb, kind):
+    return [c.source.strip() for c in nb.cells if c.cell_type == kind]
+
+
+def test_toc_lists_every_chapter():
+    """Every chapter .md is in _toc.yml and every TOC entry exists."""
+    assert sorted(p.name for p in CHAPTERS) == sorted(p.name for p in (ROOT / "chapters").glob("*.md"))
+    assert all(p.exists() for p in CHAPTERS)
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_md_and_ipynb_have_same_inputs(path):
+    """The paired .ipynb has exactly the .md's code and markdown cells (run `python -m hnnbook notebooks`)."""
+    md, ipynb = jupytext.read(path), jupytext.read(path.with_suffix(".ipynb"))
+    for kind in ("code", "markdown"):
+        assert _cells(md, kind) == _cells(ipynb, kind), f"{path.name}: {kind} cells differ from the .ipynb"
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_notebook_is_executed(path):
+    """Every code cell of the committed .ipynb has been executed, in order, without errors."""
+    nb = json.loads(path.with_suffix(".ipynb").read_text())
+    code = [c for c in nb["cells"] if c["cell_type"] == "code"]
+    assert [c["execution_count"] for c in code] == list(range(1, len(code) + 1))
+    for c in code:
+        assert not [o for o in c["outputs"] if o["output_type"] == "error"]
+        assert "Traceback" not in json.dumps(c["outputs"])
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_chapter_is_thin(path):
+    """No def/class, no sys.path tricks, no shell escapes; imports only hnnbook (and dataclasses)."""
+    for src in _cells(jupytext.read(path), "code"):
+        assert not re.search(r"^\s*[!%]", src, re.M), "shell escape or magic in a chapter"
+        assert "sys.path" not in src
+        tree = ast.parse(src)
+        for node in ast.walk(tree):
+            assert not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)), \
+                f"{path.name}: definitions belong in hnnbook"
+            if isinstance(node, ast.Import):
+                assert {a.name.split(".")[0] for a in node.names} <= ALLOWED_IMPORTS
+            if isinstance(node, ast.ImportFrom):
+                assert node.module.split(".")[0] in ALLOWED_IMPORTS
+
+
+@pytest.mark.parametrize("path", [p for p in CHAPTERS if not p.stem.startswith("00")], ids=lambda p: p.stem)
+def test_chapter_shows_paper_beside_ours_and_claims(path):
+    """Each results chapter displays claim checks and at least one table with paper values."""
+    nb = json.loads(path.with_suffix(".ipynb").read_text())
+    text = json.dumps([c.get("outputs", []) for c in nb["cells"]])
+    assert "Claim checks:" in text
+    assert "paper" in text
