@@ -9,3 +9,4 @@ chapters:
   - file: chapters/06_sample_efficiency
   - file: chapters/07_compute_cost
   - file: chapters/08_verlet_diagnostic
+  - file: chapters/09_kepler

@@ -391,3 +391,65 @@ def compute_cost(res, *, rollout_steps: int = 10_000) -> Report:
     robust = claims.items[:2]
     verdicts = Table(("claim (robust to timing noise)", "verdict"), tuple((c.statement, c.verdict) for c in robust))
     return Report(tables={"cost": table, "verdicts": verdicts}, claims=claims)
+
+
+def kepler(res) -> Report:
+    """The Kepler matched-integrator table (paper §6, Table 7), divergence shown, not hidden.
+
+    Per seed, each metric is the mean over the test trajectories that had not diverged by that
+    horizon; the ratio column is the mean ± std over seeds of the per-seed ratio A_s / B_s (the
+    paper does not say how its spread is computed; the ratio of means is given beside it).
+    """
+    hs = list(res["horizons"])
+    names = {"mse": "Traj MSE", "drift": "Energy drift", "dL": "Ang. mom. drift"}
+    rows, per = [], {}
+    for i, h in enumerate(hs):
+        j = paper.KEPLER_HORIZONS.index(h) if h in paper.KEPLER_HORIZONS else None
+        for m, label in names.items():
+            with np.errstate(all="ignore"):
+                a = np.nanmean(res[f"{m}_mlp"][:, :, i], axis=1)
+                b = np.nanmean(res[f"{m}_hnn"][:, :, i], axis=1)
+            ok = np.isfinite(a) & np.isfinite(b)
+            r = a[ok] / b[ok]
+            per[m, h] = (a, b, r)
+            pa = paper.KEPLER[m][j] if j is not None else None
+            rows.append((f"{h:g}", label, pm(*mean_std(a[ok])), pm(*mean_std(b[ok])),
+                         f"{r.mean():.2f} ± {r.std(ddof=1) if len(r) > 1 else 0:.2f}", times(a[ok].mean() / b[ok].mean()),
+                         *((pm(*pa[0]), pm(*pa[1]), f"{pa[2][0]:.1f} ± {pa[2][1]:.1f}") if pa else ("—",) * 3)))
+    table = Table(("T", "metric", "A (ours)", "B (ours)", "A/B per seed (ours)", "A/B of means (ours)",
+                   "A (paper)", "B (paper)", "A/B (paper)"), tuple(rows),
+                  "3D Kepler matched-integrator comparison, mean ± std over seeds")
+    div = Table(("model", "rollouts", "diverged by the last horizon", "earliest divergence time"),
+                tuple((LABELS[k], str(res[f"diverged_{k}"].size), str(int(np.isfinite(res[f"diverged_{k}"]).sum())),
+                       f"{np.min(res[f'diverged_{k}']):g}" if np.isfinite(res[f"diverged_{k}"]).any() else "—")
+                      for k in ("mlp", "hnn")),
+                f"Diverged rollouts (|q| < 0.05 or |x| > 10³), excluded from the means from that time on")
+    i = len(hs) - 1
+    ref = Table(("RK4 on the true field at the last horizon", "ours (max over test trajectories)", "paper"),
+                (("energy drift", sci(res["ref_drift"][:, i].max()), sci(paper.KEPLER_RK4["drift"])),
+                 ("‖L(t) − L(0)‖", sci(res["ref_dL"][:, i].max()), sci(paper.KEPLER_RK4["dL"]))),
+                "Sanity check: the reference conserves energy and angular momentum")
+    tl = hs[-1]
+    ratio = {m: per[m, tl][2] for m in names}
+    claims = Claims((
+        Claim("the HNN has lower trajectory, energy and angular-momentum drift than the MLP at T = 10",
+              "per-seed ratio A/B > 1 at every seed, for all three metrics", "5.5×, 8.0×, 4.2× (means)",
+              ", ".join(f"min {ratio[m].min():.2f}" for m in ("mse", "drift", "dL")),
+              bool(all(len(ratio[m]) and ratio[m].min() > 1 for m in ratio))),
+        *(Claim(f"the HNN's {label} at T = 10 is {p:.1f}× smaller", "mean per-seed ratio within a factor 2 of the paper's",
+                f"{p:.1f} ± {ps:.1f}", f"{ratio[m].mean():.2f}", bool(p / 2 <= ratio[m].mean() <= 2 * p))
+          for m, label, (p, ps) in (("drift", "energy drift", paper.KEPLER["drift"][-1][2]),
+                                    ("dL", "angular-momentum drift", paper.KEPLER["dL"][-1][2]),
+                                    ("mse", "trajectory MSE", paper.KEPLER["mse"][-1][2]))),
+        Claim("the advantage is 'slightly smaller' than the pendulum's but well outside noise",
+              "mean per-seed energy-drift ratio at least 2 standard deviations above 1", "8.0 ± 1.0",
+              f"{ratio['drift'].mean():.2f} ± {ratio['drift'].std(ddof=1) if len(ratio['drift']) > 1 else 0:.2f}",
+              bool(len(ratio["drift"]) > 1 and ratio["drift"].mean() - 2 * ratio["drift"].std(ddof=1) > 1)),
+        Claim("RK4 on the analytic field conserves energy (~7e-12) and L (~1e-12) at T = 10",
+              "both below 1e-10", "7e-12, 1e-12",
+              f"{sci(res['ref_drift'][:, i].max())}, {sci(res['ref_dL'][:, i].max())}",
+              bool(res["ref_drift"][:, i].max() < 1e-10 and res["ref_dL"][:, i].max() < 1e-10)),
+    ))
+    values = {"kepler.drift_ratio": float(ratio["drift"].mean()), "kepler.dL_ratio": float(ratio["dL"].mean()),
+              "kepler.mse_ratio": float(ratio["mse"].mean())}
+    return Report(tables={"main": table, "diverged": div, "reference": ref}, claims=claims, values=values)

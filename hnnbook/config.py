@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 PROFILES = ("full", "quick")
 MODEL_KINDS = ("mlp", "hnn")
 ACTIVATIONS = ("tanh",)
-SYSTEMS = ("pendulum",)
+SYSTEMS = ("pendulum", "kepler")
 
 
 def _fail(cls: str, name: str, value, allowed: str):
@@ -48,6 +48,8 @@ class DataConfig:
         dt: RK4 step of the reference trajectories and of every rollout.
         ic_box: initial conditions are drawn from U([-ic_box, ic_box]^2).
         max_energy: initial conditions with H0 >= max_energy are rejected (libration: < 2).
+        r_min, r_max: Kepler only: initial radii are drawn from U[r_min, r_max].
+        speed_perturbation: Kepler only: initial speed is the circular speed times 1 ± this.
         split: train / validation / test fractions, applied by trajectory.
         seed: data seed, fixed and independent of the training seeds.
     """
@@ -60,6 +62,9 @@ class DataConfig:
     max_energy: float = 2.0
     split: tuple[float, float, float] = (0.7, 0.15, 0.15)
     seed: int = 0
+    r_min: float = 0.9
+    r_max: float = 1.4
+    speed_perturbation: float = 0.25
 
     def __post_init__(self):
         c = "DataConfig"
@@ -80,14 +85,25 @@ class DataConfig:
             _fail(c, "split", self.split, "three fractions > 0 that sum to 1")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             _fail(c, "seed", self.seed, "an integer >= 0")
+        if self.system == "kepler":
+            if not (isinstance(self.r_min, (int, float)) and self.r_min > 0):
+                _fail(c, "r_min", self.r_min, "a radius > 0 (the potential is singular at r = 0)")
+            if not (isinstance(self.r_max, (int, float)) and self.r_max >= self.r_min):
+                _fail(c, "r_max", self.r_max, f"a radius >= r_min={self.r_min}")
+            limit = math.sqrt(2) - 1
+            if not (isinstance(self.speed_perturbation, (int, float)) and 0 <= self.speed_perturbation < limit):
+                _fail(c, "speed_perturbation", self.speed_perturbation,
+                      f"0 <= value < {limit:.4f} (sqrt(2) - 1: beyond it an orbit can escape)")
         if min(self.split_counts) < 1:
             _fail(c, "n_trajectories", self.n_trajectories, "enough trajectories for one in every split")
 
     #: Fields that only matter for one system: the others are left out of its key.
-    SYSTEM_FIELDS = {"pendulum": ("ic_box", "max_energy")}
+    SYSTEM_FIELDS = {"pendulum": ("ic_box", "max_energy"), "kepler": ("r_min", "r_max", "speed_perturbation")}
 
     def ic_params(self) -> dict:
         """Keyword arguments of the system's initial-condition sampler."""
+        if self.system == "kepler":
+            return {"r_min": self.r_min, "r_max": self.r_max, "speed_perturbation": self.speed_perturbation}
         return {"box": self.ic_box, "max_energy": self.max_energy}
 
     def key_dict(self) -> dict:
@@ -244,6 +260,19 @@ def _shrink(cfg: ExperimentConfig) -> ExperimentConfig:
 def pendulum() -> ExperimentConfig:
     """The paper's main pendulum experiment (§3, §4.1-§4.5, §5): 5 seeds x {MLP, HNN}."""
     return _shrink(ExperimentConfig())
+
+
+def kepler() -> ExperimentConfig:
+    """The paper's §6 Kepler experiment: 60 near-circular orbits of T = 6, 6→128³→{6, 1} networks."""
+    cfg = ExperimentConfig(
+        name="kepler", data=DataConfig(system="kepler", n_trajectories=60, t_end=6.0),
+        models=(ModelConfig(kind="mlp", hidden=(128, 128, 128)), ModelConfig(kind="hnn", hidden=(128, 128, 128))),
+        horizons=(1.0, 2.0, 5.0, 10.0))
+    if profile() == "quick":
+        return dataclasses.replace(cfg, data=dataclasses.replace(cfg.data, n_trajectories=20, t_end=2.0),
+                                   train=dataclasses.replace(cfg.train, epochs=3), seeds=cfg.seeds[:2],
+                                   horizons=(1.0, 2.0))
+    return cfg
 
 
 def to_json(cfg) -> str:

@@ -23,7 +23,7 @@ from hnnbook import integrators, metrics, store, training
 from hnnbook.data import generate
 
 CODE = ("experiments.py", "metrics.py", "integrators/integrate.py", "integrators/rk4.py", "integrators/verlet.py",
-        "systems/pendulum.py")
+        "systems/pendulum.py", "systems/kepler.py")
 #: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
 STRIDE = 5
 
@@ -241,28 +241,6 @@ def sample_efficiency(cfg: C.SweepConfig | None = None, *, root: Path | None = N
                                              [t.meta["key"] for t in trained], compute, root))
 
 
-EXPERIMENTS = {"pendulum": (C.pendulum, lambda c: experiment_jobs(c), pendulum),
-               "sample_efficiency": (C.sample_efficiency, sample_efficiency_jobs, sample_efficiency)}
-
-
-def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:
-    """Every artifact the named experiments (default: all) need now: ``(experiment, label, path, key)``.
-
-    Keys are computed from configs and code alone, so this trains nothing.
-    """
-    out = []
-    for name in names or EXPERIMENTS:
-        preset, jobs, _ = EXPERIMENTS[name]
-        cfg = preset()
-        js = jobs(cfg)
-        keys = []
-        for j in js:
-            path, key = j.location(root)
-            out.append((name, j.label, path, key))
-            keys.append(key)
-        path, key = result_location(name, C.to_json(cfg), keys, root)
-        out.append((name, f"{name} results", path, key))
-    return out
 
 
 def compute_cost(cfg: C.ExperimentConfig | None = None, *, calls: int = 10_000, warmup: int = 1_000,
@@ -289,3 +267,85 @@ def compute_cost(cfg: C.ExperimentConfig | None = None, *, calls: int = 10_000, 
         "names": np.array([p.name for p in ps]), "evals": np.array([p.evals_per_step for p in ps]),
         "paper_us": np.array([np.nan if p.paper_us is None else p.paper_us for p in ps]),
         "single_s": np.stack(single), "batched_s": np.stack(batched), "batch": np.array([len(x0)])})
+
+
+#: A Kepler rollout closer than this to the origin, or with a coordinate beyond 1e3, has diverged.
+KEPLER_R_MIN = 0.05
+
+
+def kepler(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+    """The paper's §6 Kepler experiment: 5 seeds x {MLP, HNN}, RK4 rollouts to T = 10.
+
+    Returns arrays (S seeds, N test trajectories, H horizons): ``horizons``; ``ref_drift``,
+    ``ref_dL`` (N, H) for RK4 on the true field; per model ``k``: ``mse_k``, ``drift_k``,
+    ``dL_k`` (S, N, H), NaN where that rollout had diverged by then, ``diverged_k`` (S, N), the
+    time of divergence (inf: never); ``test_mse`` (M, S); ``t_fig``, ``states_ref`` (K, N, 6),
+    ``states_k`` (K, N, 6) for the first seed, and ``energy_k``, ``L_k`` along them.
+
+    Paper: §6, Table 7, Figure 9.
+    """
+    cfg = cfg or C.kepler()
+    jobs = experiment_jobs(cfg)
+    trained = [j.run(root, progress) for j in jobs]
+
+    def compute():
+        data = generate(cfg.data)
+        system, dt = data.system, cfg.data.dt
+        x0 = data.initial_conditions("test")
+        idx = metrics.horizon_indices(cfg.horizons, dt)
+        ref = rollout(system, x0, cfg.t_max, dt)
+        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        ang = lambda s: system.angular_momentum(torch.from_numpy(s)).numpy()  # noqa: E731
+        out = {"horizons": np.array(cfg.horizons), "ref_drift": metrics.max_energy_drift(energy(ref), idx),
+               "ref_dL": metrics.max_vector_drift(ang(ref), idx), "t_fig": np.arange(len(ref))[::STRIDE] * dt,
+               "states_ref": ref[::STRIDE], "energy_ref": energy(ref)[::STRIDE], "L_ref": ang(ref)[::STRIDE]}
+        by = {(t.meta["kind"], t.meta["seed"]): t for t in trained}
+        x_te, y_te = data.pairs("test")
+        test_mse = []
+        for m in cfg.models:
+            k = m.kind
+            acc = {n: [] for n in ("mse", "drift", "dL", "diverged")}
+            for si, s in enumerate(cfg.seeds):
+                with np.errstate(all="ignore"):
+                    traj = rollout(by[k, s].model, x0, cfg.t_max, dt)
+                    first = metrics.divergence_index(traj, r_min=KEPLER_R_MIN)
+                    e, L = energy(traj), ang(traj)
+                    acc["mse"].append(metrics.mask_diverged(metrics.trajectory_mse(traj, ref, idx), first, idx))
+                    acc["drift"].append(metrics.mask_diverged(metrics.max_energy_drift(e, idx), first, idx))
+                    acc["dL"].append(metrics.mask_diverged(metrics.max_vector_drift(L, idx), first, idx))
+                acc["diverged"].append(np.where(first < len(traj), first * dt, np.inf))
+                if si == 0:
+                    out |= {f"states_{k}": traj[::STRIDE], f"energy_{k}": e[::STRIDE], f"L_{k}": L[::STRIDE]}
+            out |= {f"{n}_{k}": np.stack(v) for n, v in acc.items()}
+            with torch.no_grad():
+                test_mse.append([training.mse(by[k, s].model.vector_field(x_te), y_te) for s in cfg.seeds])
+        out["test_mse"] = np.array(test_mse)
+        return out
+
+    return Result(config=cfg, arrays=_cached("kepler", C.to_json(cfg), [t.meta["key"] for t in trained],
+                                             compute, root))
+
+
+EXPERIMENTS = {"pendulum": (C.pendulum, experiment_jobs, pendulum),
+               "sample_efficiency": (C.sample_efficiency, sample_efficiency_jobs, sample_efficiency),
+               "kepler": (C.kepler, experiment_jobs, kepler)}
+
+
+def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:
+    """Every artifact the named experiments (default: all) need now: ``(experiment, label, path, key)``.
+
+    Keys are computed from configs and code alone, so this trains nothing.
+    """
+    out = []
+    for name in names or EXPERIMENTS:
+        preset, jobs, _ = EXPERIMENTS[name]
+        cfg = preset()
+        js = jobs(cfg)
+        keys = []
+        for j in js:
+            path, key = j.location(root)
+            out.append((name, j.label, path, key))
+            keys.append(key)
+        path, key = result_location(name, C.to_json(cfg), keys, root)
+        out.append((name, f"{name} results", path, key))
+    return out

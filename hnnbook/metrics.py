@@ -58,3 +58,38 @@ def cv(a: np.ndarray, axis: int = 0) -> np.ndarray:
     """Coefficient of variation σ/μ across ``axis``."""
     m, s = mean_std(a, axis)
     return s / m
+
+
+def divergence_index(states: np.ndarray, *, bound: float = 1e3, r_min: float | None = None) -> np.ndarray:
+    """First step at which each rollout has diverged, or ``n_points`` if it never does.
+
+    Diverged: a non-finite state, a state with ``max |x_i| > bound``, or (for a singular
+    potential) a configuration closer than ``r_min`` to the origin.
+
+    Args:
+        states: shape ``(n_points, n_traj, 2*dim)``.
+
+    Returns:
+        Integer array of shape ``(n_traj,)``.
+    """
+    bad = ~np.isfinite(states).all(-1)
+    with np.errstate(invalid="ignore"):
+        bad |= np.abs(np.nan_to_num(states, nan=np.inf)).max(-1) > bound
+        if r_min is not None:
+            d = states.shape[-1] // 2
+            bad |= np.linalg.norm(np.nan_to_num(states[..., :d], nan=0.0), axis=-1) < r_min
+    first = np.where(bad.any(0), bad.argmax(0), states.shape[0])
+    return first
+
+
+def max_vector_drift(values: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``max_{t <= T} ||v(t) - v(0)||`` per trajectory and horizon, for ``values (n_points, n_traj, k)``."""
+    d = np.linalg.norm(values - values[:1], axis=-1)
+    return np.maximum.accumulate(d, axis=0)[idx].T
+
+
+def mask_diverged(metric: np.ndarray, first: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """NaN where a trajectory had diverged at or before a horizon: ``metric (n_traj, H)``."""
+    out = metric.astype(float).copy()
+    out[first[:, None] <= idx[None, :]] = np.nan
+    return out

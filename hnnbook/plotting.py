@@ -206,3 +206,33 @@ def sample_efficiency(res):
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def kepler_orbit(res, trajectory: int = 0):
+    """3D orbit of one test trajectory (first seed): truth, MLP, HNN, the central mass (paper Fig. 9a)."""
+    fig = plt.figure(figsize=(5, 4.4))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*res["states_ref"][:, trajectory, :3].T, color="black", lw=2, alpha=0.5, label=LABELS["rk4_truth"])
+    for k in ("mlp", "hnn"):
+        ax.plot(*res[f"states_{k}"][:, trajectory, :3].T, color=COLORS[k], lw=1, label=LABELS[k])
+    ax.scatter([0], [0], [0], color="gold", s=60, edgecolor="black", label="central mass")
+    ax.set(xlabel="x", ylabel="y", zlabel="z", title=f"Orbit to T = {res['t_fig'][-1]:g}")
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return fig
+
+
+def kepler_conservation(res, trajectory: int = 0):
+    """|H(t) − H(0)| and ‖L(t) − L(0)‖ on a log scale for one test trajectory (paper Fig. 9b)."""
+    t = res["t_fig"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.5, 3.2))
+    for k in ("ref", "mlp", "hnn"):
+        e, L = res[f"energy_{k}"][:, trajectory], res[f"L_{k}"][:, trajectory]
+        c, lab = (COLORS["rk4_truth"], LABELS["rk4_truth"]) if k == "ref" else (COLORS[k], LABELS[k])
+        a1.plot(t[1:], np.abs(e[1:] - e[0]) + 1e-18, color=c, label=lab)
+        a2.plot(t[1:], np.linalg.norm(L[1:] - L[0], axis=-1) + 1e-18, color=c)
+    a1.set(yscale="log", xlabel="t", ylabel="|H(t) − H(0)|", title="Energy drift")
+    a2.set(yscale="log", xlabel="t", ylabel="‖L(t) − L(0)‖", title="Angular-momentum drift")
+    a1.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

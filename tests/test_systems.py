@@ -1,6 +1,7 @@
 """hnnbook.systems: the pendulum's Hamiltonian, field and separable split."""
 
 import numpy as np
+import pytest
 import torch
 
 from hnnbook import systems
@@ -39,3 +40,46 @@ def test_registry_rejects_unknown_system():
     import pytest
     with pytest.raises(ValueError, match="pendulum"):
         systems.get("double_pendulum")
+
+
+K = systems.Kepler()
+
+
+def test_kepler_field_is_symplectic_gradient_of_h():
+    """The Kepler field equals J∇H computed by autograd."""
+    x = torch.tensor(K.sample_initial_conditions(20, np.random.default_rng(0)), requires_grad=True)
+    (g,) = torch.autograd.grad(K.hamiltonian(x).sum(), x)
+    assert torch.allclose(K.vector_field(x.detach()), torch.cat([g[:, 3:], -g[:, :3]], 1), atol=1e-13)
+
+
+def test_kepler_true_flow_conserves_angular_momentum_and_energy():
+    """RK4 on the true field keeps L = q x p and H to < 1e-7 over T = 10 (RK4 conserves neither
+    exactly; the error is largest on the most eccentric sampled orbits, perihelion near r = 0.35)."""
+    from hnnbook import integrators as I
+    x0 = torch.from_numpy(K.sample_initial_conditions(10, np.random.default_rng(1)))
+    traj = I.integrate(K, x0, dt=1e-2, n_steps=1000, method=I.RK4_METHOD)
+    L = K.angular_momentum(traj)
+    h = K.hamiltonian(traj)
+    assert float((L - L[0]).norm(dim=-1).max()) < 1e-7
+    assert float((h - h[0]).abs().max()) < 1e-7
+
+
+def test_kepler_initial_conditions_bound_and_perpendicular():
+    """Sampled orbits have r0 in range, p0 ⟂ q0, speed within ±25 % of circular, and H < 0 (bound)."""
+    x = K.sample_initial_conditions(2000, np.random.default_rng(2), r_min=0.9, r_max=1.4, speed_perturbation=0.25)
+    q, p = x[:, :3], x[:, 3:]
+    r, v = np.linalg.norm(q, axis=1), np.linalg.norm(p, axis=1)
+    assert np.all((r >= 0.9) & (r <= 1.4))
+    assert np.abs((q * p).sum(1)).max() < 1e-12
+    assert np.all(np.abs(v / np.sqrt(1 / r) - 1) <= 0.25 + 1e-12)
+    assert np.all(0.5 * v ** 2 - 1 / r < 0)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(r_min=0.0), "r_min"), (dict(r_min=1.5, r_max=1.0), "r_min"),
+    (dict(speed_perturbation=0.5), "speed_perturbation"), (dict(speed_perturbation=-0.1), "speed_perturbation"),
+])
+def test_kepler_sampler_refuses_bad_settings(kw, match):
+    """A non-positive radius, an empty range or a perturbation that can reach escape is refused."""
+    with pytest.raises(ValueError, match=match):
+        K.sample_initial_conditions(5, np.random.default_rng(0), **kw)

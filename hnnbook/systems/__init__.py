@@ -7,14 +7,15 @@ and ``grad_potential(q)``. One module per system, so a change to one does not in
 stored results of another.
 """
 
+from hnnbook.systems.kepler import Kepler
 from hnnbook.systems.pendulum import Pendulum
 
-__all__ = ["Pendulum", "get"]
+__all__ = ["Kepler", "Pendulum", "get"]
 
 
 def get(name: str):
     """The system registered under ``name``."""
-    systems = {"pendulum": Pendulum}
+    systems = {"pendulum": Pendulum, "kepler": Kepler}
     if name not in systems:
         raise ValueError(f"system={name!r} is invalid: allowed one of {tuple(systems)}")
     return systems[name]()
