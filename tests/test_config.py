@@ -1,0 +1,119 @@
+"""hnnbook.config: every constrained field refuses bad input with a ValueError naming it.
+
+The table below is the list of bad inputs tried; each must raise ``ValueError`` whose message
+names the field (and so the allowed values), never a traceback from inside torch.
+"""
+
+import dataclasses
+
+import pytest
+
+from hnnbook import config as C
+
+BAD = [
+    # (config class, field, bad value, text the message must contain)
+    (C.DataConfig, "system", "double_pendulum", "DataConfig.system"),
+    (C.DataConfig, "n_trajectories", 2, "DataConfig.n_trajectories"),
+    (C.DataConfig, "n_trajectories", 10.5, "DataConfig.n_trajectories"),
+    (C.DataConfig, "t_end", 0.0, "DataConfig.t_end"),
+    (C.DataConfig, "t_end", float("nan"), "DataConfig.t_end"),
+    (C.DataConfig, "dt", 0.0, "DataConfig.dt"),
+    (C.DataConfig, "dt", -1e-2, "DataConfig.dt"),
+    (C.DataConfig, "dt", 20.0, "DataConfig.dt"),
+    (C.DataConfig, "max_energy", 2.5, "H = 2"),
+    (C.DataConfig, "split", (0.5, 0.5, 0.5), "DataConfig.split"),
+    (C.DataConfig, "split", (0.7, 0.3), "DataConfig.split"),
+    (C.DataConfig, "seed", -1, "DataConfig.seed"),
+    (C.ModelConfig, "kind", "cnn", "ModelConfig.kind"),
+    (C.ModelConfig, "hidden", (64, 0), "ModelConfig.hidden"),
+    (C.ModelConfig, "hidden", [64, 64], "ModelConfig.hidden"),
+    (C.ModelConfig, "activation", "relu", "ModelConfig.activation"),
+    (C.TrainConfig, "epochs", 0, "TrainConfig.epochs"),
+    (C.TrainConfig, "batch_size", 0, "TrainConfig.batch_size"),
+    (C.TrainConfig, "lr", -1e-3, "TrainConfig.lr"),
+    (C.TrainConfig, "beta1", 1.0, "TrainConfig.beta1"),
+    (C.TrainConfig, "beta2", -0.1, "TrainConfig.beta2"),
+    (C.TrainConfig, "eps", 0.0, "TrainConfig.eps"),
+    (C.TrainConfig, "seed", -5, "TrainConfig.seed"),
+    (C.TrainConfig, "seed", True, "TrainConfig.seed"),
+    (C.TrainConfig, "n_train_trajectories", 0, "TrainConfig.n_train_trajectories"),
+    (C.TrainConfig, "threads", 0, "TrainConfig.threads"),
+    (C.ExperimentConfig, "seeds", (), "ExperimentConfig.seeds"),
+    (C.ExperimentConfig, "seeds", (42, 42), "ExperimentConfig.seeds"),
+    (C.ExperimentConfig, "horizons", (5.0, 2.0), "ExperimentConfig.horizons"),
+    (C.ExperimentConfig, "horizons", (2.005,), "ExperimentConfig.horizons"),
+    (C.ExperimentConfig, "name", "a b", "ExperimentConfig.name"),
+]
+
+KEPLER_BAD = [
+    ("r_min", 0.0, "DataConfig.r_min"), ("r_min", -1.0, "DataConfig.r_min"),
+    ("r_max", 0.5, "DataConfig.r_max"), ("speed_perturbation", 0.5, "DataConfig.speed_perturbation"),
+    ("speed_perturbation", -0.1, "DataConfig.speed_perturbation"),
+]
+
+
+def _kwargs(cls):
+    return {"kind": "mlp"} if cls is C.ModelConfig else {}
+
+
+@pytest.mark.parametrize("cls, name, value, text", BAD, ids=lambda v: str(v) if not isinstance(v, type) else v.__name__)
+def test_bad_field_raises_value_error_naming_it(cls, name, value, text):
+    """Each bad value raises ValueError naming the field, the value and what is allowed."""
+    with pytest.raises(ValueError, match="allowed") as err:
+        cls(**{**_kwargs(cls), name: value})
+    assert text in str(err.value) and repr(value) in str(err.value)
+
+
+@pytest.mark.parametrize("name, value, text", KEPLER_BAD)
+def test_bad_kepler_setting(name, value, text):
+    """Kepler radii and perturbations that are singular or unbound are refused."""
+    with pytest.raises(ValueError, match="allowed") as err:
+        C.DataConfig(system="kepler", **{name: value})
+    assert text in str(err.value)
+
+
+def test_budget_beyond_training_split_refused():
+    """A training budget larger than the training split names the field and the limit."""
+    with pytest.raises(ValueError, match="at most the 70"):
+        C.ExperimentConfig(train=C.TrainConfig(n_train_trajectories=71))
+    with pytest.raises(ValueError, match="SweepConfig.budgets"):
+        C.SweepConfig(budgets=(8, 100))
+
+
+def test_configs_are_frozen_values():
+    """Configs are immutable and compare by value; replace() validates again."""
+    cfg = C.pendulum()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.seeds = (1,)
+    assert C.pendulum() == cfg
+    with pytest.raises(ValueError, match="TrainConfig.epochs"):
+        dataclasses.replace(cfg.train, epochs=-1)
+
+
+def test_full_profile_is_the_paper_protocol(monkeypatch):
+    """The default profile is the paper's: 100 trajectories, 300 epochs, batch 512, seeds 42-46."""
+    monkeypatch.delenv("HNNBOOK_PROFILE", raising=False)
+    cfg = C.pendulum()
+    assert (cfg.data.n_trajectories, cfg.train.epochs, cfg.train.batch_size, cfg.seeds) == (100, 300, 512,
+                                                                                          (42, 43, 44, 45, 46))
+    assert cfg.horizons == (2.0, 5.0, 10.0, 20.0, 50.0, 100.0)
+    monkeypatch.setenv("HNNBOOK_PROFILE", "huge")
+    with pytest.raises(ValueError, match="HNNBOOK_PROFILE"):
+        C.pendulum()
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["reproduce", "nope"], "unknown experiment 'nope'"),
+    (["reproduce", "--jobs", "0"], "--jobs=0"),
+    (["reproduce", "--jobs", "x"], "invalid int value"),
+    (["notebooks", "99_nothing"], "unknown chapter '99_nothing'"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
+    """Bad CLI arguments exit with code 2 and a readable message, not a traceback."""
+    from hnnbook.cli import main
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert text in err and "Traceback" not in err
