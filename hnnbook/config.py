@@ -18,9 +18,10 @@ import os
 from dataclasses import dataclass, field
 
 PROFILES = ("full", "quick")
-MODEL_KINDS = ("mlp", "hnn")
+MODEL_KINDS = ("mlp", "hnn", "separable_hnn")
 ACTIVATIONS = ("tanh",)
-SYSTEMS = ("pendulum", "kepler")
+SYSTEMS = ("pendulum", "kepler", "henon_heiles")
+DEVICES = ("cpu", "cuda")
 
 
 def _fail(cls: str, name: str, value, allowed: str):
@@ -50,6 +51,7 @@ class DataConfig:
         max_energy: initial conditions with H0 >= max_energy are rejected (libration: < 2).
         r_min, r_max: Kepler only: initial radii are drawn from U[r_min, r_max].
         speed_perturbation: Kepler only: initial speed is the circular speed times 1 ± this.
+        e_min, e_max: Hénon-Heiles only: initial energies are drawn from U[e_min, e_max] (< 1/6).
         split: train / validation / test fractions, applied by trajectory.
         seed: data seed, fixed and independent of the training seeds.
     """
@@ -65,6 +67,8 @@ class DataConfig:
     r_min: float = 0.9
     r_max: float = 1.4
     speed_perturbation: float = 0.25
+    e_min: float = 0.05
+    e_max: float = 0.16
 
     def __post_init__(self):
         c = "DataConfig"
@@ -94,16 +98,26 @@ class DataConfig:
             if not (isinstance(self.speed_perturbation, (int, float)) and 0 <= self.speed_perturbation < limit):
                 _fail(c, "speed_perturbation", self.speed_perturbation,
                       f"0 <= value < {limit:.4f} (sqrt(2) - 1: beyond it an orbit can escape)")
+        if self.system == "henon_heiles":
+            for name in ("e_min", "e_max"):
+                v = getattr(self, name)
+                if not (isinstance(v, (int, float)) and 0 < v < 1 / 6):
+                    _fail(c, name, v, "an energy in (0, 1/6): the Hénon-Heiles escape energy is 1/6")
+            if self.e_max < self.e_min:
+                _fail(c, "e_max", self.e_max, f"an energy >= e_min={self.e_min}")
         if min(self.split_counts) < 1:
             _fail(c, "n_trajectories", self.n_trajectories, "enough trajectories for one in every split")
 
     #: Fields that only matter for one system: the others are left out of its key.
-    SYSTEM_FIELDS = {"pendulum": ("ic_box", "max_energy"), "kepler": ("r_min", "r_max", "speed_perturbation")}
+    SYSTEM_FIELDS = {"pendulum": ("ic_box", "max_energy"), "kepler": ("r_min", "r_max", "speed_perturbation"),
+                     "henon_heiles": ("e_min", "e_max")}
 
     def ic_params(self) -> dict:
         """Keyword arguments of the system's initial-condition sampler."""
         if self.system == "kepler":
             return {"r_min": self.r_min, "r_max": self.r_max, "speed_perturbation": self.speed_perturbation}
+        if self.system == "henon_heiles":
+            return {"e_min": self.e_min, "e_max": self.e_max}
         return {"box": self.ic_box, "max_energy": self.max_energy}
 
     def key_dict(self) -> dict:
@@ -130,7 +144,8 @@ class ModelConfig:
     """One architecture (paper §3.2).
 
     Attributes:
-        kind: ``"mlp"`` (Model A: predicts the vector field) or ``"hnn"`` (Model B: predicts Ĥ).
+        kind: ``"mlp"`` (Model A: predicts the vector field), ``"hnn"`` (Model B: predicts Ĥ) or
+            ``"separable_hnn"`` (Ĥ = T̂(p) + V̂(q), two networks).
         hidden: widths of the hidden layers.
         activation: hidden-layer nonlinearity.
     """
@@ -161,6 +176,8 @@ class TrainConfig:
         seed: training seed; seeds the weight initialisation and the batch order.
         n_train_trajectories: use only the first N training trajectories (None: all of them).
         threads: torch threads used while training; fixed so results are bit-reproducible.
+        device: ``"cpu"`` (the book's results) or ``"cuda"`` (optional; never required). A CUDA
+            result is a different result: the device is part of every stored model's key.
     """
 
     epochs: int = 300
@@ -172,6 +189,7 @@ class TrainConfig:
     seed: int = 42
     n_train_trajectories: int | None = None
     threads: int = 1
+    device: str = "cpu"
 
     def __post_init__(self):
         c = "TrainConfig"
@@ -188,6 +206,8 @@ class TrainConfig:
         if self.n_train_trajectories is not None:
             _positive_int(c, "n_train_trajectories", self.n_train_trajectories)
         _positive_int(c, "threads", self.threads)
+        if self.device not in DEVICES:
+            _fail(c, "device", self.device, f"one of {DEVICES}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -273,6 +293,25 @@ def kepler() -> ExperimentConfig:
                                    train=dataclasses.replace(cfg.train, epochs=3), seeds=cfg.seeds[:2],
                                    horizons=(1.0, 2.0))
     return cfg
+
+
+SEPARABLE = ModelConfig(kind="separable_hnn", hidden=(45, 45, 45))
+
+
+def separable() -> ExperimentConfig:
+    """The separable HNN on the pendulum protocol (future work (a)): 5 seeds, 45-wide twin networks
+    (8,552 parameters, 0.3 % below the generic HNN's 8,577)."""
+    return _shrink(ExperimentConfig(name="separable", models=(SEPARABLE,)))
+
+
+def henon_heiles() -> ExperimentConfig:
+    """Hénon-Heiles under the pendulum protocol (future work (c)): MLP vs HNN vs separable HNN.
+
+    MLP 4→64³→4 (8,900 parameters), HNN 4→64³→1 (8,705), separable 2 x (2→45³→1) (8,642).
+    """
+    return _shrink(ExperimentConfig(
+        name="henon_heiles", data=DataConfig(system="henon_heiles"),
+        models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
 
 
 def to_json(cfg) -> str:

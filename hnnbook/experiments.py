@@ -23,7 +23,7 @@ from hnnbook import integrators, metrics, store, training
 from hnnbook.data import generate
 
 CODE = ("experiments.py", "metrics.py", "integrators/integrate.py", "integrators/rk4.py", "integrators/verlet.py",
-        "systems/pendulum.py", "systems/kepler.py")
+        "integrators/implicit_midpoint.py", "systems/pendulum.py", "systems/kepler.py", "systems/henon_heiles.py")
 #: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
 STRIDE = 5
 
@@ -326,9 +326,140 @@ def kepler(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, p
                                              compute, root))
 
 
+def separable(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+    """Train the separable HNN on the pendulum protocol (future work (a)); its rollouts are
+    evaluated in :func:`integrator_grid`. Returns ``val_mse``, ``test_mse`` (1, S), ``history``."""
+    cfg = cfg or C.separable()
+    trained = [j.run(root, progress) for j in experiment_jobs(cfg)]
+
+    def compute():
+        data = generate(cfg.data)
+        x_te, y_te = data.pairs("test")
+        with torch.no_grad():
+            test = [[training.mse(t.model.vector_field(x_te), y_te) for t in trained]]
+        return {"val_mse": np.array([[t.best_val for t in trained]]), "test_mse": np.array(test),
+                "history": np.array([[t.history for t in trained]])}
+
+    return Result(config=cfg, arrays=_cached("separable", C.to_json(cfg), [t.meta["key"] for t in trained],
+                                             compute, root))
+
+
+#: The model x integrator grid (rows x columns); Verlet runs as the diagnostic on non-separable fields.
+GRID_METHODS = {"rk4": integrators.RK4_METHOD, "verlet": integrators.VERLET,
+                "implicit_midpoint": integrators.ImplicitMidpoint()}
+
+
+def integrator_grid(main: C.ExperimentConfig | None = None, sep: C.ExperimentConfig | None = None, *,
+                    root: Path | None = None, progress=None) -> Result:
+    """Every model {MLP, HNN, separable HNN} under every integrator {RK4, velocity Verlet, implicit
+    midpoint} on the pendulum test set (future work (a)-(b), the grid of issue 5).
+
+    Returns arrays: ``rows``, ``cols``, ``horizons``; ``drift`` and ``mse`` (R, C, S, N, H);
+    ``symplectic (R, C)`` (the rollout is a symplectic map of the model's Hamiltonian);
+    ``diagnostic (R, C)`` (Verlet on a non-separable field); ``evals (R, C)`` field
+    evaluations per step; ``energy (R, C, K)`` seed-0 mean running drift for figures.
+    """
+    main, sep = main or C.pendulum(), sep or C.separable()
+    if main.seeds != sep.seeds or main.data != sep.data:
+        raise ValueError("integrator_grid needs the main and separable experiments on the same data and seeds")
+    trained = [j.run(root, progress) for j in experiment_jobs(main) + experiment_jobs(sep)]
+    by = {(t.meta["kind"], t.meta["seed"]): t.model for t in trained}
+    rows = [m.kind for m in main.models] + [m.kind for m in sep.models]
+
+    def compute():
+        data = generate(main.data)
+        system, dt = data.system, main.data.dt
+        x0 = data.initial_conditions("test")
+        idx = metrics.horizon_indices(main.horizons, dt)
+        ref = rollout(system, x0, main.t_max, dt)
+        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        R, K = len(rows), len(GRID_METHODS)
+        drift = np.empty((R, K, len(main.seeds), len(x0), len(idx)))
+        mse = np.empty_like(drift)
+        curve = np.empty((R, K, (len(ref) - 1) // STRIDE + 1))
+        symp, diag, evals = np.zeros((R, K), bool), np.zeros((R, K), bool), np.zeros((R, K))
+        for r, kind in enumerate(rows):
+            for c, (name, method) in enumerate(GRID_METHODS.items()):
+                for si, s in enumerate(main.seeds):
+                    model = by[kind, s]
+                    m = method
+                    if name == "verlet" and not model.separable:
+                        m, diag[r, c] = integrators.VERLET_DIAGNOSTIC, True
+                    if name == "implicit_midpoint":
+                        m = integrators.ImplicitMidpoint()
+                    traj = rollout(model, x0, main.t_max, dt, m)
+                    e = energy(traj)
+                    drift[r, c, si] = metrics.max_energy_drift(e, idx)
+                    mse[r, c, si] = metrics.trajectory_mse(traj, ref, idx)
+                    if si == 0:
+                        curve[r, c] = np.maximum.accumulate(np.abs(e - e[:1]), 0).mean(1)[::STRIDE]
+                        evals[r, c] = m.evals_per_step
+                hamiltonian = kind != "mlp"
+                symp[r, c] = hamiltonian and (name == "implicit_midpoint" or (name == "verlet" and not diag[r, c]))
+        return {"rows": np.array(rows), "cols": np.array(list(GRID_METHODS)), "horizons": np.array(main.horizons),
+                "drift": drift, "mse": mse, "symplectic": symp, "diagnostic": diag, "evals": evals,
+                "curve": curve, "t_fig": np.arange(len(ref))[::STRIDE] * dt}
+
+    cfg_json = json.dumps({"main": C.to_dict(main), "separable": C.to_dict(sep)}, sort_keys=True)
+    return Result(config=(main, sep), arrays=_cached("integrator_grid", cfg_json, [t.meta["key"] for t in trained],
+                                                     compute, root))
+
+
+def henon_heiles(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None,
+                 threshold: float = 0.1, perturbation: float = 1e-8) -> Result:
+    """Hénon-Heiles: MLP vs HNN vs separable HNN under RK4 (and the separable one under Verlet).
+
+    Besides drift and trajectory MSE: the valid-prediction time (first time ``||x̂ - x|| >
+    threshold``) of each rollout, against the same time for the *true* system started
+    ``perturbation`` away (its own sensitivity); and seed-0 Poincaré sections x = 0, px > 0.
+
+    Returns arrays: ``horizons``, ``h0 (N,)``, per rollout ``r``: ``drift_r``, ``mse_r`` (S, N, H),
+    ``valid_r`` (S, N); ``valid_true (N,)``; ``section_ref`` and ``section_r`` as (y, py)
+    points of the first test trajectory (``(n, 2)``, seed 0).
+    """
+    cfg = cfg or C.henon_heiles()
+    trained = [j.run(root, progress) for j in experiment_jobs(cfg)]
+    by = {(t.meta["kind"], t.meta["seed"]): t.model for t in trained}
+
+    def compute():
+        data = generate(cfg.data)
+        system, dt = data.system, cfg.data.dt
+        x0 = data.initial_conditions("test")
+        idx = metrics.horizon_indices(cfg.horizons, dt)
+        ref = rollout(system, x0, cfg.t_max, dt)
+        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        rng = np.random.default_rng(cfg.data.seed)
+        d = rng.normal(size=x0.shape)
+        x0p = x0 + torch.from_numpy(perturbation * d / np.linalg.norm(d, axis=1, keepdims=True))
+        out = {"horizons": np.array(cfg.horizons), "h0": energy(ref[0]), "t_fig": np.arange(len(ref))[::STRIDE] * dt,
+               "valid_true": metrics.valid_time(rollout(system, x0p, cfg.t_max, dt), ref, threshold, dt),
+               "section_ref": metrics.poincare_section(ref[:, 0]), "ref_drift": metrics.max_energy_drift(energy(ref), idx)}
+        runs = [(m.kind, m.kind, integrators.RK4_METHOD) for m in cfg.models]
+        runs += [(f"{m.kind}_verlet", m.kind, integrators.VERLET) for m in cfg.models if m.kind == "separable_hnn"]
+        for label, kind, method in runs:
+            acc = {"drift": [], "mse": [], "valid": []}
+            for si, s in enumerate(cfg.seeds):
+                with np.errstate(all="ignore"):
+                    traj = rollout(by[kind, s], x0, cfg.t_max, dt, method)
+                first = metrics.divergence_index(traj)
+                acc["drift"].append(metrics.mask_diverged(metrics.max_energy_drift(energy(traj), idx), first, idx))
+                acc["mse"].append(metrics.mask_diverged(metrics.trajectory_mse(traj, ref, idx), first, idx))
+                acc["valid"].append(metrics.valid_time(traj, ref, threshold, dt))
+                if si == 0:
+                    out[f"section_{label}"] = metrics.poincare_section(traj[:, 0])
+                    out[f"energy_{label}"] = np.maximum.accumulate(np.abs(energy(traj) - energy(traj)[:1]), 0)[::STRIDE]
+            out |= {f"{n}_{label}": np.stack(v) for n, v in acc.items()}
+        return out
+
+    return Result(config=cfg, arrays=_cached("henon_heiles", C.to_json(cfg), [t.meta["key"] for t in trained],
+                                             compute, root))
+
+
 EXPERIMENTS = {"pendulum": (C.pendulum, experiment_jobs, pendulum),
                "sample_efficiency": (C.sample_efficiency, sample_efficiency_jobs, sample_efficiency),
-               "kepler": (C.kepler, experiment_jobs, kepler)}
+               "kepler": (C.kepler, experiment_jobs, kepler),
+               "separable": (C.separable, experiment_jobs, separable),
+               "henon_heiles": (C.henon_heiles, experiment_jobs, henon_heiles)}
 
 
 def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:

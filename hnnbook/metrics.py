@@ -93,3 +93,26 @@ def mask_diverged(metric: np.ndarray, first: np.ndarray, idx: np.ndarray) -> np.
     out = metric.astype(float).copy()
     out[first[:, None] <= idx[None, :]] = np.nan
     return out
+
+
+def valid_time(pred: np.ndarray, ref: np.ndarray, threshold: float, dt: float) -> np.ndarray:
+    """First time ``||x̂(t) - x(t)|| > threshold`` per trajectory (the whole span if never).
+
+    Args:
+        pred, ref: shape ``(n_points, n_traj, 2*dim)``.
+    """
+    err = np.linalg.norm(np.nan_to_num(pred - ref, nan=np.inf), axis=-1)
+    over = err > threshold
+    first = np.where(over.any(0), over.argmax(0), len(pred) - 1)
+    return first * dt
+
+
+def poincare_section(traj: np.ndarray) -> np.ndarray:
+    """Crossings of x = 0 with px > 0 for a 2-DOF trajectory ``(n_points, 4)``, as (y, py) points
+    (linear interpolation between the samples either side of each crossing)."""
+    x = traj[:, 0]
+    hit = (x[:-1] < 0) & (x[1:] >= 0) & (traj[:-1, 2] > 0)
+    i = np.nonzero(hit)[0]
+    w = (-x[i] / (x[i + 1] - x[i]))[:, None]
+    pts = (1 - w) * traj[i] + w * traj[i + 1]
+    return pts[:, [1, 3]]

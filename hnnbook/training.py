@@ -25,9 +25,12 @@ from hnnbook import models, store
 from hnnbook.data import Dataset, generate
 from hnnbook.models import kernels
 
-#: Source files a trained model depends on (besides the system's own module).
+#: Source files a trained model depends on (besides the system's and the model kind's own module).
 #: Registries (``__init__.py``) are left out: adding a system or a model kind changes no result.
 CODE = ("training.py", "data.py", "integrators/integrate.py", "integrators/rk4.py", "models/network.py", "models/kernels.py")
+
+
+MODEL_MODULES = {"mlp": "models/mlp.py", "hnn": "models/hnn.py", "separable_hnn": "models/separable.py"}
 
 
 class TrainingDiverged(RuntimeError):
@@ -66,13 +69,6 @@ def torch_threads(n: int):
         torch.set_num_threads(old)
 
 
-def _loss_fn(kind: str, dim: int):
-    if kind == "mlp":
-        return kernels.mlp_loss_and_grad, lambda p, x: kernels.mlp_forward(p, x)
-    return (lambda p, g, x, y: kernels.hnn_loss_and_grad(p, g, x, y, dim),
-            lambda p, x: kernels.hnn_forward(p, x, dim))
-
-
 def mse(pred: torch.Tensor, target: torch.Tensor) -> float:
     """Mean over samples of the squared Euclidean error (paper §3.2 loss)."""
     r = pred - target
@@ -96,24 +92,27 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
     """
     t0 = time.perf_counter()
     system = data.system
+    if train_cfg.device == "cuda" and not torch.cuda.is_available():
+        raise ValueError("TrainConfig.device='cuda' is invalid here: no CUDA device is available; allowed 'cpu'")
+    dev = torch.device(train_cfg.device)
     with torch_threads(train_cfg.threads):
         gen = torch.Generator().manual_seed(train_cfg.seed)
         model = models.build(model_cfg, system.dim, generator=gen)
-        sizes = tuple(models.widths(model.net))
-        theta = torch.cat([p.detach().reshape(-1) for p in model.net.parameters()])
+        shapes = [tuple(p.shape) for p in model.parameters()]
+        theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).to(dev)
         grad = torch.zeros_like(theta)
         m, v = torch.zeros_like(theta), torch.zeros_like(theta)
-        params, grads = kernels.views(theta, sizes), kernels.views(grad, sizes)
-        loss_and_grad, forward = _loss_fn(model_cfg.kind, system.dim)
+        params, grads = kernels.views(theta, shapes), kernels.views(grad, shapes)
+        loss_and_grad, forward = model.kernel()
 
-        x_tr, y_tr = data.pairs("train", train_cfg.n_train_trajectories)
-        x_val, y_val = data.pairs("val")
+        x_tr, y_tr = (t.to(dev) for t in data.pairs("train", train_cfg.n_train_trajectories))
+        x_val, y_val = (t.to(dev) for t in data.pairs("val"))
         n, bs = x_tr.shape[0], train_cfg.batch_size
         lr, b1, b2, eps = train_cfg.lr, train_cfg.beta1, train_cfg.beta2, train_cfg.eps
         history = np.empty((train_cfg.epochs, 2))
         best, best_val, best_epoch, step = theta.clone(), float("inf"), 0, 0
         for epoch in range(1, train_cfg.epochs + 1):
-            perm = torch.randperm(n, generator=gen)
+            perm = torch.randperm(n, generator=gen).to(dev)  # drawn on the CPU generator on every device
             total = 0.0
             for i in range(0, n, bs):
                 idx = perm[i:i + bs]
@@ -142,16 +141,17 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
             if progress is not None:
                 progress(epoch, train_cfg.epochs, total / n, val)
         with torch.no_grad():
-            for p, b in zip(model.net.parameters(), kernels.views(best, sizes)):
+            for p, b in zip(model.parameters(), kernels.views(best.cpu(), shapes)):
                 p.copy_(b)
     model.eval()
     meta = {
-        "system": system.name, "kind": model_cfg.kind, "widths": list(sizes), "activation": model_cfg.activation,
+        "system": system.name, "dim": system.dim, "kind": model_cfg.kind, "widths": model.widths(),
+        "activation": model_cfg.activation,
         "seed": train_cfg.seed, "n_parameters": models.count_parameters(model),
         "n_train_trajectories": train_cfg.n_train_trajectories or data.config.split_counts[0],
         "n_train_pairs": int(n), "best_epoch": best_epoch, "best_val": best_val,
         "history": {"train": history[:, 0].tolist(), "val": history[:, 1].tolist()},
-        "train_seconds": time.perf_counter() - t0, "torch": torch.__version__,
+        "train_seconds": time.perf_counter() - t0, "torch": torch.__version__, "device": train_cfg.device,
     }
     return TrainedModel(model=model, history=history, best_epoch=best_epoch, meta=meta)
 
@@ -159,7 +159,7 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
 def model_key(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig) -> str:
     cfg = {"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg), "train": C.to_dict(train_cfg)}
     return store.make_key("trained-model", json.dumps(cfg, sort_keys=True),
-                          CODE + (f"systems/{data_cfg.system}.py", f"models/{model_cfg.kind}.py"))
+                          CODE + (f"systems/{data_cfg.system}.py", MODEL_MODULES[model_cfg.kind]))
 
 
 def model_path(data_cfg, model_cfg, train_cfg, key: str, root: Path | None = None) -> Path:
@@ -179,9 +179,9 @@ def load(path: Path) -> TrainedModel:
 
 
 def _from_meta(meta: dict) -> torch.nn.Module:
-    w = meta["widths"]
-    cfg = C.ModelConfig(kind=meta["kind"], hidden=tuple(w[1:-1]), activation=meta["activation"])
-    return models.build(cfg, w[0] // 2)
+    mc = meta["config"]["model"]
+    cfg = C.ModelConfig(kind=mc["kind"], hidden=tuple(mc["hidden"]), activation=mc["activation"])
+    return models.build(cfg, meta["dim"])
 
 
 def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *,

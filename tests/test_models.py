@@ -15,6 +15,7 @@ def _build(kind, dim=1, seed=0):
 @pytest.mark.parametrize("kind, dim, hidden, count", [
     ("mlp", 1, (64, 64, 64), 8_642), ("hnn", 1, (64, 64, 64), 8_577),      # paper §3.2
     ("mlp", 3, (128, 128, 128), 34_694), ("hnn", 3, (128, 128, 128), 34_049),  # paper §6
+    ("separable_hnn", 1, (45, 45, 45), 8_552),  # within 0.3 % of the HNN's 8,577
 ])
 def test_parameter_counts(kind, dim, hidden, count):
     """Exact trainable-parameter counts of the paper's architectures."""
@@ -72,24 +73,55 @@ def test_tanh_kernel_matches_torch_tanh():
     assert float((kernels.tanh(z) - torch.tanh(z)).abs().max()) < 4e-16
 
 
-@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("mlp", 3), ("hnn", 3)])
+@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("mlp", 3), ("hnn", 3), ("separable_hnn", 1),
+                                       ("separable_hnn", 2)])
 def test_closed_form_gradient_equals_autograd(kind, dim):
     """Loss and parameter gradient of the kernels equal the plain autograd path (double
     backward for the HNN) to round-off."""
     m = _build(kind, dim, seed=5)
     x = torch.randn(257, 2 * dim, dtype=torch.float64)
     y = torch.randn(257, 2 * dim, dtype=torch.float64)
-    sizes = tuple(models.widths(m.net))
-    params = [p.detach() for p in m.net.parameters()]
+    params = [p.detach() for p in m.parameters()]
     flat = torch.zeros(sum(p.numel() for p in params), dtype=torch.float64)
-    grads = kernels.views(flat, sizes)
-    if kind == "mlp":
-        loss = kernels.mlp_loss_and_grad(params, grads, x, y)
+    grads = kernels.views(flat, [tuple(p.shape) for p in params])
+    loss = m.kernel()[0](params, grads, x, y)
+    if kind == "separable_hnn":
+        field = m.vector_field_autograd(x, create_graph=True)
     else:
-        loss = kernels.hnn_loss_and_grad(params, grads, x, y, dim)
-    ref = ((reference.plain_field(kind, m.net, x, create_graph=True) - y) ** 2).sum(-1).mean()
+        field = reference.plain_field(kind, m.net, x, create_graph=True)
+    ref = ((field - y) ** 2).sum(-1).mean()
     ref.backward()
     ref_g = torch.cat([(p.grad if p.grad is not None else torch.zeros_like(p)).reshape(-1)
-                       for p in m.net.parameters()])
+                       for p in m.parameters()])
     assert loss == pytest.approx(float(ref), rel=1e-13)
     assert float((flat - ref_g).abs().max()) <= 1e-13 * float(ref_g.abs().max())
+
+
+def test_separable_width_is_matched_to_the_hnn():
+    """The separable HNN's width is the largest whose parameter count stays at or below the HNN's,
+    within 1 % of it."""
+    for dim, target in ((1, 8_577), (2, 8_705)):
+        h = models.matched_width(target, dim)
+        n = models.count_parameters(models.build(ModelConfig(kind="separable_hnn", hidden=(h, h, h)), dim))
+        n_up = models.count_parameters(models.build(ModelConfig(kind="separable_hnn", hidden=(h + 1,) * 3), dim))
+        assert n <= target < n_up and (target - n) / target < 0.01
+
+
+def test_separable_hnn_has_zero_mixed_derivative():
+    """∂²Ĥ/∂q∂p of the separable HNN is zero to round-off (and its field is J∇Ĥ); the generic HNN's is not."""
+    for kind, zero in (("separable_hnn", True), ("hnn", False)):
+        m = _build(kind)
+        x = torch.randn(100, 2, dtype=torch.float64, requires_grad=True)
+        (g,) = torch.autograd.grad(m.hamiltonian(x).sum(), x, create_graph=True)
+        mixed = torch.autograd.grad(g[:, 0].sum(), x)[0][:, 1]
+        assert (float(mixed.abs().max()) < 1e-14) == zero
+        assert torch.allclose(m.vector_field(x.detach()), torch.stack([g[:, 1], -g[:, 0]], 1).detach(), atol=1e-14)
+
+
+def test_verlet_accepts_the_separable_model():
+    """Velocity Verlet (symplectic) runs on the separable HNN without the diagnostic flag."""
+    from hnnbook import integrators as I
+    m = _build("separable_hnn")
+    x0 = torch.randn(4, 2, dtype=torch.float64)
+    assert m.separable
+    assert I.integrate(m, x0, dt=0.01, n_steps=3, method=I.VERLET).shape == (4, 4, 2)

@@ -10,15 +10,22 @@ construction (paper §3.4). One method per module.
 
 from __future__ import annotations
 
+from hnnbook.integrators.implicit_midpoint import ImplicitMidpoint, NotConverged
 from hnnbook.integrators.integrate import integrate
 from hnnbook.integrators.rk4 import RK4
 from hnnbook.integrators.verlet import VelocityVerlet
 
-__all__ = ["RK4", "VelocityVerlet", "RK4_METHOD", "VERLET", "VERLET_DIAGNOSTIC", "integrate", "METHODS"]
+__all__ = ["RK4", "VelocityVerlet", "ImplicitMidpoint", "NotConverged", "RK4_METHOD", "VERLET", "VERLET_DIAGNOSTIC",
+           "integrate", "METHODS"]
 
 RK4_METHOD = RK4()
 VERLET = VelocityVerlet()
 #: Velocity Verlet applied to a *generic* (non-separable) Ĥ: the paper's §5 diagnostic.
 #: It runs, but it is not a symplectic integration of that Ĥ, and its name says so.
 VERLET_DIAGNOSTIC = VelocityVerlet(diagnostic=True)
-METHODS = (RK4_METHOD, VERLET, VERLET_DIAGNOSTIC)
+METHODS = (RK4_METHOD, VERLET, VERLET_DIAGNOSTIC, ImplicitMidpoint())
+
+
+def table():
+    """The GNI-style method table: name, order, symplectic, needs a separable H."""
+    return [(m.name, m.order, m.symplectic, m.needs_separable) for m in METHODS]

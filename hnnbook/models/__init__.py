@@ -1,10 +1,12 @@
 """The learned dynamics compared in the book.
 
 Contract: every model is a ``torch.nn.Module`` in float64 with ``vector_field(x) -> dx/dt``
-on ``(batch, 2*dim)`` tensors (the one contract the integrators use), ``separable``, and a
-``state_dict`` whose tensors are those of a plain ``nn.Sequential`` of ``Linear``/``Tanh``
-layers (keys ``net.0.weight``, ``net.0.bias``, ``net.2.weight``, ... in layer order), so a
-stored model loads without hnnbook.
+on ``(batch, 2*dim)`` tensors (the one contract the integrators use), ``separable``,
+``kernel()`` (its closed-form loss gradient and field on a flat parameter list, used by
+training), ``widths()``, and a ``state_dict`` whose tensors are those of plain
+``nn.Sequential`` stacks of ``Linear``/``Tanh`` layers (keys ``net.0.weight``, ``net.0.bias``,
+``net.2.weight``, ... in layer order; ``kinetic.*`` and ``potential.*`` for the separable
+HNN), so a stored model loads without hnnbook.
 
 Paper: §3.2 (Model A = MLP, Model B = HNN).
 """
@@ -16,9 +18,10 @@ import torch
 from hnnbook.config import ModelConfig
 from hnnbook.models.hnn import HNN
 from hnnbook.models.mlp import MLP
+from hnnbook.models.separable import SeparableHNN, matched_width
 from hnnbook.models.network import count_parameters, widths
 
-__all__ = ["MLP", "HNN", "build", "count_parameters", "widths"]
+__all__ = ["MLP", "HNN", "SeparableHNN", "build", "count_parameters", "matched_width", "widths"]
 
 
 def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = None) -> torch.nn.Module:
@@ -32,5 +35,5 @@ def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = Non
     """
     if generator is None:
         generator = torch.Generator().manual_seed(0)
-    cls = {"mlp": MLP, "hnn": HNN}[cfg.kind]
+    cls = {"mlp": MLP, "hnn": HNN, "separable_hnn": SeparableHNN}[cfg.kind]
     return cls(dim, hidden=cfg.hidden, generator=generator)

@@ -14,7 +14,7 @@ import torch
 from torch import nn
 
 from hnnbook.models import kernels
-from hnnbook.models.network import tanh_mlp
+from hnnbook.models.network import tanh_mlp, widths
 
 
 class HNN(nn.Module):
@@ -49,3 +49,12 @@ class HNN(nn.Module):
             (g,) = torch.autograd.grad(self.hamiltonian(x).sum(), x, create_graph=create_graph)
         d = self.dim
         return torch.cat([g[..., d:], -g[..., :d]], dim=-1)
+
+    def kernel(self):
+        """``(loss_and_grad(params, grads, x, y), forward(params, x))`` on the flat parameter list."""
+        d = self.dim
+        return ((lambda P, G, x, y: kernels.hnn_loss_and_grad(P, G, x, y, d)),
+                (lambda P, x: kernels.hnn_forward(P, x, d)))
+
+    def widths(self) -> list[int]:
+        return widths(self.net)

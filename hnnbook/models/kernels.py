@@ -9,6 +9,7 @@ large matrix products into preallocated buffers, and ``tanh(z) = 2σ(2z) - 1`` (
 
 Parameters are held as one flat float64 vector with views in ``nn.Sequential`` layer order
 ``[W1, b1, W2, b2, ...]`` (``W`` of shape ``(out, in)``), so the optimiser works on one tensor.
+The separable HNN's two networks are two such lists, side by side.
 
 Notation (L hidden layers): ``h_0 = x``, ``h_l = tanh(h_{l-1} W_lᵀ + b_l)``,
 ``d_l = 1 - h_l²``. MLP output ``h_L W_{L+1}ᵀ + b_{L+1}``. HNN input gradient by the reverse
@@ -37,17 +38,17 @@ def shapes(sizes: tuple[int, ...]) -> list[tuple[int, ...]]:
     return out
 
 
-def views(flat: torch.Tensor, sizes: tuple[int, ...]) -> list[torch.Tensor]:
-    """Views into ``flat`` with the shapes of :func:`shapes`."""
+def views(flat: torch.Tensor, shape_list) -> list[torch.Tensor]:
+    """Views into ``flat`` with the given parameter shapes (e.g. :func:`shapes` of layer sizes)."""
     out, i = [], 0
-    for s in shapes(sizes):
+    for s in shape_list:
         n = 1
         for k in s:
             n *= k
         out.append(flat[i:i + n].view(s))
         i += n
     if i != flat.numel():
-        raise ValueError(f"flat has {flat.numel()} entries, sizes {sizes} need {i}")
+        raise ValueError(f"flat has {flat.numel()} entries, the shapes need {i}")
     return out
 
 
@@ -95,8 +96,8 @@ def mlp_loss_and_grad(params, grads, x, y) -> float:
     return loss
 
 
-def hnn_loss_and_grad(params, grads, x, y, dim: int) -> float:
-    """Loss of Model B on ``(x, y)``; writes ``∂loss/∂θ`` into ``grads`` (same layout)."""
+def grad_pass(params, x):
+    """Forward and reverse pass of a scalar tanh network: ``∇N(x)`` and the tape for :func:`grad_backward`."""
     hs = _hidden(params, x)
     n_hidden = len(hs) - 1
     ds = [None] + [1.0 - h * h for h in hs[1:]]
@@ -107,12 +108,13 @@ def hnn_loss_and_grad(params, grads, x, y, dim: int) -> float:
     for l in range(n_hidden, 0, -1):
         s[l] = a[l] * ds[l]
         a[l - 1] = s[l] @ params[2 * (l - 1)]
-    g = a[0]
-    f = torch.cat([g[:, dim:], -g[:, :dim]], dim=1)
-    r = f.sub_(y)
-    loss = float(torch.einsum("ij,ij->", r, r)) / x.shape[0]
-    r.mul_(2.0 / x.shape[0])
-    da = torch.cat([-r[:, dim:], r[:, :dim]], dim=1)  # ∂loss/∂a_0
+    return a[0], (hs, ds, a, s)
+
+
+def grad_backward(params, grads, tape, da) -> None:
+    """Given ``da = ∂loss/∂(∇N)``, write ``∂loss/∂θ`` into ``grads`` (same layout as ``params``)."""
+    hs, ds, a, s = tape
+    n_hidden = len(hs) - 1
     dh = [None] * (n_hidden + 1)  # reverse-pass contributions to ∂loss/∂h_l
     for l in range(1, n_hidden + 1):
         w = params[2 * (l - 1)]
@@ -123,13 +125,39 @@ def hnn_loss_and_grad(params, grads, x, y, dim: int) -> float:
             da = dsl.mul_(ds[l])
         else:
             torch.sum(dsl.mul_(ds[l]), 0, keepdim=True, out=grads[-2])  # a_L = w_{L+1}
-    grads[-1].zero_()  # the output bias does not enter the field
+    grads[-1].zero_()  # the output bias does not enter the gradient
     # forward pass: h_l = tanh(h_{l-1} W_lᵀ + b_l)
     dz = dh[n_hidden].mul_(ds[n_hidden])
     for l in range(n_hidden, 0, -1):
-        gw = grads[2 * (l - 1)]
-        gw.addmm_(dz.T, hs[l - 1])
+        grads[2 * (l - 1)].addmm_(dz.T, hs[l - 1])
         torch.sum(dz, 0, out=grads[2 * l - 1])
         if l > 1:
             dz = (dz @ params[2 * (l - 1)]).add_(dh[l - 1]).mul_(ds[l - 1])
+
+
+def hnn_loss_and_grad(params, grads, x, y, dim: int) -> float:
+    """Loss of Model B on ``(x, y)``; writes ``∂loss/∂θ`` into ``grads`` (same layout)."""
+    g, tape = grad_pass(params, x)
+    r = torch.cat([g[:, dim:], -g[:, :dim]], dim=1).sub_(y)
+    loss = float(torch.einsum("ij,ij->", r, r)) / x.shape[0]
+    r.mul_(2.0 / x.shape[0])
+    grad_backward(params, grads, tape, torch.cat([-r[:, dim:], r[:, :dim]], dim=1))
+    return loss
+
+
+def separable_forward(params_t, params_v, x, dim: int) -> torch.Tensor:
+    """Field of Ĥ = T̂(p) + V̂(q): ``(∇T̂(p), -∇V̂(q))``."""
+    return torch.cat([hnn_input_grad(params_t, x[:, dim:]), -hnn_input_grad(params_v, x[:, :dim])], dim=1)
+
+
+def separable_loss_and_grad(params_t, grads_t, params_v, grads_v, x, y, dim: int) -> float:
+    """Loss of the separable HNN; the two networks' gradients are independent."""
+    g_t, tape_t = grad_pass(params_t, x[:, dim:].contiguous())
+    g_v, tape_v = grad_pass(params_v, x[:, :dim].contiguous())
+    r_q = g_t - y[:, :dim]
+    r_p = g_v.neg().sub_(y[:, dim:])
+    loss = (float(torch.einsum("ij,ij->", r_q, r_q)) + float(torch.einsum("ij,ij->", r_p, r_p))) / x.shape[0]
+    c = 2.0 / x.shape[0]
+    grad_backward(params_t, grads_t, tape_t, r_q.mul_(c))
+    grad_backward(params_v, grads_v, tape_v, r_p.mul_(-c))
     return loss

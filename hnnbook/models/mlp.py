@@ -6,7 +6,7 @@ import torch
 from torch import nn
 
 from hnnbook.models import kernels
-from hnnbook.models.network import tanh_mlp
+from hnnbook.models.network import tanh_mlp, widths
 
 
 class MLP(nn.Module):
@@ -25,3 +25,10 @@ class MLP(nn.Module):
         return kernels.mlp_forward(list(self.net.parameters()), x)
 
     forward = vector_field
+
+    def kernel(self):
+        """``(loss_and_grad(params, grads, x, y), forward(params, x))`` on the flat parameter list."""
+        return kernels.mlp_loss_and_grad, kernels.mlp_forward
+
+    def widths(self) -> list[int]:
+        return widths(self.net)

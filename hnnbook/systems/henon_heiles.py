@@ -1,0 +1,75 @@
+"""The Hénon-Heiles system, H = (px² + py²)/2 + (x² + y²)/2 + x²y - y³/3 (paper §7, future work (c)).
+
+A 2-degree-of-freedom, non-integrable Hamiltonian: regular at low energy, largely chaotic as
+E approaches the escape energy 1/6. Below 1/6 the region {r < 1, V < E} is the bounded basin
+(on the unit circle V = 1/2 + sin(3θ)/3 >= 1/6), so orbits started there never escape.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+ESCAPE_ENERGY = 1.0 / 6.0
+
+
+@dataclass(frozen=True)
+class HenonHeiles:
+    """State ``x = (x, y, px, py)`` of shape ``(batch, 4)``."""
+
+    name: str = "henon_heiles"
+    dim: int = 2
+    separable: bool = True
+
+    @staticmethod
+    def kinetic(p: torch.Tensor) -> torch.Tensor:
+        return 0.5 * (p * p).sum(-1)
+
+    @staticmethod
+    def potential(q: torch.Tensor) -> torch.Tensor:
+        x, y = q[..., 0], q[..., 1]
+        return 0.5 * (x * x + y * y) + x * x * y - y ** 3 / 3.0
+
+    @staticmethod
+    def grad_kinetic(p: torch.Tensor) -> torch.Tensor:
+        return p
+
+    @staticmethod
+    def grad_potential(q: torch.Tensor) -> torch.Tensor:
+        x, y = q[..., 0:1], q[..., 1:2]
+        return torch.cat([x + 2.0 * x * y, y + x * x - y * y], dim=-1)
+
+    def hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
+        return self.kinetic(x[..., 2:]) + self.potential(x[..., :2])
+
+    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.cat([self.grad_kinetic(x[..., 2:]), -self.grad_potential(x[..., :2])], dim=-1)
+
+    def sample_initial_conditions(self, n: int, rng: np.random.Generator, *, e_min: float = 0.05,
+                                  e_max: float = 0.16) -> np.ndarray:
+        """Bound initial conditions with energy ``E ~ U[e_min, e_max]``.
+
+        The position is uniform over the bounded basin {r < 1, V < E} (by rejection), the momentum
+        has magnitude sqrt(2 (E - V)) in a uniformly random direction.
+
+        Raises:
+            ValueError: unless ``0 < e_min <= e_max < 1/6``.
+        """
+        if not 0 < e_min <= e_max < ESCAPE_ENERGY:
+            raise ValueError(f"e_min={e_min!r}, e_max={e_max!r} are invalid: allowed 0 < e_min <= e_max < 1/6 "
+                             "(the escape energy)")
+        energy = rng.uniform(e_min, e_max, size=n)
+        q = np.empty((n, 2))
+        for i, e in enumerate(energy):
+            while True:
+                x, y = rng.uniform(-1.0, 1.0, size=2)
+                v = 0.5 * (x * x + y * y) + x * x * y - y ** 3 / 3.0
+                if x * x + y * y < 1.0 and v < e:
+                    q[i] = (x, y)
+                    break
+        v = 0.5 * (q ** 2).sum(1) + q[:, 0] ** 2 * q[:, 1] - q[:, 1] ** 3 / 3.0
+        angle = rng.uniform(0.0, 2.0 * np.pi, size=n)
+        speed = np.sqrt(2.0 * (energy - v))
+        return np.concatenate([q, (speed * np.cos(angle))[:, None], (speed * np.sin(angle))[:, None]], axis=1)
