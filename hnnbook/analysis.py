@@ -453,3 +453,174 @@ def kepler(res) -> Report:
     values = {"kepler.drift_ratio": float(ratio["drift"].mean()), "kepler.dL_ratio": float(ratio["dL"].mean()),
               "kepler.mse_ratio": float(ratio["mse"].mean())}
     return Report(tables={"main": table, "diverged": div, "reference": ref}, claims=claims, values=values)
+
+
+ROW_LABELS = {"mlp": "MLP", "hnn": "HNN", "separable_hnn": "separable HNN"}
+COL_LABELS = {"rk4": "RK4", "verlet": "velocity Verlet", "implicit_midpoint": "implicit midpoint"}
+
+
+def integrator_grid(res) -> Report:
+    """The model x integrator table at the longest horizon, 5 seeds (issue 5 §3)."""
+    rows_k, cols_k = list(res["rows"]), list(res["cols"])
+    hs = list(res["horizons"])
+    i, i5 = len(hs) - 1, (hs.index(5.0) if 5.0 in hs and hs[-1] > 5.0 else 0)
+    per = {}
+    for r, rk in enumerate(rows_k):
+        for c, ck in enumerate(cols_k):
+            per[rk, ck] = (res["drift"][r, c].mean(1), res["mse"][r, c].mean(1))  # (S, H) each
+
+    def cell(r, c, which):
+        rk, ck = rows_k[r], cols_k[c]
+        v = per[rk, ck][which][:, i]
+        mark = " ✓" if res["symplectic"][r, c] else (" (diagnostic)" if res["diagnostic"][r, c] else "")
+        return pm(*mean_std(v)) + mark
+
+    drift = Table(("model", *(COL_LABELS[c] for c in cols_k)),
+                  tuple((ROW_LABELS[rk], *(cell(r, c, 0) for c in range(len(cols_k)))) for r, rk in enumerate(rows_k)),
+                  f"Energy drift at T = {hs[i]:g}, mean ± std over seeds (✓: a symplectic map of the model's Ĥ)")
+    mse = Table(("model", *(COL_LABELS[c] for c in cols_k)),
+                tuple((ROW_LABELS[rk], *(cell(r, c, 1) for c in range(len(cols_k)))) for r, rk in enumerate(rows_k)),
+                f"Trajectory MSE at T = {hs[i]:g}, mean ± std over seeds")
+    evals = Table(("model", *(COL_LABELS[c] for c in cols_k)),
+                  tuple((ROW_LABELS[rk], *(f"{res['evals'][r, c]:.2f}" for c in range(len(cols_k))))
+                        for r, rk in enumerate(rows_k)),
+                  "Field evaluations per step (implicit midpoint: 1 + fixed-point iterations to 1e-13, seed 0)")
+    d = {k: v[0][:, i].mean() for k, v in per.items()}
+    d5 = {k: v[0][:, i5].mean() for k, v in per.items()}
+    sep_v, hnn_rk, hnn_vd = d["separable_hnn", "verlet"], d["hnn", "rk4"], d["hnn", "verlet"]
+    hnn_im = d["hnn", "implicit_midpoint"]
+    claims = Claims((
+        Claim("(a) a separable Ĥ makes Verlet symplectic: its drift stays bounded",
+              f"separable HNN + Verlet drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "proposed, not run",
+              f"{sci(d5['separable_hnn', 'verlet'])} → {sci(sep_v)}", bool(sep_v <= 2 * d5["separable_hnn", "verlet"])),
+        Claim("(a) with a separable Ĥ, Verlet no longer loses to RK4 on the generic HNN",
+              "separable HNN + Verlet drift ≤ generic HNN + RK4 drift", "proposed, not run",
+              f"{sci(sep_v)} vs {sci(hnn_rk)}", bool(sep_v <= hnn_rk)),
+        Claim("(b) a symplectic integrator for general H fixes the generic HNN's Verlet result",
+              "HNN + implicit midpoint drift < HNN + Verlet (diagnostic) drift", "proposed, not run",
+              f"{sci(hnn_im)} vs {sci(hnn_vd)}", bool(hnn_im < hnn_vd)),
+        Claim("(b) implicit midpoint on the generic HNN is bounded",
+              f"HNN + implicit midpoint drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "proposed, not run",
+              f"{sci(d5['hnn', 'implicit_midpoint'])} → {sci(hnn_im)}", bool(hnn_im <= 2 * d5["hnn", "implicit_midpoint"])),
+    ))
+    best = {rk: min(cols_k, key=lambda ck: d[rk, ck]) for rk in rows_k}
+    values = {"grid.sep_verlet": float(sep_v), "grid.hnn_rk4": float(hnn_rk), "grid.hnn_verlet": float(hnn_vd),
+              "grid.hnn_imr": float(hnn_im)}
+    best_t = Table(("model", "lowest-drift integrator", "drift"),
+                   tuple((ROW_LABELS[rk], COL_LABELS[best[rk]], sci(d[rk, best[rk]])) for rk in rows_k),
+                   "Best cell of each row")
+    return Report(tables={"drift": drift, "mse": mse, "evals": evals, "best": best_t}, claims=claims, values=values)
+
+
+def separable_fit(sep_res, main_res) -> Table:
+    """Derivative MSE of the separable HNN beside the generic HNN's (same data, seeds, protocol)."""
+    kinds = [m.kind for m in main_res.config.models]
+    rows = [(ROW_LABELS[k], pm(*mean_std(main_res["val_mse"][kinds.index(k)])),
+             pm(*mean_std(main_res["test_mse"][kinds.index(k)]))) for k in kinds]
+    rows.append(("separable HNN", pm(*mean_std(sep_res["val_mse"][0])), pm(*mean_std(sep_res["test_mse"][0]))))
+    return Table(("model", "best validation MSE", "test MSE"), tuple(rows), "Fit quality, mean ± std over seeds")
+
+
+def exact_reference(res) -> Report:
+    """How exact the RK4 references are (issue 5 §4)."""
+    rows = []
+    for name in ("pendulum", "kepler"):
+        for h, e, dr, de in zip(res[f"{name}_horizons"], res[f"{name}_state_err"], res[f"{name}_drift"],
+                                res[f"{name}_exact_drift"]):
+            rows.append((name, f"{h:g}", sci(e), sci(dr), sci(de)))
+    table = Table(("system", "T", "max ‖x_RK4 − x_exact‖ (test set)", "max RK4 energy drift", "exact solution's drift"),
+                  tuple(rows), "RK4 at Δt = 10⁻² against the exact solutions")
+    pe, pd = res["pendulum_state_err"][-1], res["pendulum_drift"][-1]
+    ke, kd = res["kepler_state_err"][-1], res["kepler_drift"][-1]
+    claims = Claims((
+        Claim("the pendulum reference's energy drift is at the double-precision floor (~1e-11 over T = 100)",
+              "max RK4 drift at T = 100 below 1e-10", "5.00e-11", sci(pd), bool(pd < 1e-10)),
+        Claim("(ours) the pendulum reference is accurate far below the models' errors",
+              "max state error at T = 100 below 1e-6 (the HNN's trajectory MSE there is ~1e-4)", "not checked",
+              sci(pe), bool(pe < 1e-6)),
+        Claim("the Kepler reference conserves energy to ~7e-12 at T = 10", "max RK4 drift at T = 10 below 1e-10",
+              "7e-12", sci(kd), bool(kd < 1e-10)),
+        Claim("(ours) the Kepler reference is accurate far below the models' errors",
+              "max state error at T = 10 below 1e-4", "not checked", sci(ke), bool(ke < 1e-4)),
+    ))
+    return Report(tables={"reference": table}, claims=claims,
+                  values={"exact.pendulum_err": float(pe), "exact.kepler_err": float(ke), "exact.kepler_drift": float(kd)})
+
+
+def henon_heiles(res) -> Report:
+    """MLP vs HNN vs separable HNN on Hénon-Heiles (issue 5 §5)."""
+    hs = list(res["horizons"])
+    labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"drift_{k}" in res.arrays]
+    name = {"mlp": "MLP + RK4", "hnn": "HNN + RK4", "separable_hnn": "separable HNN + RK4",
+            "separable_hnn_verlet": "separable HNN + Verlet ✓"}
+
+    def per_seed(k, m):
+        with np.errstate(all="ignore"):
+            return np.nanmean(res[f"{m}_{k}"], axis=1)  # (S, H)
+
+    rows = []
+    for i, h in enumerate(hs):
+        rows.append((f"{h:g}", sci(res["ref_drift"][:, i].max()),
+                     *(pm(*mean_std(per_seed(k, "drift")[:, i])) for k in labels)))
+    drift = Table(("T", "RK4 truth (max)", *(name[k] for k in labels)), tuple(rows),
+                  "Energy drift, mean ± std over seeds")
+    rows = [(f"{h:g}", *(pm(*mean_std(per_seed(k, "mse")[:, i])) for k in labels)) for i, h in enumerate(hs)]
+    mse = Table(("T", *(name[k] for k in labels)), tuple(rows), "Trajectory MSE, mean ± std over seeds")
+    vt = res["valid_true"]
+    valid = Table(("rollout", "valid-prediction time (mean ± std over seeds)", "share of the truth's own"),
+                  (("true system from a 1e-8 perturbed start", f"{vt.mean():.2f} (over test trajectories)", "100%"),
+                   *((name[k], pm(*mean_std(res[f"valid_{k}"].mean(1))), f"{res[f'valid_{k}'].mean() / vt.mean():.0%}")
+                     for k in labels)),
+                  f"Valid-prediction time: first t with ‖x̂(t) − x(t)‖ > 0.1 (horizon {hs[-1]:g})")
+    i, i5 = len(hs) - 1, (hs.index(5.0) if 5.0 in hs and hs[-1] > 5.0 else 0)
+    d = {k: per_seed(k, "drift")[:, i].mean() for k in labels}
+    d5 = {k: per_seed(k, "drift")[:, i5].mean() for k in labels}
+    v = {k: res[f"valid_{k}"].mean() for k in labels}
+    claims = Claims((
+        Claim("the HNN's bounded-drift advantage persists on a chaotic system",
+              f"mean drift ratio MLP/HNN at T = {hs[i]:g} ≥ 10×", "open question (c)", times(d["mlp"] / d["hnn"]),
+              bool(d["mlp"] / d["hnn"] >= 10)),
+        Claim("the HNN's drift stays bounded on Hénon-Heiles",
+              f"HNN drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "open question (c)",
+              f"{sci(d5['hnn'])} → {sci(d['hnn'])}", bool(d["hnn"] <= 2 * d5["hnn"])),
+        Claim("structure buys predictability too: the HNN stays valid longer than the MLP",
+              "mean valid-prediction time HNN > MLP", "open question (c)", f"{v['hnn']:.2f} vs {v['mlp']:.2f}",
+              bool(v["hnn"] > v["mlp"])),
+    ))
+    return Report(tables={"drift": drift, "mse": mse, "valid": valid}, claims=claims,
+                  values={"hh.ratio": float(d["mlp"] / d["hnn"]), "hh.valid_true": float(vt.mean())})
+
+
+def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = 10_000, seed: int = 0, level: float = 0.95):
+    """Per-seed paired ratios ``a_s / b_s``: mean, and a percentile bootstrap CI of the mean
+    (resampling seeds with replacement, ``n`` resamples, generator seeded by ``seed``)."""
+    r = np.asarray(a) / np.asarray(b)
+    rng = np.random.default_rng(seed)
+    boots = r[rng.integers(0, len(r), size=(n, len(r)))].mean(1)
+    lo, hi = np.quantile(boots, [(1 - level) / 2, (1 + level) / 2])
+    return float(r.mean()), float(lo), float(hi)
+
+
+def statistics(pend, kep, *, seed: int = 0) -> Report:
+    """Headline ratios with their uncertainty (issue 5 §6): ratio of means (the paper's), per-seed
+    paired ratios with a 95 % bootstrap CI, and σ/μ across seeds of each model."""
+    rows = []
+    ip = len(pend["horizons"]) - 1
+    ik = len(kep["horizons"]) - 1
+    items = [("pendulum", f"T = {pend['horizons'][ip]:g}", "energy drift", pend["drift_mlp"].mean(1)[:, ip],
+              pend["drift_hnn"].mean(1)[:, ip], "42×"),
+             ("pendulum", f"T = {pend['horizons'][ip]:g}", "trajectory MSE", pend["mse_mlp"].mean(1)[:, ip],
+              pend["mse_hnn"].mean(1)[:, ip], "15.8×")]
+    for m, label, p in (("drift", "energy drift", "8.0 ± 1.0"), ("dL", "ang. mom. drift", "4.2 ± 0.5"),
+                        ("mse", "trajectory MSE", "5.5 ± 0.8")):
+        with np.errstate(all="ignore"):
+            items.append(("Kepler", f"T = {kep['horizons'][ik]:g}", label, np.nanmean(kep[f"{m}_mlp"][:, :, ik], 1),
+                          np.nanmean(kep[f"{m}_hnn"][:, :, ik], 1), p))
+    for sysname, t, label, a, b, paper_v in items:
+        mean_r, lo, hi = bootstrap_ratio(a, b, seed=seed)
+        rows.append((sysname, t, label, times(a.mean() / b.mean()), f"{mean_r:.3g}", f"[{lo:.3g}, {hi:.3g}]",
+                     f"{cv(a):.0%}", f"{cv(b):.0%}", paper_v))
+    table = Table(("system", "horizon", "metric", "ratio of means", "mean per-seed ratio", "95% bootstrap CI",
+                   "σ/μ MLP", "σ/μ HNN", "paper"), tuple(rows),
+                  "Headline ratios A/B with uncertainty over the 5 seeds")
+    return Report(tables={"stats": table})

@@ -314,6 +314,24 @@ def henon_heiles() -> ExperimentConfig:
         models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
 
 
+@dataclass(frozen=True, kw_only=True)
+class GridConfig:
+    """The model x integrator grid (issue 5 §3): the main experiment's models and the separable
+    HNN's, on the same data and seeds, each rolled out by every integrator."""
+
+    main: ExperimentConfig = field(default_factory=ExperimentConfig)
+    separable: ExperimentConfig = field(default_factory=lambda: ExperimentConfig(name="separable", models=(SEPARABLE,)))
+
+    def __post_init__(self):
+        if self.main.data != self.separable.data or self.main.seeds != self.separable.seeds:
+            _fail("GridConfig", "separable", self.separable.name,
+                  "an experiment on the same data and seeds as GridConfig.main")
+
+
+def integrator_grid() -> GridConfig:
+    return GridConfig(main=pendulum(), separable=separable())
+
+
 def to_json(cfg) -> str:
     """A canonical JSON text of a config (sorted keys), used for hashing and sidecars."""
     return json.dumps(to_dict(cfg), sort_keys=True, separators=(",", ":"))

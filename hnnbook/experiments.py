@@ -349,8 +349,11 @@ GRID_METHODS = {"rk4": integrators.RK4_METHOD, "verlet": integrators.VERLET,
                 "implicit_midpoint": integrators.ImplicitMidpoint()}
 
 
-def integrator_grid(main: C.ExperimentConfig | None = None, sep: C.ExperimentConfig | None = None, *,
-                    root: Path | None = None, progress=None) -> Result:
+def grid_jobs(cfg: C.GridConfig) -> list[Job]:
+    return experiment_jobs(cfg.main) + experiment_jobs(cfg.separable)
+
+
+def integrator_grid(cfg: C.GridConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
     """Every model {MLP, HNN, separable HNN} under every integrator {RK4, velocity Verlet, implicit
     midpoint} on the pendulum test set (future work (a)-(b), the grid of issue 5).
 
@@ -359,10 +362,9 @@ def integrator_grid(main: C.ExperimentConfig | None = None, sep: C.ExperimentCon
     ``diagnostic (R, C)`` (Verlet on a non-separable field); ``evals (R, C)`` field
     evaluations per step; ``energy (R, C, K)`` seed-0 mean running drift for figures.
     """
-    main, sep = main or C.pendulum(), sep or C.separable()
-    if main.seeds != sep.seeds or main.data != sep.data:
-        raise ValueError("integrator_grid needs the main and separable experiments on the same data and seeds")
-    trained = [j.run(root, progress) for j in experiment_jobs(main) + experiment_jobs(sep)]
+    cfg = cfg or C.integrator_grid()
+    main, sep = cfg.main, cfg.separable
+    trained = [j.run(root, progress) for j in grid_jobs(cfg)]
     by = {(t.meta["kind"], t.meta["seed"]): t.model for t in trained}
     rows = [m.kind for m in main.models] + [m.kind for m in sep.models]
 
@@ -400,9 +402,8 @@ def integrator_grid(main: C.ExperimentConfig | None = None, sep: C.ExperimentCon
                 "drift": drift, "mse": mse, "symplectic": symp, "diagnostic": diag, "evals": evals,
                 "curve": curve, "t_fig": np.arange(len(ref))[::STRIDE] * dt}
 
-    cfg_json = json.dumps({"main": C.to_dict(main), "separable": C.to_dict(sep)}, sort_keys=True)
-    return Result(config=(main, sep), arrays=_cached("integrator_grid", cfg_json, [t.meta["key"] for t in trained],
-                                                     compute, root))
+    return Result(config=cfg, arrays=_cached("integrator_grid", C.to_json(cfg), [t.meta["key"] for t in trained],
+                                             compute, root))
 
 
 def henon_heiles(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None,
@@ -455,11 +456,41 @@ def henon_heiles(cfg: C.ExperimentConfig | None = None, *, root: Path | None = N
                                              compute, root))
 
 
+
+
+def exact_reference(pend: C.ExperimentConfig | None = None, kep: C.ExperimentConfig | None = None) -> Result:
+    """Error of the RK4 reference trajectories against the exact solutions (issue 5 §4): for the
+    pendulum test set to T = 100 and the Kepler test set to T = 10. Cheap, so not stored.
+
+    Returns arrays: ``<sys>_horizons``, ``<sys>_state_err`` (H,) max over trajectories of
+    ``max_{t<=T} ||x_RK4 - x_exact||``, ``<sys>_drift`` (H,) max RK4 energy drift, and
+    ``<sys>_exact_drift`` (H,) the exact solution's own (round-off) drift, for sys in pendulum, kepler.
+    """
+    from hnnbook import exact
+
+    out = {}
+    for name, cfg, solve in (("pendulum", pend or C.pendulum(), exact.pendulum),
+                             ("kepler", kep or C.kepler(), exact.kepler)):
+        data = generate(cfg.data)
+        system, dt = data.system, cfg.data.dt
+        x0 = data.initial_conditions("test")
+        idx = metrics.horizon_indices(cfg.horizons, dt)
+        ref = rollout(system, x0, cfg.t_max, dt)
+        ex = solve(x0.numpy(), np.arange(len(ref)) * dt)
+        err = np.maximum.accumulate(np.linalg.norm(ref - ex, axis=-1), axis=0)[idx].max(1)
+        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        out |= {f"{name}_horizons": np.array(cfg.horizons), f"{name}_state_err": err,
+                f"{name}_drift": metrics.max_energy_drift(energy(ref), idx).max(0),
+                f"{name}_exact_drift": metrics.max_energy_drift(energy(ex), idx).max(0)}
+    return Result(config=(pend, kep), arrays=out)
+
+
 EXPERIMENTS = {"pendulum": (C.pendulum, experiment_jobs, pendulum),
                "sample_efficiency": (C.sample_efficiency, sample_efficiency_jobs, sample_efficiency),
                "kepler": (C.kepler, experiment_jobs, kepler),
                "separable": (C.separable, experiment_jobs, separable),
-               "henon_heiles": (C.henon_heiles, experiment_jobs, henon_heiles)}
+               "henon_heiles": (C.henon_heiles, experiment_jobs, henon_heiles),
+               "integrator_grid": (C.integrator_grid, grid_jobs, integrator_grid)}
 
 
 def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:
@@ -467,7 +498,7 @@ def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, 
 
     Keys are computed from configs and code alone, so this trains nothing.
     """
-    out = []
+    out, seen = [], set()
     for name in names or EXPERIMENTS:
         preset, jobs, _ = EXPERIMENTS[name]
         cfg = preset()
@@ -475,7 +506,9 @@ def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, 
         keys = []
         for j in js:
             path, key = j.location(root)
-            out.append((name, j.label, path, key))
+            if path not in seen:
+                seen.add(path)
+                out.append((name, j.label, path, key))
             keys.append(key)
         path, key = result_location(name, C.to_json(cfg), keys, root)
         out.append((name, f"{name} results", path, key))

@@ -11,7 +11,8 @@ import numpy as np
 
 from hnnbook.analysis import LABELS
 
-COLORS = {"rk4_truth": "black", "mlp": "tab:orange", "hnn": "tab:green", "hnn_verlet": "tab:purple"}
+COLORS = {"rk4_truth": "black", "mlp": "tab:orange", "hnn": "tab:green", "hnn_verlet": "tab:purple",
+          "separable_hnn": "tab:blue", "separable_hnn_verlet": "tab:cyan"}
 ROLLOUTS = ("mlp", "hnn", "hnn_verlet")
 
 
@@ -234,5 +235,57 @@ def kepler_conservation(res, trajectory: int = 0):
     a1.set(yscale="log", xlabel="t", ylabel="|H(t) − H(0)|", title="Energy drift")
     a2.set(yscale="log", xlabel="t", ylabel="‖L(t) − L(0)‖", title="Angular-momentum drift")
     a1.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def grid_curves(res):
+    """Running mean drift vs time for every model x integrator cell (seed 0, mean over test
+    trajectories); solid lines are symplectic maps of the model's Ĥ."""
+    from hnnbook.analysis import COL_LABELS, ROW_LABELS
+
+    t = res["t_fig"]
+    fig, axes = plt.subplots(1, len(res["rows"]), figsize=(11, 3.4), sharey=True)
+    styles = {"rk4": "-", "verlet": "--", "implicit_midpoint": ":"}
+    for ax, (r, rk) in zip(axes, enumerate(res["rows"])):
+        for c, ck in enumerate(res["cols"]):
+            lw = 2.2 if res["symplectic"][r, c] else 1.0
+            ax.plot(t[1:], res["curve"][r, c, 1:], ls=styles[ck], lw=lw, label=COL_LABELS[ck])
+        ax.set(xscale="log", yscale="log", xlabel="t", title=ROW_LABELS[rk])
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("running max |H(t) − H(0)|")
+    fig.tight_layout()
+    return fig
+
+
+def poincare_sections(res):
+    """Poincaré sections x = 0, px > 0 of the first test trajectory: truth and each model (seed 0)."""
+    labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"section_{k}" in res.arrays]
+    names = {"mlp": "MLP + RK4", "hnn": "HNN + RK4", "separable_hnn": "separable + RK4",
+             "separable_hnn_verlet": "separable + Verlet"}
+    fig, axes = plt.subplots(1, len(labels) + 1, figsize=(2.6 * (len(labels) + 1), 2.9), sharex=True, sharey=True)
+    ref = res["section_ref"]
+    axes[0].plot(ref[:, 0], ref[:, 1], "k.", ms=3)
+    axes[0].set(title="truth (RK4)", xlabel="y", ylabel="p_y")
+    for ax, k in zip(axes[1:], labels):
+        s = res[f"section_{k}"]
+        ax.plot(ref[:, 0], ref[:, 1], ".", color="0.8", ms=3)
+        ax.plot(s[:, 0], s[:, 1], ".", color=COLORS[k], ms=3)
+        ax.set(title=names[k], xlabel="y")
+    fig.tight_layout()
+    return fig
+
+
+def hh_drift(res):
+    """Running max drift vs time on Hénon-Heiles, mean over test trajectories (seed 0)."""
+    labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"energy_{k}" in res.arrays]
+    t = res["t_fig"]
+    fig, ax = plt.subplots(figsize=(6, 3.4))
+    for k in labels:
+        with np.errstate(all="ignore"):
+            ax.plot(t[1:], np.nanmean(res[f"energy_{k}"], axis=1)[1:], color=COLORS[k], label=k.replace("_", " "))
+    ax.set(xscale="log", yscale="log", xlabel="t", ylabel="running max |H(t) − H(0)|",
+           title="Hénon-Heiles: energy drift vs time (seed 0)")
+    ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
