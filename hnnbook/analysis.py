@@ -371,21 +371,22 @@ def compute_cost(res, *, rollout_steps: int = 10_000) -> Report:
     table = Table(("path", "field evals / step", "µs / step (ours)", f"T = 100 rollout, ms (ours)",
                    f"µs / step, batch {int(res['batch'][0])} (ours)", "µs / step (paper)", "rollout ms (paper)"),
                   tuple(rows), f"Per-step cost, one CPU thread, float64, on {cpu}; the paper's machine differs")
-    mean = {n: single[i].mean() for i, n in enumerate(names)}
-    analytic = mean[names[0]]
-    learned = [mean[n] for n in names[1:]]
-    a_rk, h_rk, h_vv = mean[names[1]], mean[names[2]], mean[names[3]]
-    fast_rk, fast_vv = mean[names[5]], mean[names[6]]
+    mean = {k: single[i].mean() for i, k in enumerate(res["keys"])}
+    analytic = mean["analytic_rk4"]
+    learned = [mean[k] for k in ("mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet")]  # the paper's paths
+    a_rk, h_rk, h_vv = mean["mlp_rk4"], mean["hnn_autograd_rk4"], mean["hnn_autograd_verlet"]
+    fast_rk, fast_vv = mean["hnn_fast_rk4"], mean["hnn_fast_verlet"]
     claims = Claims((
-        Claim("RK4 with the analytic field is the fastest path", "every learned path ≥ 2× slower per step",
+        Claim("RK4 with the analytic field is the fastest path", "each of the paper's learned paths ≥ 2× slower per step",
               "≥ 9×", f"≥ {times(min(learned) / analytic)}", bool(min(learned) >= 2 * analytic)),
         Claim("the HNN + autograd path costs more than the MLP path under RK4", "HNN + autograd + RK4 > MLP + RK4",
               "2.7×", times(h_rk / a_rk), bool(h_rk > a_rk)),
         Claim("Verlet is cheaper than RK4 for the HNN (three field calls per step instead of four)",
               "HNN + autograd + Verlet < HNN + autograd + RK4", "0.62×", times(h_vv / h_rk), bool(h_vv < h_rk)),
-        Claim("(ours) the closed-form J∇Ĥ is faster than autograd at inference",
-              "closed-form + RK4 < autograd + RK4, and the same for Verlet", "—",
-              f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster", bool(fast_rk < h_rk and fast_vv < h_vv)),
+        Claim("(ours) the closed-form NumPy J∇Ĥ is several times faster than autograd at inference",
+              "closed-form + RK4 at least 2× faster than autograd + RK4, and the same for Verlet", "—",
+              f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster",
+              bool(2 * fast_rk < h_rk and 2 * fast_vv < h_vv)),
     ))
     # timings vary run to run: only the claims with a wide margin are shown where nbval compares
     robust = claims.items[:2]

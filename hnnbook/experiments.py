@@ -19,10 +19,10 @@ import numpy as np
 import torch
 
 from hnnbook import config as C
-from hnnbook import integrators, metrics, store, training
+from hnnbook import integrators, metrics, models, store, training
 from hnnbook.data import generate
 
-CODE = ("experiments.py", "metrics.py", "integrators/integrate.py", "integrators/rk4.py", "integrators/verlet.py",
+CODE = ("experiments.py", "metrics.py", "models/inference.py", "integrators/integrate.py", "integrators/rk4.py", "integrators/verlet.py",
         "integrators/implicit_midpoint.py", "systems/pendulum.py", "systems/kepler.py", "systems/henon_heiles.py")
 #: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
 STRIDE = 5
@@ -88,7 +88,13 @@ def _cached(what: str, cfg_json: str, model_keys: list[str], compute, root: Path
 
 
 def rollout(dynamics, x0: torch.Tensor, t_max: float, dt: float, method=integrators.RK4_METHOD) -> np.ndarray:
-    """States of ``dynamics`` from ``x0`` to ``t_max``, shape ``(n_points, n_traj, 2*dim)``."""
+    """States of ``dynamics`` from ``x0`` to ``t_max``, shape ``(n_points, n_traj, 2*dim)``.
+
+    A learned model is rolled out through its NumPy inference field (:func:`hnnbook.models.fast`),
+    the same closed-form field to round-off, several times faster at rollout batch sizes.
+    """
+    if isinstance(dynamics, torch.nn.Module):
+        dynamics = models.fast(dynamics)
     return integrators.integrate(dynamics, x0, dt=dt, n_steps=int(round(t_max / dt)), method=method).numpy()
 
 
@@ -260,11 +266,12 @@ def compute_cost(cfg: C.ExperimentConfig | None = None, *, calls: int = 10_000, 
     mlp, hnn = (Job(cfg.data, m, dataclasses.replace(cfg.train, seed=seed)).run(root).model for m in cfg.models)
     data = generate(cfg.data)
     x0 = data.initial_conditions("test")
-    ps = timing.paths(data.system, mlp, hnn)
+    ps = list(timing.paths(data.system, mlp, hnn).values())
     single = [timing.per_step(p, x0[:1], dt=cfg.data.dt, calls=calls, warmup=warmup) for p in ps]
     batched = [timing.per_step(p, x0, dt=cfg.data.dt, calls=batched_calls, warmup=warmup // 10) for p in ps]
     return Result(config=cfg, arrays={
-        "names": np.array([p.name for p in ps]), "evals": np.array([p.evals_per_step for p in ps]),
+        "keys": np.array(timing.PATHS), "names": np.array([p.name for p in ps]),
+        "evals": np.array([p.evals_per_step for p in ps]),
         "paper_us": np.array([np.nan if p.paper_us is None else p.paper_us for p in ps]),
         "single_s": np.stack(single), "batched_s": np.stack(batched), "batch": np.array([len(x0)])})
 

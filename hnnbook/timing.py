@@ -27,19 +27,29 @@ class Path:
     paper_us: float | None = None
 
 
-def paths(system, mlp, hnn) -> list[Path]:
-    """The paper's four paths, plus the two closed-form HNN paths the book uses."""
+#: Path names, in table order: the paper's four (plain PyTorch), then the book's inference fields.
+PATHS = ("analytic_rk4", "mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet", "mlp_fast_rk4", "hnn_fast_rk4",
+         "hnn_fast_verlet")
+
+
+def paths(system, mlp, hnn) -> dict[str, Path]:
+    """The paper's four paths, plus the book's NumPy closed-form inference fields
+    (:func:`hnnbook.models.fast`), keyed by :data:`PATHS`."""
+    from hnnbook.models import fast
+
     rk4, vv = integrators.RK4_METHOD, integrators.VERLET_DIAGNOSTIC
     plain = lambda x: reference.plain_field("hnn", hnn.net, x, create_graph=False)  # noqa: E731
-    return [
-        Path("RK4 with analytic ∇H", rk4, system.vector_field, rk4.evals_per_step, 85.0),
-        Path("Model A forward + RK4", rk4, mlp.net, rk4.evals_per_step, 801.0),
-        Path("Model B (HNN) + autograd + RK4", rk4, plain, rk4.evals_per_step, 2193.0),
-        Path("Model B (HNN) + autograd + Verlet", vv, plain, vv.evals_per_step, 1370.0),
-        Path("Model A closed-form kernels + RK4 (ours)", rk4, mlp.vector_field, rk4.evals_per_step),
-        Path("Model B closed-form J∇Ĥ + RK4 (ours)", rk4, hnn.vector_field, rk4.evals_per_step),
-        Path("Model B closed-form J∇Ĥ + Verlet (ours)", vv, hnn.vector_field, vv.evals_per_step),
-    ]
+    fm, fh = fast(mlp), fast(hnn)
+    return {
+        "analytic_rk4": Path("RK4 with analytic ∇H", rk4, system.vector_field, rk4.evals_per_step, 85.0),
+        "mlp_rk4": Path("Model A forward + RK4", rk4, mlp.net, rk4.evals_per_step, 801.0),
+        "hnn_autograd_rk4": Path("Model B (HNN) + autograd + RK4", rk4, plain, rk4.evals_per_step, 2193.0),
+        "hnn_autograd_verlet": Path("Model B (HNN) + autograd + Verlet", vv, plain, vv.evals_per_step, 1370.0),
+        "mlp_fast_rk4": Path("Model A, NumPy field + RK4 (ours)", rk4, fm.vector_field, rk4.evals_per_step),
+        "hnn_fast_rk4": Path("Model B, closed-form NumPy J∇Ĥ + RK4 (ours)", rk4, fh.vector_field, rk4.evals_per_step),
+        "hnn_fast_verlet": Path("Model B, closed-form NumPy J∇Ĥ + Verlet (ours)", vv, fh.vector_field,
+                                vv.evals_per_step),
+    }
 
 
 def per_step(path: Path, x0: torch.Tensor, *, dt: float = 1e-2, calls: int = 10_000, warmup: int = 1_000) -> np.ndarray:

@@ -80,3 +80,46 @@ def test_float32_is_refused():
     """The physics path is float64: a float32 state is refused."""
     with pytest.raises(ValueError, match="float64"):
         I.integrate(P, X0.float(), dt=0.1, n_steps=1, method=I.RK4_METHOD)
+
+
+def test_implicit_midpoint_order_and_symplectic_energy():
+    """Implicit midpoint is second order and keeps a bounded energy error over long runs."""
+    m = I.ImplicitMidpoint()
+    dts = np.array([0.2, 0.1, 0.05])
+    errs = np.array([_error(m, dt) for dt in dts])
+    assert abs(np.polyfit(np.log(dts), np.log(errs), 1)[0] - 2) < 0.15
+    traj = I.integrate(P, X0, dt=0.1, n_steps=1000, method=I.ImplicitMidpoint())
+    err = (P.hamiltonian(traj) - P.hamiltonian(traj[:1])).abs()
+    assert float(err.max()) < 1.2 * float(err[:101].max())
+    assert m.symplectic and not m.needs_separable and m.stats
+
+
+def test_implicit_midpoint_bounded_on_non_separable_hamiltonian():
+    """On a non-separable H = (q² + p²)(1 + q²p²)/2, implicit midpoint keeps the energy error bounded
+    where RK4's grows: it is symplectic for any H."""
+    class NonSeparable:
+        separable = False
+
+        @staticmethod
+        def hamiltonian(x):
+            q, p = x[..., 0], x[..., 1]
+            return 0.5 * (q * q + p * p) * (1 + q * q * p * p)
+
+        def vector_field(self, x):
+            q, p = x[..., :1], x[..., 1:]
+            dhdq = q * (1 + q * q * p * p) + (q * q + p * p) * q * p * p
+            dhdp = p * (1 + q * q * p * p) + (q * q + p * p) * q * q * p
+            return torch.cat([dhdp, -dhdq], -1)
+
+    s = NonSeparable()
+    x0 = torch.tensor([[0.6, 0.2]], dtype=torch.float64)
+    for method, bounded in ((I.ImplicitMidpoint(), True), (I.RK4_METHOD, False)):
+        traj = I.integrate(s, x0, dt=0.2, n_steps=3000, method=method)
+        err = (s.hamiltonian(traj) - s.hamiltonian(traj[:1])).abs()
+        assert (float(err.max()) < 1.5 * float(err[:300].max())) == bounded, method.name
+
+
+def test_implicit_midpoint_reports_non_convergence():
+    """A step too large for the fixed-point iteration raises NotConverged naming the remedy."""
+    with pytest.raises(I.NotConverged, match="reduce dt"):
+        I.integrate(P, X0, dt=5.0, n_steps=3, method=I.ImplicitMidpoint(max_iter=5))

@@ -125,3 +125,13 @@ def test_verlet_accepts_the_separable_model():
     x0 = torch.randn(4, 2, dtype=torch.float64)
     assert m.separable
     assert I.integrate(m, x0, dt=0.01, n_steps=3, method=I.VERLET).shape == (4, 4, 2)
+
+
+@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("separable_hnn", 1), ("hnn", 3), ("mlp", 2)])
+def test_numpy_inference_field_equals_model_field(kind, dim):
+    """The NumPy inference field (used in rollouts) equals the model's torch field to round-off."""
+    m = _build(kind, dim, seed=2)
+    x = torch.randn(40, 2 * dim, dtype=torch.float64)
+    f = models.fast(m)
+    assert f.separable == m.separable
+    assert float((f.vector_field(x) - m.vector_field(x)).abs().max()) < 1e-14

@@ -83,3 +83,19 @@ def test_kepler_sampler_refuses_bad_settings(kw, match):
     """A non-positive radius, an empty range or a perturbation that can reach escape is refused."""
     with pytest.raises(ValueError, match=match):
         K.sample_initial_conditions(5, np.random.default_rng(0), **kw)
+
+
+HH = systems.HenonHeiles()
+
+
+def test_henon_heiles_field_and_bound_initial_conditions():
+    """The Hénon-Heiles field is J∇H; sampled ICs have the requested energies inside the basin."""
+    x = torch.tensor(HH.sample_initial_conditions(200, np.random.default_rng(4), e_min=0.05, e_max=0.16),
+                     requires_grad=True)
+    (g,) = torch.autograd.grad(HH.hamiltonian(x).sum(), x)
+    assert torch.allclose(HH.vector_field(x.detach()), torch.cat([g[:, 2:], -g[:, :2]], 1), atol=1e-14)
+    h = HH.hamiltonian(x.detach()).numpy()
+    assert np.all((h >= 0.05 - 1e-12) & (h <= 0.16 + 1e-12))
+    assert np.all(np.linalg.norm(x.detach().numpy()[:, :2], axis=1) < 1)
+    with pytest.raises(ValueError, match="1/6"):
+        HH.sample_initial_conditions(3, np.random.default_rng(0), e_max=0.2)

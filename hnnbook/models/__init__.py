@@ -17,11 +17,12 @@ import torch
 
 from hnnbook.config import ModelConfig
 from hnnbook.models.hnn import HNN
+from hnnbook.models.inference import FastField, fast
 from hnnbook.models.mlp import MLP
 from hnnbook.models.separable import SeparableHNN, matched_width
 from hnnbook.models.network import count_parameters, widths
 
-__all__ = ["MLP", "HNN", "SeparableHNN", "build", "count_parameters", "matched_width", "widths"]
+__all__ = ["MLP", "HNN", "SeparableHNN", "FastField", "fast", "build", "count_parameters", "matched_width", "widths"]
 
 
 def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = None) -> torch.nn.Module:
