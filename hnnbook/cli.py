@@ -3,8 +3,9 @@
 
 ``reproduce`` regenerates the committed artifacts of the named experiments (all by default):
 independent trainings run in a local process pool (one torch thread each, so results are
-bit-identical to a serial run), with a progress bar of models done / total and time left;
-models already in the store are not retrained. Then each experiment is evaluated and its
+bit-identical to a serial run) or, with ``--scheduler tcp://HOST:PORT``, on a Dask cluster, with
+a progress bar of models done / total and time left; models already in the store are not
+retrained. Then each experiment is evaluated and its
 results written to the store. ``notebooks`` writes each chapter's paired, executed ``.ipynb``
 (what nbval checks). Bad arguments exit with code 2 and one readable line.
 """
@@ -12,15 +13,18 @@ results written to the store. ``notebooks`` writes each chapter's paired, execut
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import concurrent.futures as cf
 import multiprocessing as mp
 import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 from tqdm import tqdm
 
+from hnnbook import config as C
 from hnnbook import experiments, store
 
 
@@ -36,18 +40,49 @@ def _cost(job) -> float:
     return n * job.train.epochs * (1.8 if job.model.kind != "mlp" else 1.0)
 
 
-def reproduce(names: list[str], n_jobs: int) -> None:
+def _run_remote(job) -> tuple[str, float, bytes, bytes]:
+    """Train ``job`` in a private store on whichever machine runs it; return the artifact's bytes
+    (weights, sidecar), so a cluster needs no shared filesystem."""
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        job.run(root=Path(d))
+        path, _ = job.location(Path(d))
+        return job.label, time.perf_counter() - t0, path.read_bytes(), store.sidecar_path(path).read_bytes()
+
+
+def pending_jobs(names: list[str], device: str = "cpu") -> list:
+    """The trainings the named experiments need that are not in the store, longest first."""
     todo, seen = [], set()
     for name in names:
         preset, jobs, _ = experiments.EXPERIMENTS[name]
         for j in jobs(preset()):
+            if device != j.train.device:
+                j = dataclasses.replace(j, train=dataclasses.replace(j.train, device=device))
             if j not in seen and not j.done():
                 seen.add(j)
                 todo.append(j)
-    todo.sort(key=_cost, reverse=True)
+    return sorted(todo, key=_cost, reverse=True)
+
+
+def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, device: str = "cpu") -> None:
+    """Train what is missing (locally, or on a Dask scheduler), then evaluate each experiment."""
+    todo = pending_jobs(names, device)
     if todo:
         with tqdm(total=len(todo), desc="training", unit="model", file=sys.stderr) as bar:
-            if n_jobs == 1:
+            if scheduler:
+                from distributed import Client, as_completed
+
+                with Client(scheduler) as client:
+                    futures = client.map(_run_remote, todo, pure=False)
+                    jobs_of = {f.key: j for f, j in zip(futures, todo)}
+                    for fut in as_completed(futures):
+                        label, secs, weights, sidecar = fut.result()
+                        path, _ = jobs_of[fut.key].location()
+                        store.atomic_write_bytes(path, weights)
+                        store.atomic_write_bytes(store.sidecar_path(path), sidecar)
+                        bar.set_postfix_str(f"{label} {secs:.0f}s")
+                        bar.update()
+            elif n_jobs == 1:
                 for j in todo:
                     _run(j)
                     bar.update()
@@ -57,6 +92,8 @@ def reproduce(names: list[str], n_jobs: int) -> None:
                         label, secs = fut.result()
                         bar.set_postfix_str(f"{label} {secs:.0f}s")
                         bar.update()
+    if device != "cpu":
+        return  # the book's evaluated results are those of the CPU models
     for name in tqdm(names, desc="evaluating", unit="experiment", file=sys.stderr):
         preset, _, run = experiments.EXPERIMENTS[name]
         run(preset())
@@ -117,6 +154,9 @@ def main(argv: list[str] | None = None) -> int:
     rep.add_argument("experiments", nargs="*", metavar="EXPERIMENT",
                      help=f"any of {', '.join(experiments.EXPERIMENTS)} (default: all)")
     rep.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel trainings (default: cores)")
+    rep.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                     help="run the trainings on this Dask distributed scheduler (pip install 'dask[distributed]')")
+    rep.add_argument("--device", default="cpu", help="train on 'cpu' (the book's results) or 'cuda' (optional)")
     rep.add_argument("--prune", action="store_true",
                      help="afterwards, delete store files that no current experiment uses")
     sub.add_parser("verify", help="check every committed artifact; exit 1 naming each bad file")
@@ -137,7 +177,16 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"unknown experiment {bad[0]!r}: allowed {', '.join(experiments.EXPERIMENTS)}")
         if args.jobs < 1:
             parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
-        reproduce(names, args.jobs)
+        if args.device not in C.DEVICES:
+            parser.error(f"--device={args.device!r} is invalid: allowed one of {', '.join(C.DEVICES)}")
+        if args.device == "cuda" and not __import__("torch").cuda.is_available():
+            parser.error("--device=cuda is invalid here: no CUDA device is available")
+        if args.scheduler:
+            try:
+                import distributed  # noqa: F401
+            except ImportError:
+                parser.error("--scheduler needs Dask: pip install 'dask[distributed]'")
+        reproduce(names, args.jobs, scheduler=args.scheduler, device=args.device)
         if args.prune:
             keep = {q for *_, p, _ in experiments.expected_artifacts() for q in (p, store.sidecar_path(p))}
             for path in [p for p in store.root().rglob("*") if p.is_file() and p not in keep]:

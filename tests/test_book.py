@@ -1,8 +1,17 @@
-"""The book builds: every chapter executes and renders, with maths served offline."""
+"""The book as a reader meets it: it builds, and every page renders whole in a real browser.
 
+The browser test drives Debian's Chromium (``/usr/bin/chromium``; ``.ci/run`` installs it) with
+Playwright, serving the built HTML on 127.0.0.1. It saves a full-page screenshot of each chapter
+under ``_build/screenshots/`` for review.
+"""
+
+import functools
+import http.server
+import os
 import shutil
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -10,20 +19,78 @@ import pytest
 from hnnbook.cli import chapters
 
 ROOT = Path(__file__).resolve().parent.parent
+CHROMIUM = os.environ.get("HNNBOOK_CHROMIUM", "/usr/bin/chromium")
+#: Chapters that reproduce a paper table (the others go beyond the paper, which has no values there).
+PAPER_TABLES = {"01_method", "02_fit_quality", "03_long_horizon", "04_learned_hamiltonian", "05_energy_stratified",
+                "06_sample_efficiency", "07_compute_cost", "08_verlet_diagnostic", "09_kepler", "13_statistics"}
+FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync"]
+
+
+@pytest.fixture(scope="module")
+def html(tmp_path_factory):
+    """Build the book once (`jupyter-book build -W -n --keep-going`) into a temporary folder."""
+    out = tmp_path_factory.mktemp("book")
+    exe = shutil.which("jupyter-book") or str(Path(sys.executable).parent / "jupyter-book")
+    proc = subprocess.run([exe, "build", str(ROOT), "--path-output", str(out), "-W", "-n", "--keep-going"],
+                          capture_output=True, text=True, timeout=3600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out / "_build" / "html"
 
 
 @pytest.mark.slow
-def test_book_builds_with_every_chapter(tmp_path):
-    """`jupyter-book build -W -n --keep-going` exits 0 and writes a page per chapter, without tracebacks,
-    loading MathJax from the vendored copy."""
-    exe = shutil.which("jupyter-book") or str(Path(sys.executable).parent / "jupyter-book")
-    proc = subprocess.run([exe, "build", str(ROOT), "--path-output", str(tmp_path),
-                           "-W", "-n", "--keep-going"], capture_output=True, text=True, timeout=3600)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    html = tmp_path / "_build" / "html"
+def test_book_builds_with_every_chapter(html):
+    """The build exits 0 and writes a page per chapter, without tracebacks, loading MathJax from the
+    vendored copy."""
     for ch in chapters(ROOT):
-        page = (html / ch.relative_to(ROOT)).with_suffix(".html")
-        text = page.read_text()
-        assert "Traceback" not in text, page
+        text = (html / ch.relative_to(ROOT)).with_suffix(".html").read_text()
+        assert "Traceback" not in text, ch
         assert "_static/mathjax/es5/tex-mml-chtml.js" in text
     assert (html / "_static" / "mathjax" / "es5" / "tex-mml-chtml.js").exists()
+
+
+@pytest.fixture(scope="module")
+def server(html):
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(html))
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{httpd.server_address[1]}"
+    httpd.shutdown()
+
+
+@pytest.mark.slow
+def test_every_page_renders_whole_in_chromium(server):
+    """Each TOC page loads; every image has loaded (naturalWidth > 0); maths is typeset by MathJax
+    (no raw `$$`); no cell output shows a traceback or an error; no request leaves 127.0.0.1; each
+    results chapter shows a paper-vs-ours table and claim verdicts."""
+    from playwright.sync_api import sync_playwright
+
+    shots = ROOT / "_build" / "screenshots"
+    shots.mkdir(parents=True, exist_ok=True)
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=FLAGS, headless=True)
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        requests = []
+        page.on("request", lambda r: requests.append(r.url))
+        for ch in chapters(ROOT):
+            url = f"{server}/{ch.relative_to(ROOT).with_suffix('.html').as_posix()}"
+            resp = page.goto(url, wait_until="load")
+            assert resp is not None and resp.ok, url
+            page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise")
+            page.evaluate("MathJax.startup.promise")
+            broken = page.evaluate("[...document.images].filter(i => !(i.complete && i.naturalWidth > 0))"
+                                   ".map(i => i.src)")
+            assert broken == [], (ch.name, broken)
+            assert page.locator("mjx-container").count() > 0, f"{ch.name}: no typeset maths"
+            body = page.inner_text("article")
+            assert "$$" not in body and "\\frac" not in body, f"{ch.name}: raw TeX on the page"
+            outputs = " ".join(page.locator(".cell_output").all_inner_texts())
+            assert "Traceback" not in outputs and "Error" not in outputs, ch.name
+            if not ch.stem.startswith("00"):
+                assert "Claim checks:" in body or "verdict" in body, f"{ch.name}: no claim verdicts"
+            if ch.stem in PAPER_TABLES:
+                assert page.locator("table th", has_text="paper").count() > 0, f"{ch.name}: no paper column"
+            page.screenshot(path=str(shots / f"{ch.stem}.png"), full_page=True)
+        browser.close()
+    off = [u for u in requests if not u.startswith(server) and not u.startswith("data:")]
+    assert off == [], off[:5]

@@ -1,0 +1,103 @@
+"""Speed benchmarks: the book's fast paths against the plain reference, in the same process.
+
+Usage: ``python benchmarks/run.py [--repeats 5] [--out benchmarks/results]``
+
+Each benchmark times ours and the plain reference (``hnnbook.reference``: ``nn.Sequential``,
+``autograd.grad(create_graph=True)``, ``torch.optim.Adam``) alternately, ``--repeats`` times, on
+one torch thread, and reports medians. Output: JSON lines (``name``, ``ours_s``,
+``reference_s``, ``ratio`` = reference / ours) in ``<out>/latest.jsonl``, the machine and versions
+in ``<out>/machine.json``, and a table on stdout. These are measurements, not tests.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+import hnnbook as hb
+from hnnbook import config as C
+from hnnbook import integrators, models, reference, timing, training
+
+
+def _median_time(fn, repeats: int) -> float:
+    fn()  # warm-up
+    out = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t)
+    return statistics.median(out)
+
+
+def training_step(kind: str, repeats: int, steps: int = 100) -> dict:
+    """Seconds per training step (batch 512, float64): our loop vs the plain loop, same data and init."""
+    data = hb.data.generate(C.DataConfig())
+    x, y = data.pairs("train")
+    cfg = C.TrainConfig(epochs=1, batch_size=512)
+    n = steps * cfg.batch_size
+    sub = hb.data.Dataset(config=data.config, t=data.t, trajectories=data.trajectories,
+                          split={**data.split, "train": data.split["train"][:max(1, n // 999 + 1)]})
+    sizes = (2, 64, 64, 64, 2 if kind == "mlp" else 1)
+    xs, ys = sub.pairs("train")
+    n_steps = -(-xs.shape[0] // cfg.batch_size)
+    ours = _median_time(lambda: training.train(sub, C.ModelConfig(kind=kind), cfg), repeats) / n_steps
+    plain = _median_time(lambda: reference.plain_train(kind, sizes, xs, ys, epochs=1, batch_size=512, seed=42),
+                         repeats) / n_steps
+    return {"name": f"train_step_{kind}", "ours_s": ours, "reference_s": plain, "ratio": plain / ours}
+
+
+def inference_step(kind: str, batch: int, repeats: int, calls: int = 2000) -> dict:
+    """Seconds per RK4 rollout step: our NumPy closed-form field vs the plain field (MLP forward /
+    HNN autograd)."""
+    m = models.build(C.ModelConfig(kind=kind), 1)
+    x0 = hb.data.generate(C.DataConfig()).initial_conditions("test")[:batch]
+    fast = models.fast(m)
+    plain = (m.net if kind == "mlp" else
+             (lambda x: reference.plain_field("hnn", m.net, x, create_graph=False)))
+    rk4 = integrators.RK4_METHOD
+    ours, ref = [], []
+    for _ in range(repeats):
+        ours.append(np.median(timing.per_step(timing.Path("o", rk4, fast.vector_field, 4), x0, calls=calls,
+                                              warmup=calls // 10)))
+        ref.append(np.median(timing.per_step(timing.Path("r", rk4, plain, 4), x0, calls=calls, warmup=calls // 10)))
+    o, r = statistics.median(ours), statistics.median(ref)
+    return {"name": f"rk4_step_{kind}_batch{batch}", "ours_s": o, "reference_s": r, "ratio": r / o}
+
+
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        cpu = next(l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
+                   if l.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    import os
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "torch": torch.__version__,
+            "numpy": np.__version__, "threads": 1, "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    rows = [training_step("mlp", args.repeats), training_step("hnn", args.repeats)]
+    rows += [inference_step(k, b, args.repeats) for k in ("mlp", "hnn") for b in (1, 15)]
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "latest.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    (args.out / "machine.json").write_text(json.dumps(machine(), indent=1) + "\n")
+    print(f"{'benchmark':28s} {'ours':>12s} {'reference':>12s} {'ratio':>7s}")
+    for r in rows:
+        print(f"{r['name']:28s} {r['ours_s'] * 1e6:10.1f}µs {r['reference_s'] * 1e6:10.1f}µs {r['ratio']:6.2f}×")
+
+
+if __name__ == "__main__":
+    main()

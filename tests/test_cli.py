@@ -1,0 +1,68 @@
+"""hnnbook.cli: reproduce resumes, runs on a Dask cluster identically, verify names bad files."""
+
+import json
+
+import pytest
+import torch
+
+from hnnbook import cli, store
+
+
+def _weights(root):
+    out = {}
+    for p in sorted((root / "models").rglob("*.pt")):
+        out[p.name] = store.read_state_dict(p)
+    return out
+
+
+@pytest.mark.slow
+def test_dask_cluster_sweep_is_identical_to_local(tmp_path, monkeypatch):
+    """A sweep run through a real distributed.LocalCluster (127.0.0.1, 2 worker processes) writes
+    the same artifacts, bit for bit, as the local run."""
+    from distributed import LocalCluster
+
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path / "local"))
+    cli.reproduce(["pendulum"], 1)
+    local = _weights(tmp_path / "local")
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path / "dask"))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        cli.reproduce(["pendulum"], 1, scheduler=cluster.scheduler_address)
+    remote = _weights(tmp_path / "dask")
+    assert sorted(local) == sorted(remote) and len(local) == 4
+    for name in local:
+        for k in local[name]:
+            assert torch.equal(local[name][k], remote[name][k]), (name, k)
+    assert len(cli.verify(tmp_path / "dask")) == len(cli.verify(tmp_path / "local"))
+
+
+def test_reproduce_resumes_without_retraining(tmp_path, monkeypatch):
+    """After a run, nothing is pending; deleting one model makes exactly that one pending again."""
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
+    names = ["pendulum"]
+    assert len(cli.pending_jobs(names)) == 4
+    cli.reproduce(names, 1)
+    assert cli.pending_jobs(names) == []
+    victim = sorted((tmp_path / "models").rglob("*.pt"))[0]
+    victim.unlink()
+    assert [j.location()[0].name for j in cli.pending_jobs(names)] == [victim.name]
+
+
+def test_verify_names_each_bad_file_and_the_fix(tmp_path, monkeypatch, capsys):
+    """verify exits 1, naming a corrupted file, a missing one, a stale one and the command to fix them."""
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
+    cli.reproduce(["pendulum"], 1)
+    pts = sorted((tmp_path / "models").rglob("*.pt"))
+    pts[0].write_bytes(b"not a model")
+    pts[1].unlink()
+    stale = tmp_path / "models" / "pendulum" / "mlp-seed1-n1-000000000000.pt"
+    stale.write_bytes(b"x")
+    problems = cli.verify(tmp_path)
+    text = "\n".join(problems)
+    assert f"{pts[0]}: checksum differs" in text and f"{pts[1]}: missing" in text and str(stale) in text
+    assert "python -m hnnbook reproduce pendulum" in text and "--prune" in text
+    assert cli.main(["verify"]) == 1
+    assert "problem(s)" in capsys.readouterr().err
