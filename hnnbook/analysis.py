@@ -625,3 +625,24 @@ def statistics(pend, kep, *, seed: int = 0) -> Report:
                    "σ/μ MLP", "σ/μ HNN", "paper"), tuple(rows),
                   "Headline ratios A/B with uncertainty over the 5 seeds")
     return Report(tables={"stats": table})
+
+
+def scorecard() -> Table:
+    """Every executable claim check of the book in one table (timing claims excluded: they are
+    measured live in the compute-cost chapter). Loads stored results; trains nothing that is stored."""
+    from hnnbook import experiments as E
+
+    pend = E.pendulum(C.pendulum())
+    reports = [
+        ("Method", method(C.pendulum())), ("Fit quality", fit_quality(pend)), ("Long horizon", long_horizon(pend)),
+        ("Learned Hamiltonian", learned_hamiltonian(pend)), ("Energy-stratified", energy_stratified(pend)),
+        ("Sample efficiency", sample_efficiency(E.sample_efficiency(C.sample_efficiency()))),
+        ("Verlet diagnostic", verlet_diagnostic(pend)), ("Kepler 3D", kepler(E.kepler(C.kepler()))),
+        ("Remedies (beyond)", integrator_grid(E.integrator_grid(C.integrator_grid()))),
+        ("Exact references (beyond)", exact_reference(E.exact_reference(C.pendulum(), C.kepler()))),
+        ("Hénon-Heiles (beyond)", henon_heiles(E.henon_heiles(C.henon_heiles()))),
+    ]
+    rows = tuple((name, c.statement, c.paper, c.ours, ("✅ " if c.holds else "❌ ") + c.verdict)
+                 for name, r in reports for c in r.claims)
+    n = sum(r[-1].startswith("✅") for r in rows)
+    return Table(("chapter", "claim", "paper", "ours", "verdict"), rows, f"Scorecard: {n} of {len(rows)} claim checks hold")

@@ -98,6 +98,34 @@ def rollout(dynamics, x0: torch.Tensor, t_max: float, dt: float, method=integrat
     return integrators.integrate(dynamics, x0, dt=dt, n_steps=int(round(t_max / dt)), method=method).numpy()
 
 
+@dataclass(frozen=True, eq=False)
+class HeldOut:
+    """What every evaluation starts from: the test initial conditions and their RK4 reference."""
+
+    data: object
+    system: object
+    dt: float
+    x0: torch.Tensor
+    idx: np.ndarray
+    ref: np.ndarray
+
+    @classmethod
+    def of(cls, cfg: C.ExperimentConfig) -> "HeldOut":
+        data = generate(cfg.data)
+        x0 = data.initial_conditions("test")
+        return cls(data=data, system=data.system, dt=cfg.data.dt, x0=x0,
+                   idx=metrics.horizon_indices(cfg.horizons, cfg.data.dt), ref=rollout(data.system, x0, cfg.t_max,
+                                                                                       cfg.data.dt))
+
+    def energy(self, states: np.ndarray) -> np.ndarray:
+        """True H along ``states`` (``(..., 2*dim)`` -> ``(...)``)."""
+        return self.system.hamiltonian(torch.from_numpy(states)).numpy()
+
+    @property
+    def t_fig(self) -> np.ndarray:
+        return np.arange(len(self.ref))[::STRIDE] * self.dt
+
+
 def pendulum(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
     """The paper's main pendulum experiment: 5 seeds x {MLP, HNN}, RK4 rollouts, HNN + Verlet diagnostic.
 
@@ -122,16 +150,10 @@ def pendulum(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None,
 
 
 def _evaluate(cfg: C.ExperimentConfig, trained: list[training.TrainedModel]) -> dict:
-    data = generate(cfg.data)
-    system = data.system
-    dt = cfg.data.dt
-    x0 = data.initial_conditions("test")
-    idx = metrics.horizon_indices(cfg.horizons, dt)
-    ref = rollout(system, x0, cfg.t_max, dt)
-    energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+    ts = HeldOut.of(cfg)
+    data, system, dt, x0, idx, ref, energy = ts.data, ts.system, ts.dt, ts.x0, ts.idx, ts.ref, ts.energy
     out = {"horizons": np.array(cfg.horizons), "h0": energy(ref[0]),
-           "ref_drift": metrics.max_energy_drift(energy(ref), idx), "t_fig": np.arange(len(ref))[::STRIDE] * dt,
-           "states_ref": ref[::STRIDE]}
+           "ref_drift": metrics.max_energy_drift(energy(ref), idx), "t_fig": ts.t_fig, "states_ref": ref[::STRIDE]}
     kinds = [m.kind for m in cfg.models]
     by = {(t.meta["kind"], t.meta["seed"]): t for t in trained}
     runs = [(k, k, integrators.RK4_METHOD) for k in kinds]
@@ -296,15 +318,11 @@ def kepler(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, p
     trained = [j.run(root, progress) for j in jobs]
 
     def compute():
-        data = generate(cfg.data)
-        system, dt = data.system, cfg.data.dt
-        x0 = data.initial_conditions("test")
-        idx = metrics.horizon_indices(cfg.horizons, dt)
-        ref = rollout(system, x0, cfg.t_max, dt)
-        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        ts = HeldOut.of(cfg)
+        data, system, dt, x0, idx, ref, energy = ts.data, ts.system, ts.dt, ts.x0, ts.idx, ts.ref, ts.energy
         ang = lambda s: system.angular_momentum(torch.from_numpy(s)).numpy()  # noqa: E731
         out = {"horizons": np.array(cfg.horizons), "ref_drift": metrics.max_energy_drift(energy(ref), idx),
-               "ref_dL": metrics.max_vector_drift(ang(ref), idx), "t_fig": np.arange(len(ref))[::STRIDE] * dt,
+               "ref_dL": metrics.max_vector_drift(ang(ref), idx), "t_fig": ts.t_fig,
                "states_ref": ref[::STRIDE], "energy_ref": energy(ref)[::STRIDE], "L_ref": ang(ref)[::STRIDE]}
         by = {(t.meta["kind"], t.meta["seed"]): t for t in trained}
         x_te, y_te = data.pairs("test")
@@ -376,12 +394,8 @@ def integrator_grid(cfg: C.GridConfig | None = None, *, root: Path | None = None
     rows = [m.kind for m in main.models] + [m.kind for m in sep.models]
 
     def compute():
-        data = generate(main.data)
-        system, dt = data.system, main.data.dt
-        x0 = data.initial_conditions("test")
-        idx = metrics.horizon_indices(main.horizons, dt)
-        ref = rollout(system, x0, main.t_max, dt)
-        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        ts = HeldOut.of(main)
+        dt, x0, idx, ref, energy = ts.dt, ts.x0, ts.idx, ts.ref, ts.energy
         R, K = len(rows), len(GRID_METHODS)
         drift = np.empty((R, K, len(main.seeds), len(x0), len(idx)))
         mse = np.empty_like(drift)
@@ -407,7 +421,7 @@ def integrator_grid(cfg: C.GridConfig | None = None, *, root: Path | None = None
                 symp[r, c] = hamiltonian and (name == "implicit_midpoint" or (name == "verlet" and not diag[r, c]))
         return {"rows": np.array(rows), "cols": np.array(list(GRID_METHODS)), "horizons": np.array(main.horizons),
                 "drift": drift, "mse": mse, "symplectic": symp, "diagnostic": diag, "evals": evals,
-                "curve": curve, "t_fig": np.arange(len(ref))[::STRIDE] * dt}
+                "curve": curve, "t_fig": ts.t_fig}
 
     return Result(config=cfg, arrays=_cached("integrator_grid", C.to_json(cfg), [t.meta["key"] for t in trained],
                                              compute, root))
@@ -430,16 +444,12 @@ def henon_heiles(cfg: C.ExperimentConfig | None = None, *, root: Path | None = N
     by = {(t.meta["kind"], t.meta["seed"]): t.model for t in trained}
 
     def compute():
-        data = generate(cfg.data)
-        system, dt = data.system, cfg.data.dt
-        x0 = data.initial_conditions("test")
-        idx = metrics.horizon_indices(cfg.horizons, dt)
-        ref = rollout(system, x0, cfg.t_max, dt)
-        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        ts = HeldOut.of(cfg)
+        system, dt, x0, idx, ref, energy = ts.system, ts.dt, ts.x0, ts.idx, ts.ref, ts.energy
         rng = np.random.default_rng(cfg.data.seed)
         d = rng.normal(size=x0.shape)
         x0p = x0 + torch.from_numpy(perturbation * d / np.linalg.norm(d, axis=1, keepdims=True))
-        out = {"horizons": np.array(cfg.horizons), "h0": energy(ref[0]), "t_fig": np.arange(len(ref))[::STRIDE] * dt,
+        out = {"horizons": np.array(cfg.horizons), "h0": energy(ref[0]), "t_fig": ts.t_fig,
                "valid_true": metrics.valid_time(rollout(system, x0p, cfg.t_max, dt), ref, threshold, dt),
                "section_ref": metrics.poincare_section(ref[:, 0]), "ref_drift": metrics.max_energy_drift(energy(ref), idx)}
         runs = [(m.kind, m.kind, integrators.RK4_METHOD) for m in cfg.models]
