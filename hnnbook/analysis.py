@@ -268,7 +268,8 @@ def energy_stratified(res, horizon: float = 10.0) -> Report:
         paper_rows.append((name, p[0], p[1], pm(*p[2]), pm(*p[3]), pm(*p[4]), pm(*p[5])))
     heads = ("bucket", "H0 range", "mean H0", "A traj. MSE", "B traj. MSE", "A drift", "B drift")
     t_ours = Table(heads, tuple(rows), f"Ours: energy-stratified test analysis at T = {hs[i]:g}, mean ± std over seeds")
-    t_paper = Table(heads, tuple(paper_rows), "Paper, Table 4 (T = 10)")
+    t_paper = Table(tuple(f"{h} (paper)" if i else h for i, h in enumerate(heads)), tuple(paper_rows),
+                    "Paper, Table 4 (T = 10)")
     ga = ours["High"]["drift", "mlp"][0] / ours["Low"]["drift", "mlp"][0]
     gb = ours["High"]["drift", "hnn"][0] / ours["Low"]["drift", "hnn"][0]
     max_b = max(ours[n]["drift", "hnn"][0] for n in ours)
@@ -617,14 +618,18 @@ def statistics(pend, kep, *, seed: int = 0) -> Report:
         with np.errstate(all="ignore"):
             items.append(("Kepler", f"T = {kep['horizons'][ik]:g}", label, np.nanmean(kep[f"{m}_mlp"][:, :, ik], 1),
                           np.nanmean(kep[f"{m}_hnn"][:, :, ik], 1), p))
+    claims = []
     for sysname, t, label, a, b, paper_v in items:
         mean_r, lo, hi = bootstrap_ratio(a, b, seed=seed)
         rows.append((sysname, t, label, times(a.mean() / b.mean()), f"{mean_r:.3g}", f"[{lo:.3g}, {hi:.3g}]",
                      f"{cv(a):.0%}", f"{cv(b):.0%}", paper_v))
+        claims.append(Claim(f"{sysname}, {label} at {t}: the HNN is better than the MLP beyond seed noise",
+                            "95% bootstrap CI of the per-seed ratio A/B above 1", paper_v, f"[{lo:.3g}, {hi:.3g}]",
+                            bool(lo > 1)))
     table = Table(("system", "horizon", "metric", "ratio of means", "mean per-seed ratio", "95% bootstrap CI",
                    "σ/μ MLP", "σ/μ HNN", "paper"), tuple(rows),
                   "Headline ratios A/B with uncertainty over the 5 seeds")
-    return Report(tables={"stats": table})
+    return Report(tables={"stats": table}, claims=Claims(tuple(claims)))
 
 
 def scorecard() -> Table:
@@ -641,8 +646,9 @@ def scorecard() -> Table:
         ("Remedies (beyond)", integrator_grid(E.integrator_grid(C.integrator_grid()))),
         ("Exact references (beyond)", exact_reference(E.exact_reference(C.pendulum(), C.kepler()))),
         ("Hénon-Heiles (beyond)", henon_heiles(E.henon_heiles(C.henon_heiles()))),
+        ("Statistics (beyond)", statistics(pend, E.kepler(C.kepler()))),
     ]
-    rows = tuple((name, c.statement, c.paper, c.ours, ("✅ " if c.holds else "❌ ") + c.verdict)
+    rows = tuple((name, c.statement, c.paper, c.ours, ("✓ " if c.holds else "✗ ") + c.verdict)
                  for name, r in reports for c in r.claims)
-    n = sum(r[-1].startswith("✅") for r in rows)
+    n = sum(r[-1].startswith("✓") for r in rows)
     return Table(("chapter", "claim", "paper", "ours", "verdict"), rows, f"Scorecard: {n} of {len(rows)} claim checks hold")

@@ -107,7 +107,7 @@ class Claim:
         return "holds" if self.holds else "does not hold"
 
     def _repr_markdown_(self) -> str:
-        mark = "✅" if self.holds else "❌"
+        mark = "✓" if self.holds else "✗"
         return (f"{mark} **{self.verdict}**: {self.statement}  \n"
                 f"*test:* {self.test}; *paper:* {self.paper}; *ours:* {self.ours}")
 

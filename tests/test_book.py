@@ -29,7 +29,10 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "-
 
 @pytest.fixture(scope="module")
 def html(tmp_path_factory):
-    """Build the book once (`jupyter-book build -W -n --keep-going`) into a temporary folder."""
+    """Build the book once (`jupyter-book build -W -n --keep-going`) into a temporary folder
+    (``HNNBOOK_BUILT_BOOK=<folder>`` reuses a build there instead, when iterating on these tests)."""
+    if os.environ.get("HNNBOOK_BUILT_BOOK"):
+        return Path(os.environ["HNNBOOK_BUILT_BOOK"]) / "_build" / "html"
     out = tmp_path_factory.mktemp("book")
     exe = shutil.which("jupyter-book") or str(Path(sys.executable).parent / "jupyter-book")
     proc = subprocess.run([exe, "build", str(ROOT), "--path-output", str(out), "-W", "-n", "--keep-going"],
@@ -51,7 +54,11 @@ def test_book_builds_with_every_chapter(html):
 
 @pytest.fixture(scope="module")
 def server(html):
-    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(html))
+    class Quiet(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+    handler = functools.partial(Quiet, directory=str(html))
     httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     threading.Thread(target=httpd.serve_forever, daemon=True).start()
     yield f"http://127.0.0.1:{httpd.server_address[1]}"
