@@ -133,7 +133,7 @@ def pendulum(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None,
         ``horizons (H,)``, ``h0 (N,)``, ``ref_drift (N, H)``, ``drift_<r> (S, N, H)`` and
         ``mse_<r> (S, N, H)`` for each rollout ``r`` in ``mlp``, ``hnn``, ``hnn_verlet``;
         ``val_mse (M, S)``, ``test_mse (M, S)``, ``history (M, S, epochs, 2)``;
-        ``t_fig (K,)``, ``states_ref (K, N, 2)`` and ``states_<r> (S, K, N, 2)`` every STRIDE
+        ``t_fig (K,)``, ``states_ref (K, N, 2)`` and ``states_<r> (K, N, 2)`` (first seed) every STRIDE
         steps for figures; ``energy_<r> (S, K, N)`` the true H along each rollout.
 
     Paper: §4.1 (fit), §4.3 (Tables 2-3), §4.5 (Table 4), §5 (Verlet column).
@@ -169,7 +169,7 @@ def _evaluate(cfg: C.ExperimentConfig, trained: list[training.TrainedModel]) -> 
             states.append(traj[::STRIDE])
             en.append(e[::STRIDE])
         out |= {f"drift_{label}": np.stack(drift), f"mse_{label}": np.stack(mse),
-                f"states_{label}": np.stack(states), f"energy_{label}": np.stack(en)}
+                f"states_{label}": states[0], f"energy_{label}": np.stack(en)}
     x_val, y_val = data.pairs("val")
     x_te, y_te = data.pairs("test")
     with torch.no_grad():

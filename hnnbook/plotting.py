@@ -59,7 +59,6 @@ def drift_vs_time(res):
         m, s = run.mean(0), run.std(0, ddof=1) if len(run) > 1 else np.zeros(run.shape[1])
         ax.plot(t[1:], m[1:], color=COLORS[k], label=LABELS[k])
         ax.fill_between(t[1:], np.maximum(m - s, 1e-12)[1:], (m + s)[1:], color=COLORS[k], alpha=0.2)
-    e = res["states_ref"]
     ax.set(xscale="log", yscale="log", xlabel="t", ylabel="max_{s≤t} |H(s) − H(0)|",
            title="Energy drift vs horizon (mean over test trajectories, ±1σ over seeds)")
     ax.legend(fontsize=8)
@@ -84,15 +83,15 @@ def energy_vs_time(res, *, t_max: float = 10.0, seed_index: int = 0, trajectory:
     return fig
 
 
-def long_horizon_portrait(res, *, seed_index: int = 0, trajectory: int = 0):
-    """Phase portrait, H(t) and log10 |H(t) − H(0)| over the whole rollout (paper Fig. 6)."""
+def long_horizon_portrait(res, *, trajectory: int = 0):
+    """Phase portrait, H(t) and log10 |H(t) − H(0)| over the whole rollout, first seed (paper Fig. 6)."""
     t = res["t_fig"]
     fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(11, 3.4))
     ref = res["states_ref"][:, trajectory]
     a1.plot(ref[:, 0], ref[:, 1], color="black", lw=2.5, alpha=0.4, label=LABELS["rk4_truth"])
     for k in ROLLOUTS:
-        x = res[f"states_{k}"][seed_index, :, trajectory]
-        e = res[f"energy_{k}"][seed_index, :, trajectory]
+        x = res[f"states_{k}"][:, trajectory]
+        e = res[f"energy_{k}"][0, :, trajectory]
         a1.plot(x[:, 0], x[:, 1], color=COLORS[k], lw=0.7, label=LABELS[k])
         a2.plot(t, e, color=COLORS[k], lw=0.8)
         a3.plot(t[1:], np.log10(np.abs(e[1:] - e[0]) + 1e-18), color=COLORS[k], lw=0.6)
@@ -122,15 +121,15 @@ def loss_curves(res, seed_index: int = 0):
     return fig
 
 
-def short_horizon(res, *, t_max: float = 2.0, trajectories=(0, 1, 2), seed_index: int = 0):
-    """Rollouts to ``t_max`` of three test trajectories against the RK4 reference (paper Fig. 5)."""
+def short_horizon(res, *, t_max: float = 2.0, trajectories=(0, 1, 2)):
+    """Rollouts to ``t_max`` of three test trajectories (first seed) against the RK4 reference (paper Fig. 5)."""
     t = res["t_fig"]
     n = int(np.searchsorted(t, t_max, side="right"))
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.6), sharey=True)
     for ax, k in zip(axes, ("mlp", "hnn")):
         for j in trajectories:
             ref = res["states_ref"][:n, j]
-            x = res[f"states_{k}"][seed_index, :n, j]
+            x = res[f"states_{k}"][:n, j]
             ax.plot(ref[:, 0], ref[:, 1], color="black", lw=3, alpha=0.3)
             ax.plot(x[:, 0], x[:, 1], color=COLORS[k], lw=1)
             ax.plot(ref[0, 0], ref[0, 1], "ko", ms=3)

@@ -24,6 +24,7 @@ BAD = [
     (C.DataConfig, "split", (0.5, 0.5, 0.5), "DataConfig.split"),
     (C.DataConfig, "split", (0.7, 0.3), "DataConfig.split"),
     (C.DataConfig, "seed", -1, "DataConfig.seed"),
+    (C.DataConfig, "system", "pendulum2", "DataConfig.system"),
     (C.ModelConfig, "kind", "cnn", "ModelConfig.kind"),
     (C.ModelConfig, "hidden", (64, 0), "ModelConfig.hidden"),
     (C.ModelConfig, "hidden", [64, 64], "ModelConfig.hidden"),
@@ -38,6 +39,7 @@ BAD = [
     (C.TrainConfig, "seed", True, "TrainConfig.seed"),
     (C.TrainConfig, "n_train_trajectories", 0, "TrainConfig.n_train_trajectories"),
     (C.TrainConfig, "threads", 0, "TrainConfig.threads"),
+    (C.TrainConfig, "device", "tpu", "TrainConfig.device"),
     (C.ExperimentConfig, "seeds", (), "ExperimentConfig.seeds"),
     (C.ExperimentConfig, "seeds", (42, 42), "ExperimentConfig.seeds"),
     (C.ExperimentConfig, "horizons", (5.0, 2.0), "ExperimentConfig.horizons"),
@@ -108,6 +110,7 @@ def test_full_profile_is_the_paper_protocol(monkeypatch):
     (["reproduce", "--jobs", "x"], "invalid int value"),
     (["notebooks", "99_nothing"], "unknown chapter '99_nothing'"),
     (["frobnicate"], "invalid choice"),
+    (["reproduce", "--device", "tpu"], "--device='tpu' is invalid"),
 ])
 def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
     """Bad CLI arguments exit with code 2 and a readable message, not a traceback."""
@@ -117,3 +120,20 @@ def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
     assert e.value.code == 2
     err = capsys.readouterr().err
     assert text in err and "Traceback" not in err
+
+
+@pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="checks the refusal on a machine without CUDA")
+def test_cuda_refused_cleanly_without_a_gpu(capsys):
+    """Asking for CUDA where there is none is a one-line usage error, not a torch traceback."""
+    from hnnbook.cli import main
+    with pytest.raises(SystemExit) as e:
+        main(["reproduce", "--device", "cuda"])
+    assert e.value.code == 2 and "no CUDA device" in capsys.readouterr().err
+
+
+def test_henon_heiles_energies_validated():
+    """Hénon-Heiles energies at or above the escape energy 1/6 are refused."""
+    with pytest.raises(ValueError, match="DataConfig.e_max"):
+        C.DataConfig(system="henon_heiles", e_max=0.2)
+    with pytest.raises(ValueError, match="DataConfig.e_max"):
+        C.DataConfig(system="henon_heiles", e_min=0.1, e_max=0.05)
