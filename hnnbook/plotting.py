@@ -6,16 +6,30 @@ HNN + Verlet purple (paper figures use the same roles).
 
 from __future__ import annotations
 
+import functools
+
 import matplotlib.pyplot as plt
 import numpy as np
 
 from hnnbook.analysis import LABELS
+
+def _figure(fn):
+    """Close the figure in pyplot before returning it, so the notebook shows it exactly once:
+    as the cell's value, never again when pyplot flushes its open figures."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        fig = fn(*args, **kwargs)
+        plt.close(fig)
+        return fig
+    return wrapper
+
 
 COLORS = {"rk4_truth": "black", "mlp": "tab:orange", "hnn": "tab:green", "hnn_verlet": "tab:purple",
           "separable_hnn": "tab:blue", "separable_hnn_verlet": "tab:cyan"}
 ROLLOUTS = ("mlp", "hnn", "hnn_verlet")
 
 
+@_figure
 def data_phase_portrait(data):
     """Training, validation and test trajectories in the (q, p) plane (paper §3.1)."""
     fig, ax = plt.subplots(figsize=(4.6, 4.2))
@@ -29,6 +43,7 @@ def data_phase_portrait(data):
     return fig
 
 
+@_figure
 def drift_bar(res, horizon: float | None = None):
     """Mean maximum energy drift at ``horizon`` (default: the last) for the four rollouts, log scale,
     error bars ±1 std over seeds; dots are the individual seeds (paper Fig. 5a)."""
@@ -48,6 +63,7 @@ def drift_bar(res, horizon: float | None = None):
     return fig
 
 
+@_figure
 def drift_vs_time(res):
     """Running maximum drift vs time, mean over test trajectories, mean ± std band over seeds:
     the bounded-versus-growing signature (paper §4.3)."""
@@ -66,6 +82,7 @@ def drift_vs_time(res):
     return fig
 
 
+@_figure
 def energy_vs_time(res, *, t_max: float = 10.0, seed_index: int = 0, trajectory: int = 0):
     """H(t) and |H(t) − H(0)| to ``t_max`` for one test trajectory and seed (paper Fig. 5b)."""
     t = res["t_fig"]
@@ -83,6 +100,7 @@ def energy_vs_time(res, *, t_max: float = 10.0, seed_index: int = 0, trajectory:
     return fig
 
 
+@_figure
 def long_horizon_portrait(res, *, trajectory: int = 0):
     """Phase portrait, H(t) and log10 |H(t) − H(0)| over the whole rollout, first seed (paper Fig. 6)."""
     t = res["t_fig"]
@@ -104,6 +122,7 @@ def long_horizon_portrait(res, *, trajectory: int = 0):
     return fig
 
 
+@_figure
 def loss_curves(res, seed_index: int = 0):
     """Training and validation loss over the epochs, one panel per model (paper Fig. 4)."""
     kinds = [m.kind for m in res.config.models]
@@ -121,6 +140,7 @@ def loss_curves(res, seed_index: int = 0):
     return fig
 
 
+@_figure
 def short_horizon(res, *, t_max: float = 2.0, trajectories=(0, 1, 2)):
     """Rollouts to ``t_max`` of three test trajectories (first seed) against the RK4 reference (paper Fig. 5)."""
     t = res["t_fig"]
@@ -139,6 +159,7 @@ def short_horizon(res, *, t_max: float = 2.0, trajectories=(0, 1, 2)):
     return fig
 
 
+@_figure
 def hamiltonian_contours(res):
     """Mean-centred true H and learned Ĥ (first seed) on the grid, and their difference (paper Fig. 7)."""
     g = res["grid"]
@@ -159,6 +180,7 @@ def hamiltonian_contours(res):
     return fig
 
 
+@_figure
 def mixed_derivative(res):
     """∂²Ĥ/∂q∂p of the learned Hamiltonian (first seed); the true H has exactly 0 (paper §5)."""
     g = res["grid"]
@@ -173,6 +195,7 @@ def mixed_derivative(res):
     return fig
 
 
+@_figure
 def stratified_drift(res, horizon: float = 10.0):
     """Mean drift per H0 tercile at ``horizon`` for both models, error bars over seeds (paper §4.5)."""
     from hnnbook.analysis import terciles
@@ -191,6 +214,7 @@ def stratified_drift(res, horizon: float = 10.0):
     return fig
 
 
+@_figure
 def sample_efficiency(res):
     """Test derivative MSE vs training budget, log-log, mean ± std over seeds (paper Fig. 8)."""
     kinds = [m.kind for m in res.config.experiment.models]
@@ -208,6 +232,7 @@ def sample_efficiency(res):
     return fig
 
 
+@_figure
 def kepler_orbit(res, trajectory: int = 0):
     """3D orbit of one test trajectory (first seed): truth, MLP, HNN, the central mass (paper Fig. 9a)."""
     fig = plt.figure(figsize=(5, 4.4))
@@ -222,6 +247,7 @@ def kepler_orbit(res, trajectory: int = 0):
     return fig
 
 
+@_figure
 def kepler_conservation(res, trajectory: int = 0):
     """|H(t) − H(0)| and ‖L(t) − L(0)‖ on a log scale for one test trajectory (paper Fig. 9b)."""
     t = res["t_fig"]
@@ -238,6 +264,7 @@ def kepler_conservation(res, trajectory: int = 0):
     return fig
 
 
+@_figure
 def grid_curves(res):
     """Running mean drift vs time for every model x integrator cell (seed 0, mean over test
     trajectories); solid lines are symplectic maps of the model's Ĥ."""
@@ -257,6 +284,7 @@ def grid_curves(res):
     return fig
 
 
+@_figure
 def poincare_sections(res):
     """Poincaré sections x = 0, px > 0 of the first test trajectory: truth and each model (seed 0)."""
     labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"section_{k}" in res.arrays]
@@ -275,6 +303,7 @@ def poincare_sections(res):
     return fig
 
 
+@_figure
 def hh_drift(res):
     """Running max drift vs time on Hénon-Heiles, mean over test trajectories (seed 0)."""
     labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"energy_{k}" in res.arrays]
