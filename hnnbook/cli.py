@@ -64,34 +64,37 @@ def pending_jobs(names: list[str], device: str = "cpu") -> list:
     return sorted(todo, key=_cost, reverse=True)
 
 
+def _train(todo: list, n_jobs: int, scheduler: str | None):
+    """Run the trainings serially, in a local process pool or on a Dask scheduler, yielding
+    ``(label, seconds)`` as each one finishes (a cluster's artifacts are written here)."""
+    if scheduler:
+        from distributed import Client, as_completed
+
+        with Client(scheduler) as client:
+            futures = client.map(_run_remote, todo, pure=False)
+            jobs_of = {f.key: j for f, j in zip(futures, todo)}
+            for fut in as_completed(futures):
+                label, secs, weights, sidecar = fut.result()
+                path, _ = jobs_of[fut.key].location()
+                store.atomic_write_bytes(path, weights)
+                store.atomic_write_bytes(store.sidecar_path(path), sidecar)
+                yield label, secs
+    elif n_jobs == 1:
+        yield from map(_run, todo)
+    else:
+        with cf.ProcessPoolExecutor(n_jobs, mp_context=mp.get_context("spawn")) as pool:
+            for fut in cf.as_completed([pool.submit(_run, j) for j in todo]):
+                yield fut.result()
+
+
 def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, device: str = "cpu") -> None:
     """Train what is missing (locally, or on a Dask scheduler), then evaluate each experiment."""
     todo = pending_jobs(names, device)
     if todo:
         with tqdm(total=len(todo), desc="training", unit="model", file=sys.stderr) as bar:
-            if scheduler:
-                from distributed import Client, as_completed
-
-                with Client(scheduler) as client:
-                    futures = client.map(_run_remote, todo, pure=False)
-                    jobs_of = {f.key: j for f, j in zip(futures, todo)}
-                    for fut in as_completed(futures):
-                        label, secs, weights, sidecar = fut.result()
-                        path, _ = jobs_of[fut.key].location()
-                        store.atomic_write_bytes(path, weights)
-                        store.atomic_write_bytes(store.sidecar_path(path), sidecar)
-                        bar.set_postfix_str(f"{label} {secs:.0f}s")
-                        bar.update()
-            elif n_jobs == 1:
-                for j in todo:
-                    _run(j)
-                    bar.update()
-            else:
-                with cf.ProcessPoolExecutor(n_jobs, mp_context=mp.get_context("spawn")) as pool:
-                    for fut in cf.as_completed([pool.submit(_run, j) for j in todo]):
-                        label, secs = fut.result()
-                        bar.set_postfix_str(f"{label} {secs:.0f}s")
-                        bar.update()
+            for label, secs in _train(todo, n_jobs, scheduler):
+                bar.set_postfix_str(f"{label} {secs:.0f}s")
+                bar.update()
     if device != "cpu":
         return  # the book's evaluated results are those of the CPU models
     for name in tqdm(names, desc="evaluating", unit="experiment", file=sys.stderr):
@@ -99,12 +102,18 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
         run(preset())
 
 
+def orphans(root: Path | None = None) -> list[Path]:
+    """Files in the store that no current experiment uses (stale keys, leftovers)."""
+    root = root or store.root()
+    wanted = {q for *_, p, _ in experiments.expected_artifacts(root=root) for q in (p, store.sidecar_path(p))}
+    return sorted(p for p in root.rglob("*") if p.is_file() and p not in wanted)
+
+
 def verify(root: Path | None = None) -> list[str]:
     """Problems with the store: missing, corrupt, unloadable or stale artifacts (empty: all good)."""
     root = root or store.root()
-    problems, wanted = [], set()
+    problems = []
     for name, label, path, key in experiments.expected_artifacts(root=root):
-        wanted |= {path, store.sidecar_path(path)}
         fix = f"python -m hnnbook reproduce {name}"
         if not path.exists() or not store.sidecar_path(path).exists():
             problems.append(f"{path}: missing ({label}); regenerate with `{fix}`")
@@ -120,10 +129,8 @@ def verify(root: Path | None = None) -> list[str]:
             continue
         if meta.get("key") != key:
             problems.append(f"{path}: key is not current ({label}); regenerate with `{fix}`")
-    for path in sorted(p for p in root.rglob("*") if p.is_file()):
-        if path not in wanted:
-            problems.append(f"{path}: not an artifact of the current code and configs; "
-                            "remove it with `python -m hnnbook reproduce --prune`")
+    problems += [f"{path}: not an artifact of the current code and configs; "
+                 "remove it with `python -m hnnbook reproduce --prune`" for path in orphans(root)]
     return problems
 
 
@@ -188,8 +195,7 @@ def main(argv: list[str] | None = None) -> int:
                 parser.error("--scheduler needs Dask: pip install 'dask[distributed]'")
         reproduce(names, args.jobs, scheduler=args.scheduler, device=args.device)
         if args.prune:
-            keep = {q for *_, p, _ in experiments.expected_artifacts() for q in (p, store.sidecar_path(p))}
-            for path in [p for p in store.root().rglob("*") if p.is_file() and p not in keep]:
+            for path in orphans():
                 path.unlink()
     if args.command == "verify":
         problems = verify()
