@@ -305,14 +305,14 @@ def separable() -> ExperimentConfig:
 
 
 def henon_heiles() -> ExperimentConfig:
-    """Hénon-Heiles under the pendulum protocol (future work (c)): MLP vs HNN.
+    """Hénon-Heiles under the pendulum protocol (future work (c)): MLP vs HNN vs separable HNN.
 
-    MLP 4→64³→4 (8,900 parameters), HNN 4→64³→1 (8,705). The separable HNN (2 x (2→45³→1),
-    8,642) is supported (``dataclasses.replace(cfg, models=cfg.models + (SEPARABLE,))``) but not
-    in the committed run: its five trainings cost ~35 CPU-minutes the first session could not spare.
+    MLP 4→64³→4 (8,900 parameters), HNN 4→64³→1 (8,705), separable HNN 2 x (2→45³→1) (8,642,
+    0.7 % below the HNN: the 45-wide pair matched on the pendulum, kept for both systems).
     """
     return _shrink(ExperimentConfig(
-        name="henon_heiles", data=DataConfig(system="henon_heiles"), models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"))))
+        name="henon_heiles", data=DataConfig(system="henon_heiles"),
+        models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
 
 
 @dataclass(frozen=True, kw_only=True)
