@@ -12,13 +12,31 @@ P = systems.Pendulum()
 X0 = torch.tensor([[0.8, 0.3], [-0.5, 0.9], [0.1, -0.2]], dtype=torch.float64)
 
 
-def _error(method, dt, t_end=2.0):
+def _error(method, dt, t_end=2.0, system=P, x0=X0):
     n = int(round(t_end / dt))
-    ref = I.integrate(P, X0, dt=dt / 16, n_steps=16 * n, method=I.RK4_METHOD)[-1]
-    return float((I.integrate(P, X0, dt=dt, n_steps=n, method=method)[-1] - ref).abs().max())
+    ref = I.integrate(system, x0, dt=dt / 16, n_steps=16 * n, method=I.RK4_METHOD)[-1]
+    return float((I.integrate_lifted(system, x0, dt=dt, n_steps=n, method=method)[-1] - ref).abs().max())
 
 
-@pytest.mark.parametrize("method", [I.RK4_METHOD, I.VERLET, I.VERLET_DIAGNOSTIC], ids=lambda m: m.name)
+class NonSeparable:
+    """H = (q² + p²)(1 + q²p²)/2: ∂²H/∂q∂p ≠ 0, so no splitting of T(p) + V(q) applies."""
+
+    separable = False
+
+    @staticmethod
+    def hamiltonian(x):
+        q, p = x[..., 0], x[..., 1]
+        return 0.5 * (q * q + p * p) * (1 + q * q * p * p)
+
+    def vector_field(self, x):
+        q, p = x[..., :1], x[..., 1:]
+        dhdq = q * (1 + q * q * p * p) + (q * q + p * p) * q * p * p
+        dhdp = p * (1 + q * q * p * p) + (q * q + p * p) * q * q * p
+        return torch.cat([dhdp, -dhdq], -1)
+
+
+@pytest.mark.parametrize("method", [I.RK4_METHOD, I.VERLET, I.VERLET_DIAGNOSTIC, I.Tao(), I.Tao(omega=100.0)],
+                         ids=lambda m: f"{m.name}-{getattr(m, 'omega', '')}")
 def test_observed_order_matches_declared(method):
     """The slope of log(error) vs log(dt) equals the declared order (within 0.15)."""
     dts = np.array([0.2, 0.1, 0.05])
@@ -94,29 +112,41 @@ def test_implicit_midpoint_order_and_symplectic_energy():
     assert m.symplectic and not m.needs_separable and m.stats
 
 
-def test_implicit_midpoint_bounded_on_non_separable_hamiltonian():
-    """On a non-separable H = (q² + p²)(1 + q²p²)/2, implicit midpoint keeps the energy error bounded
-    where RK4's grows: it is symplectic for any H."""
-    class NonSeparable:
-        separable = False
-
-        @staticmethod
-        def hamiltonian(x):
-            q, p = x[..., 0], x[..., 1]
-            return 0.5 * (q * q + p * p) * (1 + q * q * p * p)
-
-        def vector_field(self, x):
-            q, p = x[..., :1], x[..., 1:]
-            dhdq = q * (1 + q * q * p * p) + (q * q + p * p) * q * p * p
-            dhdp = p * (1 + q * q * p * p) + (q * q + p * p) * q * q * p
-            return torch.cat([dhdp, -dhdq], -1)
-
+@pytest.mark.parametrize("method", [I.ImplicitMidpoint(), I.Tao()], ids=lambda m: m.name)
+def test_symplectic_methods_bounded_on_non_separable_hamiltonian(method):
+    """On the non-separable H, implicit midpoint (symplectic for any H) and Tao's method
+    (symplectic on the doubled phase space) keep the energy error bounded where RK4's grows."""
     s = NonSeparable()
     x0 = torch.tensor([[0.6, 0.2]], dtype=torch.float64)
-    for method, bounded in ((I.ImplicitMidpoint(), True), (I.RK4_METHOD, False)):
-        traj = I.integrate(s, x0, dt=0.2, n_steps=3000, method=method)
+    for m, bounded in ((method, True), (I.RK4_METHOD, False)):
+        traj = I.integrate_lifted(s, x0, dt=0.2, n_steps=3000, method=m)
         err = (s.hamiltonian(traj) - s.hamiltonian(traj[:1])).abs()
-        assert (float(err.max()) < 1.5 * float(err[:300].max())) == bounded, method.name
+        assert (float(err.max()) < 1.5 * float(err[:300].max())) == bounded, m.name
+        assert float(err.max()) > 1e-6  # visible at this step: the check is not vacuous
+
+
+def test_tao_is_second_order_on_a_non_separable_hamiltonian():
+    """Tao's method converges at order 2 on the non-separable H too (it needs no splitting of H)."""
+    x0 = torch.tensor([[0.6, 0.2], [-0.3, 0.5]], dtype=torch.float64)
+    dts = np.array([0.1, 0.05, 0.025])
+    errs = np.array([_error(I.Tao(), dt, system=NonSeparable(), x0=x0) for dt in dts])
+    assert abs(np.polyfit(np.log(dts), np.log(errs), 1)[0] - 2) < 0.15
+
+
+def test_tao_lifts_and_projects():
+    """Tao's rollout runs on (q, p, x, y) and returns the (q, p) copy; plain integrate needs the lift."""
+    m = I.Tao()
+    z0 = m.lift(X0)
+    assert z0.shape == (3, 4) and torch.equal(m.project(z0), X0)
+    traj = I.integrate_lifted(P, X0, dt=0.01, n_steps=5, method=m)
+    assert traj.shape == (6, 3, 2) and torch.equal(traj[0], X0)
+    assert (m.symplectic, m.symplectic_extended, m.needs_separable, m.evals_per_step) == (False, True, False, 4)
+
+
+@pytest.mark.parametrize("omega", [0.0, -1.0, float("nan"), float("inf"), True, "20"])
+def test_tao_refuses_a_bad_binding(omega):
+    with pytest.raises(ValueError, match="Tao.omega"):
+        I.Tao(omega=omega)
 
 
 def test_implicit_midpoint_reports_non_convergence():
