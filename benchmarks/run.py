@@ -53,22 +53,27 @@ def training_step(kind: str, repeats: int, steps: int = 100) -> dict:
     return {"name": f"train_step_{kind}", "ours_s": ours, "reference_s": plain, "ratio": plain / ours}
 
 
-def inference_step(kind: str, batch: int, repeats: int, calls: int = 2000) -> dict:
-    """Seconds per RK4 rollout step: our NumPy closed-form field vs the plain field (MLP forward /
-    HNN autograd)."""
+def inference_step(kind: str, batch: int, repeats: int, calls: int = 2000) -> list[dict]:
+    """Seconds per RK4 rollout step against the plain field (MLP forward / HNN autograd) under
+    torch RK4: our NumPy closed-form field (the book's rollouts) and our field + RK4 compiled
+    together (the compute-cost chapter's path)."""
+    from hnnbook.models.compiled import FusedRK4, compiled
+
     m = models.build(C.ModelConfig(kind=kind), 1)
     x0 = hb.data.generate(C.DataConfig()).initial_conditions("test")[:batch]
-    fast = models.fast(m)
+    rk4 = integrators.RK4_METHOD
     plain = (m.net if kind == "mlp" else
              (lambda x: reference.plain_field("hnn", m.net, x, create_graph=False)))
-    rk4 = integrators.RK4_METHOD
-    ours, ref = [], []
-    for _ in range(repeats):
-        ours.append(np.median(timing.per_step(timing.Path("o", rk4, fast.vector_field, 4), x0, calls=calls,
-                                              warmup=calls // 10)))
-        ref.append(np.median(timing.per_step(timing.Path("r", rk4, plain, 4), x0, calls=calls, warmup=calls // 10)))
-    o, r = statistics.median(ours), statistics.median(ref)
-    return {"name": f"rk4_step_{kind}_batch{batch}", "ours_s": o, "reference_s": r, "ratio": r / o}
+    paths = {"": timing.Path("numpy", rk4, models.fast(m).vector_field, 4),
+             "_compiled": timing.Path("compiled", FusedRK4(), compiled(m), 4),
+             "reference": timing.Path("plain", rk4, plain, 4)}
+    times = {k: [] for k in paths}
+    for _ in range(repeats):  # alternate, so drifts in machine load hit every path alike
+        for k, p in paths.items():
+            times[k].append(np.median(timing.per_step(p, x0, calls=calls, warmup=calls // 10)))
+    r = statistics.median(times["reference"])
+    return [{"name": f"rk4_step_{kind}{k}_batch{batch}", "ours_s": statistics.median(times[k]), "reference_s": r,
+             "ratio": r / statistics.median(times[k])} for k in ("", "_compiled")]
 
 
 def machine() -> dict:
@@ -90,7 +95,7 @@ def main() -> None:
     args = ap.parse_args()
     torch.set_num_threads(1)
     rows = [training_step("mlp", args.repeats), training_step("hnn", args.repeats)]
-    rows += [inference_step(k, b, args.repeats) for k in ("mlp", "hnn") for b in (1, 15)]
+    rows += [r for k in ("mlp", "hnn") for b in (1, 15) for r in inference_step(k, b, args.repeats)]
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     (args.out / "machine.json").write_text(json.dumps(machine(), indent=1) + "\n")

@@ -10,6 +10,8 @@ trajectories; ratios are ratios of means, as in the paper.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from hnnbook import models, paper
@@ -22,9 +24,28 @@ LABELS = {"mlp": "Model A (MLP)", "hnn": "Model B (HNN)", "hnn_verlet": "HNN + V
           "rk4_truth": "RK4 truth"}
 
 
+def nanmean(a, axis: int) -> np.ndarray:
+    """Mean over the entries that are not NaN (diverged), NaN where all are, without a warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(a, axis=axis)
+
+
 def _per_seed(res, name: str) -> np.ndarray:
-    """Per-seed mean over test trajectories: ``(S, N, H) -> (S, H)``."""
-    return res[name].mean(axis=1)
+    """Per-seed mean over the test trajectories that had not diverged: ``(S, N, H) -> (S, H)``
+    (NaN only where every trajectory of a seed had; :func:`divergence_table` counts them)."""
+    return nanmean(res[name], 1)
+
+
+def divergence_table(res, labels: dict[str, str], criterion: str) -> Table:
+    """Rollouts that diverged (``res["diverged_<k>"]``, a time or inf), per rollout kind ``k``."""
+    rows = []
+    for k, label in labels.items():
+        t = res[f"diverged_{k}"]
+        hit = np.isfinite(t)
+        rows.append((label, str(t.size), str(int(hit.sum())), f"{np.min(t):g}" if hit.any() else "—"))
+    return Table(("rollout", "rollouts", "diverged by the last horizon", "earliest divergence time"), tuple(rows),
+                 f"Diverged rollouts ({criterion}), excluded from the means from that time on")
 
 
 def _hi(res, t: float) -> int:
@@ -143,8 +164,9 @@ def long_horizon(res) -> Report:
               "long_horizon.hnn_drift_100": float(mb100), "long_horizon.mlp_drift_100": float(ma100),
               "long_horizon.cv_mlp_100": float(cv_a * 100), "long_horizon.cv_hnn_100": float(cv_b * 100),
               "long_horizon.n_hold": claims.n_hold, "long_horizon.n_claims": len(claims.items)}
-    return Report(tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table}, claims=claims,
-                  values=values)
+    div = divergence_table(res, {k: LABELS[k] for k in ("mlp", "hnn", "hnn_verlet")}, "a non-finite state or |x| > 10³")
+    return Report(tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table, "diverged": div},
+                  claims=claims, values=values)
 
 
 def fit_quality(res, *, cd_steps: tuple[float, ...] = (0.04, 0.02, 0.01, 0.005)) -> Report:
@@ -259,7 +281,8 @@ def energy_stratified(res, horizon: float = 10.0) -> Report:
                        (3.12e-4, 1.48e-4))}
     rows, ours, paper_rows = [], {}, []
     for name, b in zip(("Low", "Medium", "High"), buckets):
-        stats = {(m, k): mean_std(res[f"{m}_{k}"][:, b, i].mean(1)) for k in ("mlp", "hnn") for m in ("mse", "drift")}
+        stats = {(m, k): mean_std(nanmean(res[f"{m}_{k}"][:, b, i], 1)) for k in ("mlp", "hnn")
+                 for m in ("mse", "drift")}
         ours[name] = stats
         rows.append((name, f"[{h0[b].min():.3f}, {h0[b].max():.3f}]", f"{h0[b].mean():.3f}",
                      pm(*stats["mse", "mlp"]), pm(*stats["mse", "hnn"]), pm(*stats["drift", "mlp"]),
@@ -388,6 +411,10 @@ def compute_cost(res, *, rollout_steps: int = 10_000) -> Report:
               "closed-form + RK4 at least 2× faster than autograd + RK4, and the same for Verlet", "—",
               f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster",
               bool(2 * fast_rk < h_rk and 2 * fast_vv < h_vv)),
+        Claim("(ours) compiled with the field, an RK4 step of either learned model is ≥ 5× cheaper than the plain path",
+              "MLP: compiled vs forward + RK4, HNN: compiled vs autograd + RK4, both ≥ 5× faster per step", "—",
+              f"MLP {times(a_rk / mean['mlp_compiled_rk4'])}, HNN {times(h_rk / mean['hnn_compiled_rk4'])} faster",
+              bool(a_rk >= 5 * mean["mlp_compiled_rk4"] and h_rk >= 5 * mean["hnn_compiled_rk4"])),
     ))
     # timings vary run to run: only the claims with a wide margin are shown where nbval compares
     robust = claims.items[:2]
@@ -408,9 +435,8 @@ def kepler(res) -> Report:
     for i, h in enumerate(hs):
         j = paper.KEPLER_HORIZONS.index(h) if h in paper.KEPLER_HORIZONS else None
         for m, label in names.items():
-            with np.errstate(all="ignore"):
-                a = np.nanmean(res[f"{m}_mlp"][:, :, i], axis=1)
-                b = np.nanmean(res[f"{m}_hnn"][:, :, i], axis=1)
+            a = nanmean(res[f"{m}_mlp"][:, :, i], 1)
+            b = nanmean(res[f"{m}_hnn"][:, :, i], 1)
             ok = np.isfinite(a) & np.isfinite(b)
             r = a[ok] / b[ok]
             per[m, h] = (a, b, r)
@@ -421,11 +447,7 @@ def kepler(res) -> Report:
     table = Table(("T", "metric", "A (ours)", "B (ours)", "A/B per seed (ours)", "A/B of means (ours)",
                    "A (paper)", "B (paper)", "A/B (paper)"), tuple(rows),
                   "3D Kepler matched-integrator comparison, mean ± std over seeds")
-    div = Table(("model", "rollouts", "diverged by the last horizon", "earliest divergence time"),
-                tuple((LABELS[k], str(res[f"diverged_{k}"].size), str(int(np.isfinite(res[f"diverged_{k}"]).sum())),
-                       f"{np.min(res[f'diverged_{k}']):g}" if np.isfinite(res[f"diverged_{k}"]).any() else "—")
-                      for k in ("mlp", "hnn")),
-                f"Diverged rollouts (|q| < 0.05 or |x| > 10³), excluded from the means from that time on")
+    div = divergence_table(res, {k: LABELS[k] for k in ("mlp", "hnn")}, "|q| < 0.05 or |x| > 10³")
     i = len(hs) - 1
     ref = Table(("RK4 on the true field at the last horizon", "ours (max over test trajectories)", "paper"),
                 (("energy drift", sci(res["ref_drift"][:, i].max()), sci(paper.KEPLER_RK4["drift"])),
@@ -458,7 +480,8 @@ def kepler(res) -> Report:
 
 
 ROW_LABELS = {"mlp": "MLP", "hnn": "HNN", "separable_hnn": "separable HNN"}
-COL_LABELS = {"rk4": "RK4", "verlet": "velocity Verlet", "implicit_midpoint": "implicit midpoint"}
+COL_LABELS = {"rk4": "RK4", "verlet": "velocity Verlet", "implicit_midpoint": "implicit midpoint",
+              "tao": "Tao (doubled space)"}
 
 
 def integrator_grid(res) -> Report:
@@ -469,49 +492,65 @@ def integrator_grid(res) -> Report:
     per = {}
     for r, rk in enumerate(rows_k):
         for c, ck in enumerate(cols_k):
-            per[rk, ck] = (res["drift"][r, c].mean(1), res["mse"][r, c].mean(1))  # (S, H) each
+            per[rk, ck] = (nanmean(res["drift"][r, c], 1), nanmean(res["mse"][r, c], 1))  # (S, H) each
 
     def cell(r, c, which):
         rk, ck = rows_k[r], cols_k[c]
         v = per[rk, ck][which][:, i]
-        mark = " ✓" if res["symplectic"][r, c] else (" (diagnostic)" if res["diagnostic"][r, c] else "")
+        mark = (" ✓" if res["symplectic"][r, c] else " †" if res["extended"][r, c]
+                else " (diagnostic)" if res["diagnostic"][r, c] else "")
         return pm(*mean_std(v)) + mark
 
-    drift = Table(("model", *(COL_LABELS[c] for c in cols_k)),
-                  tuple((ROW_LABELS[rk], *(cell(r, c, 0) for c in range(len(cols_k)))) for r, rk in enumerate(rows_k)),
-                  f"Energy drift at T = {hs[i]:g}, mean ± std over seeds (✓: a symplectic map of the model's Ĥ)")
-    mse = Table(("model", *(COL_LABELS[c] for c in cols_k)),
-                tuple((ROW_LABELS[rk], *(cell(r, c, 1) for c in range(len(cols_k)))) for r, rk in enumerate(rows_k)),
-                f"Trajectory MSE at T = {hs[i]:g}, mean ± std over seeds")
-    evals = Table(("model", *(COL_LABELS[c] for c in cols_k)),
-                  tuple((ROW_LABELS[rk], *(f"{res['evals'][r, c]:.2f}" for c in range(len(cols_k))))
-                        for r, rk in enumerate(rows_k)),
-                  "Field evaluations per step (implicit midpoint: 1 + fixed-point iterations to 1e-13, seed 0)")
+    def grid_table(fn, caption):
+        return Table(("model", *(COL_LABELS[c] for c in cols_k)),
+                     tuple((ROW_LABELS[rk], *(fn(r, c) for c in range(len(cols_k)))) for r, rk in enumerate(rows_k)),
+                     caption)
+
+    drift = grid_table(lambda r, c: cell(r, c, 0),
+                       f"Energy drift at T = {hs[i]:g}, mean ± std over seeds (✓: a symplectic map of the model's Ĥ; "
+                       "†: symplectic for the augmented Ĥ on the doubled phase space)")
+    mse = grid_table(lambda r, c: cell(r, c, 1), f"Trajectory MSE at T = {hs[i]:g}, mean ± std over seeds")
+    evals = grid_table(lambda r, c: f"{res['evals'][r, c]:.2f}",
+                       "Field evaluations per step (implicit midpoint: 1 + fixed-point iterations to 1e-13, seed 0)")
+    diverged = grid_table(lambda r, c: f"{int(np.isfinite(res['diverged'][r, c]).sum())} / {res['diverged'][r, c].size}",
+                          "Diverged rollouts (a non-finite state or |x| > 10³) of all seeds × test trajectories, "
+                          "excluded from the means from that time on")
     d = {k: v[0][:, i].mean() for k, v in per.items()}
     d5 = {k: v[0][:, i5].mean() for k, v in per.items()}
     sep_v, hnn_rk, hnn_vd = d["separable_hnn", "verlet"], d["hnn", "rk4"], d["hnn", "verlet"]
-    hnn_im = d["hnn", "implicit_midpoint"]
+    hnn_im, hnn_tao = d["hnn", "implicit_midpoint"], d["hnn", "tao"]
+
+    def bounded(statement, cell, name):
+        return Claim(statement, f"{name} drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "proposed, not run",
+                     f"{sci(d5[cell])} → {sci(d[cell])}", bool(d[cell] <= 2 * d5[cell]))
+
+    def beats_diagnostic(statement, cell, name):
+        return Claim(statement, f"{name} drift < HNN + Verlet (diagnostic) drift", "proposed, not run",
+                     f"{sci(d[cell])} vs {sci(hnn_vd)}", bool(d[cell] < hnn_vd))
+
     claims = Claims((
-        Claim("(a) a separable Ĥ makes Verlet symplectic: its drift stays bounded",
-              f"separable HNN + Verlet drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "proposed, not run",
-              f"{sci(d5['separable_hnn', 'verlet'])} → {sci(sep_v)}", bool(sep_v <= 2 * d5["separable_hnn", "verlet"])),
+        bounded("(a) a separable Ĥ makes Verlet symplectic: its drift stays bounded", ("separable_hnn", "verlet"),
+                "separable HNN + Verlet"),
         Claim("(a) with a separable Ĥ, Verlet no longer loses to RK4 on the generic HNN",
               "separable HNN + Verlet drift ≤ generic HNN + RK4 drift", "proposed, not run",
               f"{sci(sep_v)} vs {sci(hnn_rk)}", bool(sep_v <= hnn_rk)),
-        Claim("(b) a symplectic integrator for general H fixes the generic HNN's Verlet result",
-              "HNN + implicit midpoint drift < HNN + Verlet (diagnostic) drift", "proposed, not run",
-              f"{sci(hnn_im)} vs {sci(hnn_vd)}", bool(hnn_im < hnn_vd)),
-        Claim("(b) implicit midpoint on the generic HNN is bounded",
-              f"HNN + implicit midpoint drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "proposed, not run",
-              f"{sci(d5['hnn', 'implicit_midpoint'])} → {sci(hnn_im)}", bool(hnn_im <= 2 * d5["hnn", "implicit_midpoint"])),
+        beats_diagnostic("(b) a symplectic integrator for general H fixes the generic HNN's Verlet result",
+                         ("hnn", "implicit_midpoint"), "HNN + implicit midpoint"),
+        bounded("(b) implicit midpoint on the generic HNN is bounded", ("hnn", "implicit_midpoint"),
+                "HNN + implicit midpoint"),
+        beats_diagnostic("(b) an explicit method for non-separable Ĥ (Tao's) also fixes the Verlet result",
+                         ("hnn", "tao"), "HNN + Tao"),
+        bounded("(b) Tao's method on the generic HNN is bounded", ("hnn", "tao"), "HNN + Tao"),
     ))
     best = {rk: min(cols_k, key=lambda ck: d[rk, ck]) for rk in rows_k}
     values = {"grid.sep_verlet": float(sep_v), "grid.hnn_rk4": float(hnn_rk), "grid.hnn_verlet": float(hnn_vd),
-              "grid.hnn_imr": float(hnn_im)}
+              "grid.hnn_imr": float(hnn_im), "grid.hnn_tao": float(hnn_tao),
+              "grid.n_diverged": int(np.isfinite(res["diverged"]).sum())}
     best_t = Table(("model", "lowest-drift integrator", "drift"),
                    tuple((ROW_LABELS[rk], COL_LABELS[best[rk]], sci(d[rk, best[rk]])) for rk in rows_k),
                    "Best cell of each row")
-    return Report(tables={"drift": drift, "mse": mse, "evals": evals, "best": best_t}, claims=claims, values=values)
+    return Report(tables={"drift": drift, "mse": mse, "evals": evals, "best": best_t, "diverged": diverged},
+                  claims=claims, values=values)
 
 
 def separable_fit(sep_res, main_res) -> Table:
@@ -557,8 +596,7 @@ def henon_heiles(res) -> Report:
             "separable_hnn_verlet": "separable HNN + Verlet ✓"}
 
     def per_seed(k, m):
-        with np.errstate(all="ignore"):
-            return np.nanmean(res[f"{m}_{k}"], axis=1)  # (S, H)
+        return nanmean(res[f"{m}_{k}"], 1)  # (S, H)
 
     rows = []
     for i, h in enumerate(hs):
@@ -578,7 +616,7 @@ def henon_heiles(res) -> Report:
     d = {k: per_seed(k, "drift")[:, i].mean() for k in labels}
     d5 = {k: per_seed(k, "drift")[:, i5].mean() for k in labels}
     v = {k: res[f"valid_{k}"].mean() for k in labels}
-    claims = Claims((
+    claims = [
         Claim("the HNN's bounded-drift advantage persists on a chaotic system",
               f"mean drift ratio MLP/HNN at T = {hs[i]:g} ≥ 10×", "open question (c)", times(d["mlp"] / d["hnn"]),
               bool(d["mlp"] / d["hnn"] >= 10)),
@@ -588,9 +626,27 @@ def henon_heiles(res) -> Report:
         Claim("structure buys predictability too: the HNN stays valid longer than the MLP",
               "mean valid-prediction time HNN > MLP", "open question (c)", f"{v['hnn']:.2f} vs {v['mlp']:.2f}",
               bool(v["hnn"] > v["mlp"])),
-    ))
-    return Report(tables={"drift": drift, "mse": mse, "valid": valid}, claims=claims,
-                  values={"hh.ratio": float(d["mlp"] / d["hnn"]), "hh.valid_true": float(vt.mean())})
+    ]
+    values = {"hh.ratio": float(d["mlp"] / d["hnn"]), "hh.valid_true": float(vt.mean())}
+    if "separable_hnn_verlet" in labels:
+        sv, sv5 = d["separable_hnn_verlet"], d5["separable_hnn_verlet"]
+        claims += [
+            Claim("(a) on a chaotic system the separable HNN under Verlet (symplectic for its Ĥ) stays bounded",
+                  f"separable HNN + Verlet drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "open questions (a), (c)",
+                  f"{sci(sv5)} → {sci(sv)}", bool(sv <= 2 * sv5)),
+            Claim("(a) the separable HNN + Verlet drifts no more than the generic HNN + RK4",
+                  f"mean drift at T = {hs[i]:g}: separable + Verlet ≤ HNN + RK4", "open questions (a), (c)",
+                  f"{sci(sv)} vs {sci(d['hnn'])}", bool(sv <= d["hnn"])),
+            Claim("(a) the separable HNN stays valid at least as long as the generic HNN",
+                  "mean valid-prediction time: separable + Verlet ≥ HNN + RK4", "open questions (a), (c)",
+                  f"{v['separable_hnn_verlet']:.2f} vs {v['hnn']:.2f}", bool(v["separable_hnn_verlet"] >= v["hnn"])),
+        ]
+        values |= {"hh.sep_verlet_drift": float(sv), "hh.hnn_drift": float(d["hnn"]),
+                   "hh.valid_sep": float(v["separable_hnn_verlet"]), "hh.valid_hnn": float(v["hnn"]),
+                   "hh.valid_mlp": float(v["mlp"])}
+    div = divergence_table(res, {k: name[k] for k in labels}, "a non-finite state or |x| > 10³")
+    return Report(tables={"drift": drift, "mse": mse, "valid": valid, "diverged": div}, claims=Claims(tuple(claims)),
+                  values=values)
 
 
 def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = 10_000, seed: int = 0, level: float = 0.95):
@@ -609,15 +665,14 @@ def statistics(pend, kep, *, seed: int = 0) -> Report:
     rows = []
     ip = len(pend["horizons"]) - 1
     ik = len(kep["horizons"]) - 1
-    items = [("pendulum", f"T = {pend['horizons'][ip]:g}", "energy drift", pend["drift_mlp"].mean(1)[:, ip],
-              pend["drift_hnn"].mean(1)[:, ip], "42×"),
-             ("pendulum", f"T = {pend['horizons'][ip]:g}", "trajectory MSE", pend["mse_mlp"].mean(1)[:, ip],
-              pend["mse_hnn"].mean(1)[:, ip], "15.8×")]
+    items = [("pendulum", f"T = {pend['horizons'][ip]:g}", "energy drift", _per_seed(pend, "drift_mlp")[:, ip],
+              _per_seed(pend, "drift_hnn")[:, ip], "42×"),
+             ("pendulum", f"T = {pend['horizons'][ip]:g}", "trajectory MSE", _per_seed(pend, "mse_mlp")[:, ip],
+              _per_seed(pend, "mse_hnn")[:, ip], "15.8×")]
     for m, label, p in (("drift", "energy drift", "8.0 ± 1.0"), ("dL", "ang. mom. drift", "4.2 ± 0.5"),
                         ("mse", "trajectory MSE", "5.5 ± 0.8")):
-        with np.errstate(all="ignore"):
-            items.append(("Kepler", f"T = {kep['horizons'][ik]:g}", label, np.nanmean(kep[f"{m}_mlp"][:, :, ik], 1),
-                          np.nanmean(kep[f"{m}_hnn"][:, :, ik], 1), p))
+        items.append(("Kepler", f"T = {kep['horizons'][ik]:g}", label, _per_seed(kep, f"{m}_mlp")[:, ik],
+                      _per_seed(kep, f"{m}_hnn")[:, ik], p))
     claims = []
     for sysname, t, label, a, b, paper_v in items:
         mean_r, lo, hi = bootstrap_ratio(a, b, seed=seed)

@@ -142,15 +142,23 @@ def chapters(root: Path) -> list[Path]:
 
 
 def notebooks(root: Path, names: list[str]) -> None:
-    """Write each chapter's paired ``.ipynb`` from its ``.md`` and execute it in place."""
+    """Write each chapter's paired ``.ipynb`` from its ``.md`` and execute it in place.
+
+    Cell ids are derived from position and source and execution timestamps are dropped, so
+    executing an unchanged chapter again writes the same bytes (timing cells aside)."""
     import jupytext
     import nbclient
+
+    import hashlib
 
     paths = [p for p in chapters(root) if not names or p.stem in names]
     for path in tqdm(paths, desc="executing", unit="chapter", file=sys.stderr):
         nb = jupytext.read(path)
         nbclient.NotebookClient(nb, timeout=3600, kernel_name="python3",
                                 resources={"metadata": {"path": str(path.parent)}}).execute()
+        for i, cell in enumerate(nb.cells):  # same inputs and outputs, same bytes: no random ids, no clock
+            cell.id = hashlib.sha1(f"{i}\n{cell.source}".encode()).hexdigest()[:12]
+            cell.metadata.pop("execution", None)
         jupytext.write(nb, path.with_suffix(".ipynb"), fmt="ipynb")
 
 

@@ -21,9 +21,11 @@ import torch
 from hnnbook import config as C
 from hnnbook import integrators, metrics, models, store, training
 from hnnbook.data import generate
+from hnnbook.integrators.tao import Tao, integrate_lifted
 
-CODE = ("experiments.py", "metrics.py", "models/inference.py", "integrators/integrate.py", "integrators/rk4.py", "integrators/verlet.py",
-        "integrators/implicit_midpoint.py", "systems/pendulum.py", "systems/kepler.py", "systems/henon_heiles.py")
+CODE = ("experiments.py", "metrics.py", "models/inference.py", "integrators/integrate.py", "integrators/rk4.py",
+        "integrators/verlet.py", "integrators/implicit_midpoint.py", "integrators/tao.py", "systems/pendulum.py",
+        "systems/kepler.py", "systems/henon_heiles.py")
 #: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
 STRIDE = 5
 
@@ -95,7 +97,25 @@ def rollout(dynamics, x0: torch.Tensor, t_max: float, dt: float, method=integrat
     """
     if isinstance(dynamics, torch.nn.Module):
         dynamics = models.fast(dynamics)
-    return integrators.integrate(dynamics, x0, dt=dt, n_steps=int(round(t_max / dt)), method=method).numpy()
+    return integrate_lifted(dynamics, x0, dt=dt, n_steps=int(round(t_max / dt)), method=method).numpy()
+
+
+@dataclass(frozen=True, eq=False)
+class Scored:
+    """A rollout with its metrics; every metric is NaN from the horizon at which it had diverged.
+
+    Attributes:
+        traj: states ``(n_points, N, 2*dim)``; energy: true H along them ``(n_points, N)``.
+        drift, mse: ``(N, H)``, masked by :func:`hnnbook.metrics.mask_diverged`.
+        first: step index of divergence (``n_points``: never); diverged: its time (inf: never).
+    """
+
+    traj: np.ndarray
+    energy: np.ndarray
+    first: np.ndarray
+    drift: np.ndarray
+    mse: np.ndarray
+    diverged: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +145,18 @@ class HeldOut:
     def t_fig(self) -> np.ndarray:
         return np.arange(len(self.ref))[::STRIDE] * self.dt
 
+    def score(self, dynamics, method=integrators.RK4_METHOD, *, r_min: float | None = None) -> Scored:
+        """Roll ``dynamics`` out over the reference's span and score it, divergence detected
+        (:func:`hnnbook.metrics.divergence_index`) and masked, never a silent NaN or inf."""
+        with np.errstate(all="ignore"):
+            traj = rollout(dynamics, self.x0, (len(self.ref) - 1) * self.dt, self.dt, method)
+            first = metrics.divergence_index(traj, r_min=r_min)
+            e = self.energy(traj)
+            drift = metrics.mask_diverged(metrics.max_energy_drift(e, self.idx), first, self.idx)
+            mse = metrics.mask_diverged(metrics.trajectory_mse(traj, self.ref, self.idx), first, self.idx)
+        return Scored(traj=traj, energy=e, first=first, drift=drift, mse=mse,
+                      diverged=np.where(first < len(traj), first * self.dt, np.inf))
+
 
 def pendulum(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
     """The paper's main pendulum experiment: 5 seeds x {MLP, HNN}, RK4 rollouts, HNN + Verlet diagnostic.
@@ -132,7 +164,8 @@ def pendulum(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None,
     Returns arrays (S seeds, M models, N test trajectories, H horizons):
         ``horizons (H,)``, ``h0 (N,)``, ``ref_drift (N, H)``, ``drift_<r> (S, N, H)`` and
         ``mse_<r> (S, N, H)`` for each rollout ``r`` in ``mlp``, ``hnn``, ``hnn_verlet``;
-        ``val_mse (M, S)``, ``test_mse (M, S)``, ``history (M, S, epochs, 2)``;
+        ``diverged_<r> (S, N)`` the time each rollout diverged (inf: never; its metrics are NaN
+        from then on); ``val_mse (M, S)``, ``test_mse (M, S)``, ``history (M, S, epochs, 2)``;
         ``t_fig (K,)``, ``states_ref (K, N, 2)`` and ``states_<r> (K, N, 2)`` (first seed) every STRIDE
         steps for figures; ``energy_<r> (S, K, N)`` the true H along each rollout.
 
@@ -151,7 +184,7 @@ def pendulum(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None,
 
 def _evaluate(cfg: C.ExperimentConfig, trained: list[training.TrainedModel]) -> dict:
     ts = HeldOut.of(cfg)
-    data, system, dt, x0, idx, ref, energy = ts.data, ts.system, ts.dt, ts.x0, ts.idx, ts.ref, ts.energy
+    data, system, idx, ref, energy = ts.data, ts.system, ts.idx, ts.ref, ts.energy
     out = {"horizons": np.array(cfg.horizons), "h0": energy(ref[0]),
            "ref_drift": metrics.max_energy_drift(energy(ref), idx), "t_fig": ts.t_fig, "states_ref": ref[::STRIDE]}
     kinds = [m.kind for m in cfg.models]
@@ -160,16 +193,10 @@ def _evaluate(cfg: C.ExperimentConfig, trained: list[training.TrainedModel]) -> 
     if "hnn" in kinds:
         runs.append(("hnn_verlet", "hnn", integrators.VERLET_DIAGNOSTIC))
     for label, kind, method in runs:
-        drift, mse, states, en = [], [], [], []
-        for s in cfg.seeds:
-            traj = rollout(by[kind, s].model, x0, cfg.t_max, dt, method)
-            e = energy(traj)
-            drift.append(metrics.max_energy_drift(e, idx))
-            mse.append(metrics.trajectory_mse(traj, ref, idx))
-            states.append(traj[::STRIDE])
-            en.append(e[::STRIDE])
-        out |= {f"drift_{label}": np.stack(drift), f"mse_{label}": np.stack(mse),
-                f"states_{label}": states[0], f"energy_{label}": np.stack(en)}
+        scored = [ts.score(by[kind, s].model, method) for s in cfg.seeds]
+        out |= {f"drift_{label}": np.stack([r.drift for r in scored]), f"mse_{label}": np.stack([r.mse for r in scored]),
+                f"diverged_{label}": np.stack([r.diverged for r in scored]), f"states_{label}": scored[0].traj[::STRIDE],
+                f"energy_{label}": np.stack([r.energy[::STRIDE] for r in scored])}
     x_val, y_val = data.pairs("val")
     x_te, y_te = data.pairs("test")
     with torch.no_grad():
@@ -319,7 +346,7 @@ def kepler(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, p
 
     def compute():
         ts = HeldOut.of(cfg)
-        data, system, dt, x0, idx, ref, energy = ts.data, ts.system, ts.dt, ts.x0, ts.idx, ts.ref, ts.energy
+        data, system, idx, ref, energy = ts.data, ts.system, ts.idx, ts.ref, ts.energy
         ang = lambda s: system.angular_momentum(torch.from_numpy(s)).numpy()  # noqa: E731
         out = {"horizons": np.array(cfg.horizons), "ref_drift": metrics.max_energy_drift(energy(ref), idx),
                "ref_dL": metrics.max_vector_drift(ang(ref), idx), "t_fig": ts.t_fig,
@@ -331,16 +358,15 @@ def kepler(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, p
             k = m.kind
             acc = {n: [] for n in ("mse", "drift", "dL", "diverged")}
             for si, s in enumerate(cfg.seeds):
+                r = ts.score(by[k, s].model, r_min=KEPLER_R_MIN)
                 with np.errstate(all="ignore"):
-                    traj = rollout(by[k, s].model, x0, cfg.t_max, dt)
-                    first = metrics.divergence_index(traj, r_min=KEPLER_R_MIN)
-                    e, L = energy(traj), ang(traj)
-                    acc["mse"].append(metrics.mask_diverged(metrics.trajectory_mse(traj, ref, idx), first, idx))
-                    acc["drift"].append(metrics.mask_diverged(metrics.max_energy_drift(e, idx), first, idx))
-                    acc["dL"].append(metrics.mask_diverged(metrics.max_vector_drift(L, idx), first, idx))
-                acc["diverged"].append(np.where(first < len(traj), first * dt, np.inf))
+                    L = ang(r.traj)
+                    acc["dL"].append(metrics.mask_diverged(metrics.max_vector_drift(L, idx), r.first, idx))
+                acc["mse"].append(r.mse)
+                acc["drift"].append(r.drift)
+                acc["diverged"].append(r.diverged)
                 if si == 0:
-                    out |= {f"states_{k}": traj[::STRIDE], f"energy_{k}": e[::STRIDE], f"L_{k}": L[::STRIDE]}
+                    out |= {f"states_{k}": r.traj[::STRIDE], f"energy_{k}": r.energy[::STRIDE], f"L_{k}": L[::STRIDE]}
             out |= {f"{n}_{k}": np.stack(v) for n, v in acc.items()}
             with torch.no_grad():
                 test_mse.append([training.mse(by[k, s].model.vector_field(x_te), y_te) for s in cfg.seeds])
@@ -369,23 +395,35 @@ def separable(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None
                                              compute, root))
 
 
-#: The model x integrator grid (rows x columns); Verlet runs as the diagnostic on non-separable fields.
+#: The model x integrator grid (rows x columns); Verlet runs as the diagnostic on non-separable
+#: fields; Tao's method runs on the doubled phase space (:mod:`hnnbook.integrators.tao`).
 GRID_METHODS = {"rk4": integrators.RK4_METHOD, "verlet": integrators.VERLET,
-                "implicit_midpoint": integrators.ImplicitMidpoint()}
+                "implicit_midpoint": integrators.ImplicitMidpoint(), "tao": Tao()}
 
 
 def grid_jobs(cfg: C.GridConfig) -> list[Job]:
     return experiment_jobs(cfg.main) + experiment_jobs(cfg.separable)
 
 
+def _grid_method(name: str, model):
+    """The integrator of grid column ``name`` for ``model``, and whether it is the Verlet diagnostic."""
+    if name == "verlet" and not model.separable:
+        return integrators.VERLET_DIAGNOSTIC, True
+    if name == "implicit_midpoint":
+        return integrators.ImplicitMidpoint(), False  # a fresh one: its iteration counts are per rollout
+    return GRID_METHODS[name], False
+
+
 def integrator_grid(cfg: C.GridConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
     """Every model {MLP, HNN, separable HNN} under every integrator {RK4, velocity Verlet, implicit
-    midpoint} on the pendulum test set (future work (a)-(b), the grid of issue 5).
+    midpoint, Tao} on the pendulum test set (future work (a)-(b), the grid of issue 5).
 
-    Returns arrays: ``rows``, ``cols``, ``horizons``; ``drift`` and ``mse`` (R, C, S, N, H);
+    Returns arrays: ``rows``, ``cols``, ``horizons``; ``drift`` and ``mse`` (R, C, S, N, H), NaN
+    from the horizon a rollout had diverged at; ``diverged`` (R, C, S, N) its time (inf: never);
     ``symplectic (R, C)`` (the rollout is a symplectic map of the model's Hamiltonian);
+    ``extended (R, C)`` (symplectic for the augmented Hamiltonian on the doubled phase space: Tao);
     ``diagnostic (R, C)`` (Verlet on a non-separable field); ``evals (R, C)`` field
-    evaluations per step; ``energy (R, C, K)`` seed-0 mean running drift for figures.
+    evaluations per step; ``curve (R, C, K)`` seed-0 mean running drift for figures.
     """
     cfg = cfg or C.integrator_grid()
     main, sep = cfg.main, cfg.separable
@@ -395,33 +433,30 @@ def integrator_grid(cfg: C.GridConfig | None = None, *, root: Path | None = None
 
     def compute():
         ts = HeldOut.of(main)
-        dt, x0, idx, ref, energy = ts.dt, ts.x0, ts.idx, ts.ref, ts.energy
         R, K = len(rows), len(GRID_METHODS)
-        drift = np.empty((R, K, len(main.seeds), len(x0), len(idx)))
+        drift = np.empty((R, K, len(main.seeds), len(ts.x0), len(ts.idx)))
         mse = np.empty_like(drift)
-        curve = np.empty((R, K, (len(ref) - 1) // STRIDE + 1))
-        symp, diag, evals = np.zeros((R, K), bool), np.zeros((R, K), bool), np.zeros((R, K))
+        diverged = np.empty(drift.shape[:4])
+        curve = np.empty((R, K, (len(ts.ref) - 1) // STRIDE + 1))
+        symp, ext, diag, evals = (np.zeros((R, K), bool), np.zeros((R, K), bool), np.zeros((R, K), bool),
+                                  np.zeros((R, K)))
         for r, kind in enumerate(rows):
-            for c, (name, method) in enumerate(GRID_METHODS.items()):
+            for c, name in enumerate(GRID_METHODS):
                 for si, s in enumerate(main.seeds):
-                    model = by[kind, s]
-                    m = method
-                    if name == "verlet" and not model.separable:
-                        m, diag[r, c] = integrators.VERLET_DIAGNOSTIC, True
-                    if name == "implicit_midpoint":
-                        m = integrators.ImplicitMidpoint()
-                    traj = rollout(model, x0, main.t_max, dt, m)
-                    e = energy(traj)
-                    drift[r, c, si] = metrics.max_energy_drift(e, idx)
-                    mse[r, c, si] = metrics.trajectory_mse(traj, ref, idx)
+                    m, diag[r, c] = _grid_method(name, by[kind, s])
+                    sc = ts.score(by[kind, s], m)
+                    drift[r, c, si], mse[r, c, si], diverged[r, c, si] = sc.drift, sc.mse, sc.diverged
                     if si == 0:
-                        curve[r, c] = np.maximum.accumulate(np.abs(e - e[:1]), 0).mean(1)[::STRIDE]
+                        with np.errstate(invalid="ignore"):
+                            run = np.maximum.accumulate(np.abs(sc.energy - sc.energy[:1]), 0)
+                        curve[r, c] = np.nanmean(np.where(np.isfinite(run), run, np.nan), 1)[::STRIDE]
                         evals[r, c] = m.evals_per_step
                 hamiltonian = kind != "mlp"
                 symp[r, c] = hamiltonian and (name == "implicit_midpoint" or (name == "verlet" and not diag[r, c]))
+                ext[r, c] = hamiltonian and name == "tao"
         return {"rows": np.array(rows), "cols": np.array(list(GRID_METHODS)), "horizons": np.array(main.horizons),
-                "drift": drift, "mse": mse, "symplectic": symp, "diagnostic": diag, "evals": evals,
-                "curve": curve, "t_fig": ts.t_fig}
+                "drift": drift, "mse": mse, "diverged": diverged, "symplectic": symp, "extended": ext,
+                "diagnostic": diag, "evals": evals, "curve": curve, "t_fig": ts.t_fig}
 
     return Result(config=cfg, arrays=_cached("integrator_grid", C.to_json(cfg), [t.meta["key"] for t in trained],
                                              compute, root))
@@ -455,17 +490,17 @@ def henon_heiles(cfg: C.ExperimentConfig | None = None, *, root: Path | None = N
         runs = [(m.kind, m.kind, integrators.RK4_METHOD) for m in cfg.models]
         runs += [(f"{m.kind}_verlet", m.kind, integrators.VERLET) for m in cfg.models if m.kind == "separable_hnn"]
         for label, kind, method in runs:
-            acc = {"drift": [], "mse": [], "valid": []}
+            acc = {"drift": [], "mse": [], "valid": [], "diverged": []}
             for si, s in enumerate(cfg.seeds):
-                with np.errstate(all="ignore"):
-                    traj = rollout(by[kind, s], x0, cfg.t_max, dt, method)
-                first = metrics.divergence_index(traj)
-                acc["drift"].append(metrics.mask_diverged(metrics.max_energy_drift(energy(traj), idx), first, idx))
-                acc["mse"].append(metrics.mask_diverged(metrics.trajectory_mse(traj, ref, idx), first, idx))
-                acc["valid"].append(metrics.valid_time(traj, ref, threshold, dt))
+                r = ts.score(by[kind, s], method)
+                acc["drift"].append(r.drift)
+                acc["mse"].append(r.mse)
+                acc["diverged"].append(r.diverged)
+                acc["valid"].append(metrics.valid_time(r.traj, ref, threshold, dt))
                 if si == 0:
-                    out[f"section_{label}"] = metrics.poincare_section(traj[:, 0])
-                    out[f"energy_{label}"] = np.maximum.accumulate(np.abs(energy(traj) - energy(traj)[:1]), 0)[::STRIDE]
+                    out[f"section_{label}"] = metrics.poincare_section(r.traj[:, 0])
+                    with np.errstate(invalid="ignore"):
+                        out[f"energy_{label}"] = np.maximum.accumulate(np.abs(r.energy - r.energy[:1]), 0)[::STRIDE]
             out |= {f"{n}_{label}": np.stack(v) for n, v in acc.items()}
         return out
 
@@ -488,17 +523,12 @@ def exact_reference(pend: C.ExperimentConfig | None = None, kep: C.ExperimentCon
     out = {}
     for name, cfg, solve in (("pendulum", pend or C.pendulum(), exact.pendulum),
                              ("kepler", kep or C.kepler(), exact.kepler)):
-        data = generate(cfg.data)
-        system, dt = data.system, cfg.data.dt
-        x0 = data.initial_conditions("test")
-        idx = metrics.horizon_indices(cfg.horizons, dt)
-        ref = rollout(system, x0, cfg.t_max, dt)
-        ex = solve(x0.numpy(), np.arange(len(ref)) * dt)
-        err = np.maximum.accumulate(np.linalg.norm(ref - ex, axis=-1), axis=0)[idx].max(1)
-        energy = lambda s: system.hamiltonian(torch.from_numpy(s)).numpy()  # noqa: E731
+        ts = HeldOut.of(cfg)
+        ex = solve(ts.x0.numpy(), np.arange(len(ts.ref)) * ts.dt)
+        err = np.maximum.accumulate(np.linalg.norm(ts.ref - ex, axis=-1), axis=0)[ts.idx].max(1)
         out |= {f"{name}_horizons": np.array(cfg.horizons), f"{name}_state_err": err,
-                f"{name}_drift": metrics.max_energy_drift(energy(ref), idx).max(0),
-                f"{name}_exact_drift": metrics.max_energy_drift(energy(ex), idx).max(0)}
+                f"{name}_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx).max(0),
+                f"{name}_exact_drift": metrics.max_energy_drift(ts.energy(ex), ts.idx).max(0)}
     return Result(config=(pend, kep), arrays=out)
 
 

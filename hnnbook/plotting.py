@@ -267,15 +267,16 @@ def kepler_conservation(res, trajectory: int = 0):
 @_figure
 def grid_curves(res):
     """Running mean drift vs time for every model x integrator cell (seed 0, mean over test
-    trajectories); solid lines are symplectic maps of the model's Ĥ."""
+    trajectories); thick lines are symplectic maps of the model's Ĥ, medium ones Tao's
+    (symplectic on the doubled phase space)."""
     from hnnbook.analysis import COL_LABELS, ROW_LABELS
 
     t = res["t_fig"]
     fig, axes = plt.subplots(1, len(res["rows"]), figsize=(11, 3.4), sharey=True)
-    styles = {"rk4": "-", "verlet": "--", "implicit_midpoint": ":"}
+    styles = {"rk4": "-", "verlet": "--", "implicit_midpoint": ":", "tao": "-."}
     for ax, (r, rk) in zip(axes, enumerate(res["rows"])):
         for c, ck in enumerate(res["cols"]):
-            lw = 2.2 if res["symplectic"][r, c] else 1.0
+            lw = 2.2 if res["symplectic"][r, c] else 1.6 if res["extended"][r, c] else 1.0
             ax.plot(t[1:], res["curve"][r, c, 1:], ls=styles[ck], lw=lw, label=COL_LABELS[ck])
         ax.set(xscale="log", yscale="log", xlabel="t", title=ROW_LABELS[rk])
         ax.legend(fontsize=7)

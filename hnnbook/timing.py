@@ -29,13 +29,15 @@ class Path:
 
 #: Path names, in table order: the paper's four (plain PyTorch), then the book's inference fields.
 PATHS = ("analytic_rk4", "mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet", "mlp_fast_rk4", "hnn_fast_rk4",
-         "hnn_fast_verlet")
+         "hnn_fast_verlet", "mlp_compiled_rk4", "hnn_compiled_rk4")
 
 
 def paths(system, mlp, hnn) -> dict[str, Path]:
     """The paper's four paths, plus the book's NumPy closed-form inference fields
-    (:func:`hnnbook.models.fast`), keyed by :data:`PATHS`."""
+    (:func:`hnnbook.models.fast`) and the compiled field + RK4 step
+    (:mod:`hnnbook.models.compiled`), keyed by :data:`PATHS`."""
     from hnnbook.models import fast
+    from hnnbook.models.compiled import FusedRK4, compiled
 
     rk4, vv = integrators.RK4_METHOD, integrators.VERLET_DIAGNOSTIC
     plain = lambda x: reference.plain_field("hnn", hnn.net, x, create_graph=False)  # noqa: E731
@@ -49,6 +51,10 @@ def paths(system, mlp, hnn) -> dict[str, Path]:
         "hnn_fast_rk4": Path("Model B, closed-form NumPy J∇Ĥ + RK4 (ours)", rk4, fh.vector_field, rk4.evals_per_step),
         "hnn_fast_verlet": Path("Model B, closed-form NumPy J∇Ĥ + Verlet (ours)", vv, fh.vector_field,
                                 vv.evals_per_step),
+        "mlp_compiled_rk4": Path("Model A, field + RK4 compiled together (ours)", FusedRK4(), compiled(mlp),
+                                 rk4.evals_per_step),
+        "hnn_compiled_rk4": Path("Model B, closed-form J∇Ĥ + RK4 compiled together (ours)", FusedRK4(), compiled(hnn),
+                                 rk4.evals_per_step),
     }
 
 

@@ -66,3 +66,60 @@ def test_verify_names_each_bad_file_and_the_fix(tmp_path, monkeypatch, capsys):
     assert "python -m hnnbook reproduce pendulum" in text and "--prune" in text
     assert cli.main(["verify"]) == 1
     assert "problem(s)" in capsys.readouterr().err
+
+
+def _pendulum_problems(root):
+    return [p for p in cli.verify(root) if "reproduce pendulum`" in p]
+
+
+def test_killed_reproduce_resumes_to_the_same_artifacts(tmp_path, monkeypatch):
+    """SIGKILL a `reproduce` while it trains: what it had finished verifies intact, the training it
+    was in leaves nothing behind, and rerunning gives exactly the artifacts of an uninterrupted run."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    env = dict(os.environ, HNNBOOK_PROFILE="quick", HNNBOOK_STORE=str(tmp_path / "killed"))
+    cmd = [sys.executable, "-m", "hnnbook", "reproduce", "pendulum", "--jobs", "1"]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    models_dir = tmp_path / "killed" / "models"
+    deadline = time.monotonic() + 300
+    while not list(models_dir.rglob("*.json")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)  # the first model is written; the second is in training
+    proc.wait()
+    done = list(models_dir.rglob("*.pt"))
+    assert 1 <= len(done) < 4, "the kill did not land mid-run"
+    assert not [p for p in models_dir.rglob("*") if p.is_file() and p.suffix not in (".pt", ".json")]
+    problems = _pendulum_problems(tmp_path / "killed")
+    assert problems and all("missing" in p for p in problems), problems  # nothing corrupt, only not yet made
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    env_clean = dict(env, HNNBOOK_STORE=str(tmp_path / "clean"))
+    subprocess.run(cmd, env=env_clean, check=True, capture_output=True)
+    killed, clean = _weights(tmp_path / "killed"), _weights(tmp_path / "clean")
+    assert killed.keys() == clean.keys() and len(clean) == 4
+    for name in clean:
+        for k in clean[name]:
+            assert torch.equal(killed[name][k], clean[name][k]), (name, k)
+    assert _pendulum_problems(tmp_path / "killed") == []
+
+
+def test_notebooks_are_byte_identical_when_executed_twice(tmp_path):
+    """`notebooks` on an unchanged chapter writes the same bytes again: outputs are deterministic,
+    cell ids derive from the source and no clock is recorded (the book builds twice the same)."""
+    import shutil
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    (tmp_path / "chapters").mkdir()
+    (tmp_path / "_toc.yml").write_text("format: jb-book\nroot: chapters/01_method\n")
+    shutil.copy(root / "chapters" / "01_method.md", tmp_path / "chapters")
+    out = tmp_path / "chapters" / "01_method.ipynb"
+    cli.notebooks(tmp_path, [])
+    first = out.read_bytes()
+    cli.notebooks(tmp_path, [])
+    assert out.read_bytes() == first
+    assert b'"iopub.execute_input"' not in first

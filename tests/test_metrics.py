@@ -77,3 +77,34 @@ def test_bootstrap_ratio_brackets_the_mean():
     assert lo <= m <= hi and m == 4.0
     m, lo, hi = bootstrap_ratio(np.array([3.0, 6.0]), np.array([1.0, 2.0]))
     assert m == lo == hi == 3.0
+
+
+class _BlowUp:
+    """A learned field gone wrong: ẋ = 5x leaves |x| < 10³ at t ≈ ln(10³/|x0|)/5, between T = 0.5 and 2."""
+
+    separable = False
+
+    @staticmethod
+    def vector_field(x):
+        return 5.0 * x
+
+
+def test_a_diverging_pendulum_rollout_is_reported_and_excluded():
+    """The pendulum evaluation (HeldOut.score) reports a divergence with its time, masks the
+    metrics from then on, and the tables count it instead of showing a silent NaN."""
+    from hnnbook import analysis, config, experiments
+
+    held = experiments.HeldOut.of(config.ExperimentConfig(horizons=(0.5, 2.0)))
+    r = held.score(_BlowUp())
+    n = len(held.x0)
+    assert np.isfinite(r.diverged).all() and ((r.diverged > 0.5) & (r.diverged < 2.0)).all()
+    assert np.isfinite(r.drift[:, 0]).all() and np.isnan(r.drift[:, 1]).all() and np.isnan(r.mse[:, 1]).all()
+    ok = held.score(systems.Pendulum())  # the truth never diverges
+    assert np.isinf(ok.diverged).all() and np.isfinite(ok.drift).all()
+    table = analysis.divergence_table({"diverged_x": r.diverged[None], "diverged_y": ok.diverged[None]},
+                                      {"x": "blow-up", "y": "truth"}, "test")
+    assert table.rows[0][2] == str(n) and table.rows[1][2] == "0" and table.rows[1][3] == "—"
+    # a seed's mean skips its diverged trajectories; only an all-diverged seed is NaN
+    m = np.stack([ok.drift, np.where(np.arange(n)[:, None] < 3, np.nan, ok.drift)])
+    per = analysis._per_seed({"m": m}, "m")
+    assert np.allclose(per[1], ok.drift[3:].mean(0)) and np.isnan(analysis._per_seed({"m": r.drift[None]}, "m")[0, 1])

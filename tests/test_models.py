@@ -1,8 +1,10 @@
 """hnnbook.models: parameter counts, J∇Ĥ, closed-form gradients equal autograd's."""
 
+import numpy as np
 import pytest
 import torch
 
+from hnnbook import integrators as I
 from hnnbook import models, reference
 from hnnbook.config import ModelConfig
 from hnnbook.models import kernels
@@ -120,7 +122,6 @@ def test_separable_hnn_has_zero_mixed_derivative():
 
 def test_verlet_accepts_the_separable_model():
     """Velocity Verlet (symplectic) runs on the separable HNN without the diagnostic flag."""
-    from hnnbook import integrators as I
     m = _build("separable_hnn")
     x0 = torch.randn(4, 2, dtype=torch.float64)
     assert m.separable
@@ -135,3 +136,27 @@ def test_numpy_inference_field_equals_model_field(kind, dim):
     f = models.fast(m)
     assert f.separable == m.separable
     assert float((f.vector_field(x) - m.vector_field(x)).abs().max()) < 1e-14
+
+
+@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("hnn", 3), ("mlp", 2)])
+def test_compiled_rk4_step_equals_rk4_on_the_model_field(kind, dim):
+    """The compiled field + RK4 step (the compute-cost chapter's path) is RK4 on the model's own
+    field, to round-off, at batch 1 and at a rollout batch."""
+    from hnnbook.models.compiled import FusedRK4, compiled
+
+    m = _build(kind, dim, seed=3)
+    c = compiled(m)
+    for batch in (1, 15):
+        x = 0.5 * torch.randn(batch, 2 * dim, dtype=torch.float64)
+        with torch.no_grad():
+            want = I.RK4_METHOD.step(m.vector_field, x, 0.01)
+            assert float((torch.from_numpy(c.field_numpy(x.numpy())) - m.vector_field(x)).abs().max()) < 1e-14
+        got = FusedRK4.step(c, x, 0.01)
+        assert got.shape == (batch, 2 * dim) and float(np.abs(got - want.numpy()).max()) < 1e-14
+
+
+def test_compiled_field_refuses_the_separable_model():
+    from hnnbook.models.compiled import compiled
+
+    with pytest.raises(ValueError, match="model.kind='separable_hnn'"):
+        compiled(_build("separable_hnn", 1, seed=0))
