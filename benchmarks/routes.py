@@ -1,0 +1,153 @@
+"""Candidate routes to a faster training step, measured (issue 6: "to be measured, not assumed").
+
+Usage: ``python benchmarks/routes.py [--repeats 7] [--out benchmarks/results]``
+
+None of these is the book's training path yet: adopting one changes the trained models' code key,
+so every committed model would be retrained. This script measures what each would buy, in one
+process, one torch thread, alternating the variants so machine-load drifts hit them alike:
+
+- ``plain``: the reference step (``nn.Sequential``, double backward, ``torch.optim.Adam``);
+- ``ours``: the book's step (closed-form gradient, flat Adam), eager PyTorch;
+- ``ours_compiled``: the same closed-form gradient under ``torch.compile`` (Inductor, CPU C++);
+- the per-epoch validation pass on the 14,985 validation pairs, in one product (``val_full``)
+  and in blocks of 1,024 rows that stay in cache (``val_blocked``);
+- ``matmul_floor``: the 512 x 64 x 64 products a step cannot avoid (12 for the HNN, 6 for the
+  MLP), timed alone: no implementation of the same arithmetic on this core beats it.
+
+Output: ``<out>/routes.jsonl`` (``name``, ``seconds``, ``vs_plain`` = plain / this) and a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+
+import torch
+
+import hnnbook as hb
+from hnnbook import config as C
+from hnnbook import models, reference
+from hnnbook.models import kernels
+
+BIG_MATMULS = {"mlp": 6, "hnn": 12}
+
+
+def _adam(theta, grad, m, v, step, lr=1e-3, b1=0.9, b2=0.999, eps=1e-8):
+    m.lerp_(grad, 1 - b1)
+    v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
+    denom = (v.sqrt() / ((1 - b2 ** step) ** 0.5)).add_(eps)
+    theta.addcdiv_(m, denom, value=-lr / (1 - b1 ** step))
+
+
+def variants(kind: str):
+    """``{name: callable}`` each doing one training step (or one validation pass) of ``kind``."""
+    data = hb.data.generate(C.DataConfig())
+    x_tr, y_tr = data.pairs("train")
+    x_val, y_val = data.pairs("val")
+    x, y = x_tr[:512].contiguous(), y_tr[:512].contiguous()
+    model = models.build(C.ModelConfig(kind=kind), 1, generator=torch.Generator().manual_seed(42))
+    shapes = [tuple(p.shape) for p in model.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()])
+    grad, m, v = torch.zeros_like(theta), torch.zeros_like(theta), torch.zeros_like(theta)
+    params, grads = kernels.views(theta, shapes), kernels.views(grad, shapes)
+    loss_and_grad, forward = model.kernel()
+
+    def ours():
+        loss_and_grad(params, grads, x, y)
+        _adam(theta, grad, m, v, 1)
+
+    def functional(th, xb, yb):
+        """The closed-form gradient with the loss kept a tensor (``float()`` would break the graph)."""
+        g = torch.zeros_like(th)
+        P, G = kernels.views(th, shapes), kernels.views(g, shapes)
+        c = 2.0 / xb.shape[0]
+        if kind == "hnn":
+            gh, tape = kernels.grad_pass(P, xb)
+            r = torch.cat([gh[:, 1:], -gh[:, :1]], dim=1) - yb
+            kernels.grad_backward(P, G, tape, torch.cat([-r[:, 1:], r[:, :1]], dim=1) * c)
+        else:
+            hs = kernels._hidden(P, xb)
+            dz = (torch.addmm(P[-1], hs[-1], P[-2].T) - yb) * c
+            for k in range(len(P) // 2 - 1, -1, -1):
+                G[2 * k].copy_(dz.T @ hs[k])
+                G[2 * k + 1].copy_(dz.sum(0))
+                if k > 0:
+                    dz = (dz @ P[2 * k]) * (1.0 - hs[k] * hs[k])
+        return g
+
+    loss_and_grad(params, grads, x, y)
+    if not torch.allclose(functional(theta, x, y), grad, rtol=1e-12, atol=1e-16):
+        raise AssertionError(f"{kind}: the functional gradient differs from the book's kernel")
+    compiled = torch.compile(functional, dynamic=False)
+
+    def ours_compiled():
+        grad.copy_(compiled(theta, x, y))
+        _adam(theta, grad, m, v, 1)
+
+    net = reference.plain_network((2, 64, 64, 64, 2 if kind == "mlp" else 1), torch.Generator().manual_seed(42))
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3)
+
+    def plain():
+        reference.plain_train_step(kind, net, opt, x, y)
+
+    def val_full():
+        with torch.no_grad():
+            hb.training.mse(forward(params, x_val), y_val)
+
+    def val_blocked():
+        total = 0.0
+        with torch.no_grad():
+            for i in range(0, x_val.shape[0], 1024):
+                r = forward(params, x_val[i:i + 1024]) - y_val[i:i + 1024]
+                total += float(torch.einsum("ij,ij->", r, r))
+
+    a, w = torch.randn(512, 64, dtype=torch.float64), torch.randn(64, 64, dtype=torch.float64)
+
+    def matmul_floor():
+        for _ in range(BIG_MATMULS[kind]):
+            a @ w.T
+
+    return {"plain": plain, "ours": ours, "ours_compiled": ours_compiled, "val_full": val_full,
+            "val_blocked": val_blocked, "matmul_floor": matmul_floor}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    rows = []
+    for kind in ("mlp", "hnn"):
+        fns = variants(kind)
+        t0 = time.perf_counter()
+        fns["ours_compiled"]()  # compile once (Inductor caches it on disk for later processes)
+        compile_s = time.perf_counter() - t0
+        calls = {"val_full": 3, "val_blocked": 3}
+        times = {k: [] for k in fns}
+        for _ in range(args.repeats):
+            for k, fn in fns.items():
+                n = calls.get(k, 50)
+                fn()
+                t = time.perf_counter()
+                for _ in range(n):
+                    fn()
+                times[k].append((time.perf_counter() - t) / n)
+        plain = statistics.median(times["plain"])
+        for k, v in times.items():
+            med = statistics.median(v)
+            rows.append({"name": f"{kind}_{k}", "seconds": med, "vs_plain": plain / med})
+        rows.append({"name": f"{kind}_compile_once", "seconds": compile_s, "vs_plain": None})
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "routes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    print(f"{'route':24s} {'time':>12s} {'plain / this':>13s}")
+    for r in rows:
+        ratio = "" if r["vs_plain"] is None else f"{r['vs_plain']:.2f}×"
+        print(f"{r['name']:24s} {r['seconds'] * 1e6:10.0f}µs {ratio:>13s}")
+
+
+if __name__ == "__main__":
+    main()
