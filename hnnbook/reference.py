@@ -35,7 +35,7 @@ def plain_train_step(kind: str, net: nn.Sequential, opt: torch.optim.Optimizer, 
     loss = ((plain_field(kind, net, x, create_graph=True) - y) ** 2).sum(-1).mean()
     loss.backward()
     opt.step()
-    return float(loss)
+    return float(loss.detach())
 
 
 def plain_train(kind: str, sizes, x, y, *, epochs: int, batch_size: int, seed: int, lr: float = 1e-3):

@@ -95,7 +95,7 @@ def test_closed_form_gradient_equals_autograd(kind, dim):
     ref.backward()
     ref_g = torch.cat([(p.grad if p.grad is not None else torch.zeros_like(p)).reshape(-1)
                        for p in m.parameters()])
-    assert loss == pytest.approx(float(ref), rel=1e-13)
+    assert loss == pytest.approx(float(ref.detach()), rel=1e-13)
     assert float((flat - ref_g).abs().max()) <= 1e-13 * float(ref_g.abs().max())
 
 
@@ -135,7 +135,8 @@ def test_numpy_inference_field_equals_model_field(kind, dim):
     x = torch.randn(40, 2 * dim, dtype=torch.float64)
     f = models.fast(m)
     assert f.separable == m.separable
-    assert float((f.vector_field(x) - m.vector_field(x)).abs().max()) < 1e-14
+    with torch.no_grad():
+        assert float((f.vector_field(x) - m.vector_field(x)).abs().max()) < 1e-14
 
 
 @pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("hnn", 3), ("mlp", 2)])
