@@ -37,7 +37,7 @@ def test_fast_loop_equals_plain_loop(small_data, kind):
     x, y = small_data.pairs("train")
     sizes = (2, 64, 64, 64, 2 if kind == "mlp" else 1)
     plain = reference.plain_train(kind, sizes, x, y, epochs=2, batch_size=cfg.batch_size, seed=cfg.seed)
-    diff = max(float((a - b).abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters()))
+    diff = max(float((a - b).detach().abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters()))
     assert diff < 1e-13
 
 
