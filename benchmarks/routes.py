@@ -2,9 +2,9 @@
 
 Usage: ``python benchmarks/routes.py [--repeats 7] [--out benchmarks/results]``
 
-None of these is the book's training path yet: adopting one changes the trained models' code key,
-so every committed model would be retrained. This script measures what each would buy, in one
-process, one torch thread, alternating the variants so machine-load drifts hit them alike:
+The book's training path is ``ours_compiled`` with ``val_blocked`` (adopted after this measured
+them; adopting a route changes every trained model's key). This script measures each route alone,
+in one process, one torch thread, alternating the variants so machine-load drifts hit them alike:
 
 - ``plain``: the reference step (``nn.Sequential``, double backward, ``torch.optim.Adam``);
 - ``ours``: the book's step (closed-form gradient, flat Adam), eager PyTorch;

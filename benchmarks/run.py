@@ -37,19 +37,26 @@ def _median_time(fn, repeats: int) -> float:
 
 
 def training_step(kind: str, repeats: int, steps: int = 100) -> dict:
-    """Seconds per training step (batch 512, float64): our loop vs the plain loop, same data and init."""
+    """Seconds per training step (batch 512, float64): our loop vs the plain loop, same data and init.
+
+    The marginal cost of a step: ``(t(3 epochs) - t(1 epoch)) / (2 x steps per epoch)``, so what a
+    training pays once (building the model, ``torch.compile``'s trace and its disk-cached code)
+    cancels, as it does over the 300 epochs of a real training. Ours includes its per-epoch
+    validation pass; the plain loop has none.
+    """
     data = hb.data.generate(C.DataConfig())
-    x, y = data.pairs("train")
-    cfg = C.TrainConfig(epochs=1, batch_size=512)
-    n = steps * cfg.batch_size
+    n = steps * 512
     sub = hb.data.Dataset(config=data.config, t=data.t, trajectories=data.trajectories,
                           split={**data.split, "train": data.split["train"][:max(1, n // 999 + 1)]})
     sizes = (2, 64, 64, 64, 2 if kind == "mlp" else 1)
     xs, ys = sub.pairs("train")
-    n_steps = -(-xs.shape[0] // cfg.batch_size)
-    ours = _median_time(lambda: training.train(sub, C.ModelConfig(kind=kind), cfg), repeats) / n_steps
-    plain = _median_time(lambda: reference.plain_train(kind, sizes, xs, ys, epochs=1, batch_size=512, seed=42),
-                         repeats) / n_steps
+    n_steps = -(-xs.shape[0] // 512)
+
+    def per_step(run):
+        return (_median_time(lambda: run(3), repeats) - _median_time(lambda: run(1), repeats)) / (2 * n_steps)
+
+    ours = per_step(lambda e: training.train(sub, C.ModelConfig(kind=kind), C.TrainConfig(epochs=e, batch_size=512)))
+    plain = per_step(lambda e: reference.plain_train(kind, sizes, xs, ys, epochs=e, batch_size=512, seed=42))
     return {"name": f"train_step_{kind}", "ours_s": ours, "reference_s": plain, "ratio": plain / ours}
 
 

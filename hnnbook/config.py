@@ -178,6 +178,9 @@ class TrainConfig:
         threads: torch threads used while training; fixed so results are bit-reproducible.
         device: ``"cpu"`` (the book's results) or ``"cuda"`` (optional; never required). A CUDA
             result is a different result: the device is part of every stored model's key.
+        compiled: run the closed-form loss gradient through ``torch.compile`` on the CPU (about
+            1.25x faster per HNN step; needs a C++ compiler). The same arithmetic to round-off, but
+            not the same bits as eager, so it is part of every stored model's key.
     """
 
     epochs: int = 300
@@ -190,6 +193,7 @@ class TrainConfig:
     n_train_trajectories: int | None = None
     threads: int = 1
     device: str = "cpu"
+    compiled: bool = True
 
     def __post_init__(self):
         c = "TrainConfig"
@@ -208,6 +212,8 @@ class TrainConfig:
         _positive_int(c, "threads", self.threads)
         if self.device not in DEVICES:
             _fail(c, "device", self.device, f"one of {DEVICES}")
+        if not isinstance(self.compiled, bool):
+            _fail(c, "compiled", self.compiled, "True or False")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -6,7 +6,9 @@ initialisation first, then the batch order), the thread count is fixed for the d
 so the same configs give bit-identical weights. :func:`train_cached` adds the result store.
 
 The hot path uses the closed-form gradients of :mod:`hnnbook.models.kernels` on one flat
-parameter vector and an Adam update that follows ``torch.optim.Adam``'s arithmetic exactly.
+parameter vector (through ``torch.compile`` on the CPU unless ``TrainConfig.compiled`` is off),
+an Adam update that follows ``torch.optim.Adam``'s arithmetic exactly, and a validation pass in
+cache-sized blocks (``benchmarks/routes.py`` measures each of these against the alternatives).
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ from hnnbook.models import kernels
 
 #: Source files a trained model depends on (besides the system's and the model kind's own module).
 #: Registries (``__init__.py``) are left out: adding a system or a model kind changes no result.
-CODE = ("training.py", "data.py", "integrators/integrate.py", "integrators/rk4.py", "models/network.py", "models/kernels.py")
+CODE = ("training.py", "data.py", "integrators/integrate.py", "integrators/rk4.py", "systems/base.py",
+        "models/network.py", "models/kernels.py")
 
 
 MODEL_MODULES = {"mlp": "models/mlp.py", "hnn": "models/hnn.py", "separable_hnn": "models/separable.py"}
@@ -75,6 +78,41 @@ def mse(pred: torch.Tensor, target: torch.Tensor) -> float:
     return float(torch.einsum("ij,ij->", r, r)) / r.shape[0]
 
 
+#: Rows per block of the validation pass: blocks that stay in cache run ~2.4x faster than one
+#: 14,985-row product (``benchmarks/routes.py``: ``val_full`` vs ``val_blocked``).
+VAL_BLOCK = 1024
+
+
+def blocked_mse(forward, params, x: torch.Tensor, y: torch.Tensor, block: int = VAL_BLOCK) -> float:
+    """:func:`mse` of ``forward(params, x)`` against ``y``, evaluated ``block`` rows at a time."""
+    total = 0.0
+    with torch.no_grad():
+        for i in range(0, x.shape[0], block):
+            r = forward(params, x[i:i + block]) - y[i:i + block]
+            total += float(torch.einsum("ij,ij->", r, r))
+    return total / x.shape[0]
+
+
+def gradient_step(loss_and_grad, shapes, compiled: bool):
+    """``step(theta, x, y) -> (loss, grad)``: the model's closed-form loss gradient as a pure
+    function of the flat parameters, compiled by ``torch.compile`` (Inductor; fixed shapes, one
+    graph per batch size) when ``compiled``."""
+
+    def step(theta, x, y):
+        grad = torch.zeros_like(theta)
+        loss = loss_and_grad(kernels.views(theta, shapes), kernels.views(grad, shapes), x, y)
+        return loss, grad
+
+    if not compiled:
+        return step
+    # A fresh compile cache per training: every training then traces the same two graphs (full and
+    # last batch) whatever ran before it in the process, and never meets Dynamo's recompile limit,
+    # past which it would fall back to eager, and to other bits. Inductor's on-disk cache makes
+    # the recompile cheap.
+    torch._dynamo.reset()
+    return torch.compile(step, dynamic=False, fullgraph=True)
+
+
 def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, progress=None) -> TrainedModel:
     """Train one model under the paper's protocol.
 
@@ -100,10 +138,10 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
         model = models.build(model_cfg, system.dim, generator=gen)
         shapes = [tuple(p.shape) for p in model.parameters()]
         theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).to(dev)
-        grad = torch.zeros_like(theta)
         m, v = torch.zeros_like(theta), torch.zeros_like(theta)
-        params, grads = kernels.views(theta, shapes), kernels.views(grad, shapes)
+        params = kernels.views(theta, shapes)
         loss_and_grad, forward = model.kernel()
+        step_fn = gradient_step(loss_and_grad, shapes, train_cfg.compiled and dev.type == "cpu")
 
         x_tr, y_tr = (t.to(dev) for t in data.pairs("train", train_cfg.n_train_trajectories))
         x_val, y_val = (t.to(dev) for t in data.pairs("val"))
@@ -116,7 +154,8 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
             total = 0.0
             for i in range(0, n, bs):
                 idx = perm[i:i + bs]
-                loss = loss_and_grad(params, grads, x_tr[idx], y_tr[idx])
+                loss_t, grad = step_fn(theta, x_tr[idx], y_tr[idx])
+                loss = float(loss_t)
                 if not np.isfinite(loss):
                     raise TrainingDiverged(
                         f"non-finite training loss {loss} for system={system.name}, model={model_cfg.kind}, "
@@ -128,8 +167,7 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
                 v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
                 denom = (v.sqrt() / ((1 - b2 ** step) ** 0.5)).add_(eps)
                 theta.addcdiv_(m, denom, value=-lr / (1 - b1 ** step))
-            with torch.no_grad():
-                val = mse(forward(params, x_val), y_val)
+            val = blocked_mse(forward, params, x_val, y_val)
             history[epoch - 1] = (total / n, val)
             if not np.isfinite(val):
                 raise TrainingDiverged(

@@ -40,6 +40,7 @@ BAD = [
     (C.TrainConfig, "n_train_trajectories", 0, "TrainConfig.n_train_trajectories"),
     (C.TrainConfig, "threads", 0, "TrainConfig.threads"),
     (C.TrainConfig, "device", "tpu", "TrainConfig.device"),
+    (C.TrainConfig, "compiled", "yes", "TrainConfig.compiled"),
     (C.ExperimentConfig, "seeds", (), "ExperimentConfig.seeds"),
     (C.ExperimentConfig, "seeds", (42, 42), "ExperimentConfig.seeds"),
     (C.ExperimentConfig, "horizons", (5.0, 2.0), "ExperimentConfig.horizons"),

@@ -66,3 +66,18 @@ def test_thread_count_restored(small_data):
     torch.set_num_threads(2)
     training.train(small_data, C.ModelConfig(kind="mlp"), dataclasses.replace(QUICK, epochs=1))
     assert torch.get_num_threads() == 2
+
+
+@pytest.mark.parametrize("kind", ["mlp", "hnn", "separable_hnn"])
+def test_compiled_step_equals_eager_step(small_data, kind):
+    """The torch.compile'd gradient (the default) trains the same model as the eager kernels, to
+    round-off, and is deterministic; `compiled` is part of the stored model's key."""
+    hidden = (45, 45, 45) if kind == "separable_hnn" else (64, 64, 64)
+    mc = C.ModelConfig(kind=kind, hidden=hidden)
+    a = training.train(small_data, mc, QUICK)
+    b = training.train(small_data, mc, dataclasses.replace(QUICK, compiled=False))
+    assert QUICK.compiled and float((_weights(a) - _weights(b)).abs().max()) < 1e-13
+    np.testing.assert_allclose(a.history, b.history, rtol=1e-11)
+    assert torch.equal(_weights(a), _weights(training.train(small_data, mc, QUICK)))
+    keys = {training.model_key(small_data.config, mc, t) for t in (QUICK, dataclasses.replace(QUICK, compiled=False))}
+    assert len(keys) == 2

@@ -14,7 +14,7 @@ import torch
 from torch import nn
 
 from hnnbook.models import kernels
-from hnnbook.models.network import tanh_mlp, widths
+from hnnbook.models.network import autograd_field, tanh_mlp, widths
 
 
 class HNN(nn.Module):
@@ -44,11 +44,7 @@ class HNN(nn.Module):
 
     def vector_field_autograd(self, x: torch.Tensor, *, create_graph: bool = False) -> torch.Tensor:
         """J∇Ĥ(x) by ``torch.autograd.grad`` (the reference the paper describes)."""
-        with torch.enable_grad():
-            x = x.detach().requires_grad_(True)
-            (g,) = torch.autograd.grad(self.hamiltonian(x).sum(), x, create_graph=create_graph)
-        d = self.dim
-        return torch.cat([g[..., d:], -g[..., :d]], dim=-1)
+        return autograd_field(self.hamiltonian, x, self.dim, create_graph=create_graph)
 
     def kernel(self):
         """``(loss_and_grad(params, grads, x, y), forward(params, x))`` on the flat parameter list."""

@@ -80,12 +80,12 @@ def hnn_forward(params: list[torch.Tensor], x: torch.Tensor, dim: int) -> torch.
     return torch.cat([g[:, dim:], -g[:, :dim]], dim=1)
 
 
-def mlp_loss_and_grad(params, grads, x, y) -> float:
-    """Loss of Model A on ``(x, y)``; writes ``∂loss/∂θ`` into ``grads`` (same layout)."""
+def mlp_loss_and_grad(params, grads, x, y) -> torch.Tensor:
+    """Loss of Model A on ``(x, y)`` (a 0-dim tensor); writes ``∂loss/∂θ`` into ``grads`` (same layout)."""
     hs = _hidden(params, x)
     n_lin = len(params) // 2
     r = torch.addmm(params[-1], hs[-1], params[-2].T).sub_(y)
-    loss = float(torch.einsum("ij,ij->", r, r)) / x.shape[0]
+    loss = torch.einsum("ij,ij->", r, r) / x.shape[0]
     dz = r.mul_(2.0 / x.shape[0])
     for k in range(n_lin - 1, -1, -1):
         torch.mm(dz.T, hs[k], out=grads[2 * k])
@@ -135,11 +135,11 @@ def grad_backward(params, grads, tape, da) -> None:
             dz = (dz @ params[2 * (l - 1)]).add_(dh[l - 1]).mul_(ds[l - 1])
 
 
-def hnn_loss_and_grad(params, grads, x, y, dim: int) -> float:
-    """Loss of Model B on ``(x, y)``; writes ``∂loss/∂θ`` into ``grads`` (same layout)."""
+def hnn_loss_and_grad(params, grads, x, y, dim: int) -> torch.Tensor:
+    """Loss of Model B on ``(x, y)`` (a 0-dim tensor); writes ``∂loss/∂θ`` into ``grads`` (same layout)."""
     g, tape = grad_pass(params, x)
     r = torch.cat([g[:, dim:], -g[:, :dim]], dim=1).sub_(y)
-    loss = float(torch.einsum("ij,ij->", r, r)) / x.shape[0]
+    loss = torch.einsum("ij,ij->", r, r) / x.shape[0]
     r.mul_(2.0 / x.shape[0])
     grad_backward(params, grads, tape, torch.cat([-r[:, dim:], r[:, :dim]], dim=1))
     return loss
@@ -150,13 +150,13 @@ def separable_forward(params_t, params_v, x, dim: int) -> torch.Tensor:
     return torch.cat([hnn_input_grad(params_t, x[:, dim:]), -hnn_input_grad(params_v, x[:, :dim])], dim=1)
 
 
-def separable_loss_and_grad(params_t, grads_t, params_v, grads_v, x, y, dim: int) -> float:
+def separable_loss_and_grad(params_t, grads_t, params_v, grads_v, x, y, dim: int) -> torch.Tensor:
     """Loss of the separable HNN; the two networks' gradients are independent."""
     g_t, tape_t = grad_pass(params_t, x[:, dim:].contiguous())
     g_v, tape_v = grad_pass(params_v, x[:, :dim].contiguous())
     r_q = g_t - y[:, :dim]
     r_p = g_v.neg().sub_(y[:, dim:])
-    loss = (float(torch.einsum("ij,ij->", r_q, r_q)) + float(torch.einsum("ij,ij->", r_p, r_p))) / x.shape[0]
+    loss = (torch.einsum("ij,ij->", r_q, r_q) + torch.einsum("ij,ij->", r_p, r_p)) / x.shape[0]
     c = 2.0 / x.shape[0]
     grad_backward(params_t, grads_t, tape_t, r_q.mul_(c))
     grad_backward(params_v, grads_v, tape_v, r_p.mul_(-c))

@@ -50,3 +50,12 @@ def widths(net: nn.Sequential) -> list[int]:
 def count_parameters(model: nn.Module) -> int:
     """Number of trainable scalars."""
     return sum(p.numel() for p in model.parameters() if p.requires_grad)
+
+
+def autograd_field(hamiltonian, x: torch.Tensor, dim: int, *, create_graph: bool = False) -> torch.Tensor:
+    """J∇H(x) = (∂H/∂p, -∂H/∂q) of a scalar ``hamiltonian`` by ``torch.autograd.grad``: the
+    reference the paper describes, which the models' closed-form fields are tested against."""
+    with torch.enable_grad():
+        x = x.detach().requires_grad_(True)
+        (g,) = torch.autograd.grad(hamiltonian(x).sum(), x, create_graph=create_graph)
+    return torch.cat([g[..., dim:], -g[..., :dim]], dim=-1)

@@ -15,7 +15,7 @@ import torch
 from torch import nn
 
 from hnnbook.models import kernels
-from hnnbook.models.network import count_parameters, tanh_mlp, widths
+from hnnbook.models.network import autograd_field, count_parameters, tanh_mlp, widths
 
 
 def matched_width(target: int, dim: int, depth: int = 3) -> int:
@@ -66,12 +66,8 @@ class SeparableHNN(nn.Module):
         return kernels.separable_forward(pt, pv, x, self.dim)
 
     def vector_field_autograd(self, x: torch.Tensor, *, create_graph: bool = False) -> torch.Tensor:
-        """J∇Ĥ by ``torch.autograd.grad`` (the reference)."""
-        with torch.enable_grad():
-            x = x.detach().requires_grad_(True)
-            (g,) = torch.autograd.grad(self.hamiltonian(x).sum(), x, create_graph=create_graph)
-        d = self.dim
-        return torch.cat([g[..., d:], -g[..., :d]], dim=-1)
+        """J∇Ĥ(x) by ``torch.autograd.grad`` (the reference the paper describes)."""
+        return autograd_field(self.hamiltonian, x, self.dim, create_graph=create_graph)
 
     def kernel(self):
         """``(loss_and_grad(params, grads, x, y), forward(params, x))`` on the flat parameter list."""

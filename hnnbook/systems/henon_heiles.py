@@ -12,20 +12,17 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from hnnbook.systems.base import SeparableSystem
+
 ESCAPE_ENERGY = 1.0 / 6.0
 
 
 @dataclass(frozen=True)
-class HenonHeiles:
+class HenonHeiles(SeparableSystem):
     """State ``x = (x, y, px, py)`` of shape ``(batch, 4)``."""
 
     name: str = "henon_heiles"
     dim: int = 2
-    separable: bool = True
-
-    @staticmethod
-    def kinetic(p: torch.Tensor) -> torch.Tensor:
-        return 0.5 * (p * p).sum(-1)
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
@@ -33,19 +30,9 @@ class HenonHeiles:
         return 0.5 * (x * x + y * y) + x * x * y - y ** 3 / 3.0
 
     @staticmethod
-    def grad_kinetic(p: torch.Tensor) -> torch.Tensor:
-        return p
-
-    @staticmethod
     def grad_potential(q: torch.Tensor) -> torch.Tensor:
         x, y = q[..., 0:1], q[..., 1:2]
         return torch.cat([x + 2.0 * x * y, y + x * x - y * y], dim=-1)
-
-    def hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
-        return self.kinetic(x[..., 2:]) + self.potential(x[..., :2])
-
-    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.cat([self.grad_kinetic(x[..., 2:]), -self.grad_potential(x[..., :2])], dim=-1)
 
     def sample_initial_conditions(self, n: int, rng: np.random.Generator, *, e_min: float = 0.05,
                                   e_max: float = 0.16) -> np.ndarray:

@@ -13,42 +13,28 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from hnnbook.systems.base import SeparableSystem
+
 #: Escape happens at sqrt(2) times the circular speed: a perturbation must stay below sqrt(2) - 1.
 MAX_SPEED_PERTURBATION = math.sqrt(2.0) - 1.0
 
 
 @dataclass(frozen=True)
-class Kepler:
+class Kepler(SeparableSystem):
     """Reduced mass and gravitational constant 1; state ``x = (q, p)`` of shape ``(batch, 6)``."""
 
     name: str = "kepler"
     dim: int = 3
-    separable: bool = True
-
-    @staticmethod
-    def kinetic(p: torch.Tensor) -> torch.Tensor:
-        return 0.5 * (p * p).sum(-1)
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
         return -1.0 / q.norm(dim=-1)
 
     @staticmethod
-    def grad_kinetic(p: torch.Tensor) -> torch.Tensor:
-        return p
-
-    @staticmethod
     def grad_potential(q: torch.Tensor) -> torch.Tensor:
         """∂V/∂q = q / ||q||³."""
         r = q.norm(dim=-1, keepdim=True)
         return q / r ** 3
-
-    def hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
-        return self.kinetic(x[..., 3:]) + self.potential(x[..., :3])
-
-    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
-        """(dq/dt, dp/dt) = (p, -q / ||q||³)."""
-        return torch.cat([self.grad_kinetic(x[..., 3:]), -self.grad_potential(x[..., :3])], dim=-1)
 
     @staticmethod
     def angular_momentum(x: torch.Tensor) -> torch.Tensor:

@@ -10,19 +10,15 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from hnnbook.systems.base import SeparableSystem
+
 
 @dataclass(frozen=True)
-class Pendulum:
+class Pendulum(SeparableSystem):
     """Unit mass, length and gravity; state ``x = (q, p)`` of shape ``(batch, 2)``."""
 
     name: str = "pendulum"
     dim: int = 1
-    separable: bool = True
-
-    @staticmethod
-    def kinetic(p: torch.Tensor) -> torch.Tensor:
-        """T(p) = p²/2, summed over the last axis."""
-        return 0.5 * (p * p).sum(-1)
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
@@ -30,22 +26,9 @@ class Pendulum:
         return (1.0 - torch.cos(q)).sum(-1)
 
     @staticmethod
-    def grad_kinetic(p: torch.Tensor) -> torch.Tensor:
-        """∂T/∂p = p."""
-        return p
-
-    @staticmethod
     def grad_potential(q: torch.Tensor) -> torch.Tensor:
         """∂V/∂q = sin q."""
         return torch.sin(q)
-
-    def hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
-        """H(x) for ``x`` of shape ``(..., 2)``; returns shape ``(...)``."""
-        return self.kinetic(x[..., 1:]) + self.potential(x[..., :1])
-
-    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
-        """Hamilton's equations: (dq/dt, dp/dt) = (p, -sin q)."""
-        return torch.cat([self.grad_kinetic(x[..., 1:]), -self.grad_potential(x[..., :1])], dim=-1)
 
     def sample_initial_conditions(self, n: int, rng: np.random.Generator, *, box: float = 1.0,
                                   max_energy: float = 2.0) -> np.ndarray:
