@@ -307,12 +307,13 @@ def poincare_sections(res):
 @_figure
 def hh_drift(res):
     """Running max drift vs time on Hénon-Heiles, mean over test trajectories (seed 0)."""
+    from hnnbook.analysis import nanmean
+
     labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"energy_{k}" in res.arrays]
     t = res["t_fig"]
     fig, ax = plt.subplots(figsize=(6, 3.4))
     for k in labels:
-        with np.errstate(all="ignore"):
-            ax.plot(t[1:], np.nanmean(res[f"energy_{k}"], axis=1)[1:], color=COLORS[k], label=k.replace("_", " "))
+        ax.plot(t[1:], nanmean(res[f"energy_{k}"], 1)[1:], color=COLORS[k], label=k.replace("_", " "))
     ax.set(xscale="log", yscale="log", xlabel="t", ylabel="running max |H(t) − H(0)|",
            title="Hénon-Heiles: energy drift vs time (seed 0)")
     ax.legend(fontsize=7)
