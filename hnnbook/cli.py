@@ -152,10 +152,14 @@ def notebooks(root: Path, names: list[str]) -> None:
     import hashlib
 
     paths = [p for p in chapters(root) if not names or p.stem in names]
+    # The kernels import the hnnbook this command runs, not whichever checkout an editable install
+    # points at (that mismatch once stored another checkout's outputs).
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(Path(__file__).resolve().parent.parent), *filter(None, [os.environ.get("PYTHONPATH")])]))
     for path in tqdm(paths, desc="executing", unit="chapter", file=sys.stderr):
         nb = jupytext.read(path)
         nbclient.NotebookClient(nb, timeout=3600, kernel_name="python3",
-                                resources={"metadata": {"path": str(path.parent)}}).execute()
+                                resources={"metadata": {"path": str(path.parent)}}).execute(env=env)
         for i, cell in enumerate(nb.cells):  # same inputs and outputs, same bytes: no random ids, no clock
             cell.id = hashlib.sha1(f"{i}\n{cell.source}".encode()).hexdigest()[:12]
             cell.metadata.pop("execution", None)

@@ -123,3 +123,23 @@ def test_notebooks_are_byte_identical_when_executed_twice(tmp_path):
     cli.notebooks(tmp_path, [])
     assert out.read_bytes() == first
     assert b'"iopub.execute_input"' not in first
+
+
+def test_notebook_kernels_import_this_checkout(tmp_path):
+    """`notebooks` runs its kernels on the hnnbook it belongs to, whatever an editable install
+    elsewhere points at (once, kernels imported another checkout and stored its outputs)."""
+    from pathlib import Path
+
+    import jupytext
+
+    import hnnbook
+
+    (tmp_path / "chapters").mkdir()
+    (tmp_path / "_toc.yml").write_text("format: jb-book\nroot: chapters/probe\n")
+    header = (Path(__file__).resolve().parent.parent / "chapters" / "01_method.md").read_text().split("---\n")[1]
+    (tmp_path / "chapters" / "probe.md").write_text(
+        f"---\n{header}---\n\n```{{code-cell}} ipython3\nimport hnnbook\nprint(hnnbook.__file__)\n```\n")
+    cli.notebooks(tmp_path, [])
+    cells = jupytext.read(tmp_path / "chapters" / "probe.ipynb").cells
+    out = next(c for c in cells if c.cell_type == "code").outputs[0]["text"].strip()
+    assert Path(out).resolve() == Path(hnnbook.__file__).resolve()
