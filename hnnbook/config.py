@@ -22,6 +22,8 @@ MODEL_KINDS = ("mlp", "hnn", "separable_hnn")
 ACTIVATIONS = ("tanh",)
 SYSTEMS = ("pendulum", "kepler", "henon_heiles")
 DEVICES = ("cpu", "cuda")
+#: How a training step is computed (:attr:`TrainConfig.engine`).
+ENGINES = ("numpy", "torch_compiled", "torch")
 
 
 def _fail(cls: str, name: str, value, allowed: str):
@@ -178,9 +180,12 @@ class TrainConfig:
         threads: torch threads used while training; fixed so results are bit-reproducible.
         device: ``"cpu"`` (the book's results) or ``"cuda"`` (optional; never required). A CUDA
             result is a different result: the device is part of every stored model's key.
-        compiled: run the closed-form loss gradient through ``torch.compile`` on the CPU (about
-            1.25x faster per HNN step; needs a C++ compiler). The same arithmetic to round-off, but
-            not the same bits as eager, so it is part of every stored model's key.
+        engine: how the closed-form loss gradient is computed: ``"numpy"`` (the book's path:
+            OpenBLAS products and Numba-fused elementwise passes, :mod:`hnnbook.models.npkernels`;
+            CPU only), ``"torch_compiled"`` (the torch kernels through ``torch.compile``; CPU only,
+            needs a C++ compiler) or ``"torch"`` (the torch kernels, eager; any device). All three
+            are the same arithmetic to round-off but not the same bits, so the engine is part of
+            every stored model's key.
     """
 
     epochs: int = 300
@@ -193,7 +198,7 @@ class TrainConfig:
     n_train_trajectories: int | None = None
     threads: int = 1
     device: str = "cpu"
-    compiled: bool = True
+    engine: str = "numpy"
 
     def __post_init__(self):
         c = "TrainConfig"
@@ -212,8 +217,10 @@ class TrainConfig:
         _positive_int(c, "threads", self.threads)
         if self.device not in DEVICES:
             _fail(c, "device", self.device, f"one of {DEVICES}")
-        if not isinstance(self.compiled, bool):
-            _fail(c, "compiled", self.compiled, "True or False")
+        if self.engine not in ENGINES:
+            _fail(c, "engine", self.engine, f"one of {ENGINES}")
+        if self.device != "cpu" and self.engine != "torch":
+            _fail(c, "engine", self.engine, f"'torch' with device={self.device!r} (the other engines run on the CPU)")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -2,13 +2,16 @@
 
 Contract: :func:`train` is a pure function of (data config, model config, train config):
 the seed comes from ``TrainConfig.seed`` through an explicit ``torch.Generator`` (weight
-initialisation first, then the batch order), the thread count is fixed for the duration,
-so the same configs give bit-identical weights. :func:`train_cached` adds the result store.
+initialisation first, then the batch order), the torch and BLAS thread counts are fixed for
+the duration, so the same configs give bit-identical weights. :func:`train_cached` adds the
+result store.
 
-The hot path uses the closed-form gradients of :mod:`hnnbook.models.kernels` on one flat
-parameter vector (through ``torch.compile`` on the CPU unless ``TrainConfig.compiled`` is off),
-an Adam update that follows ``torch.optim.Adam``'s arithmetic exactly, and a validation pass in
-cache-sized blocks (``benchmarks/routes.py`` measures each of these against the alternatives).
+The hot path uses the closed-form gradients on one flat parameter vector, by the engine
+``TrainConfig.engine`` names: NumPy on OpenBLAS with Numba-fused passes
+(:mod:`hnnbook.models.npkernels`, the default), or the torch kernels of
+:mod:`hnnbook.models.kernels` (eager or through ``torch.compile``); an Adam update that follows
+``torch.optim.Adam``'s arithmetic exactly; and a validation pass in cache-sized blocks
+(``benchmarks/routes.py`` measures each of these against the alternatives).
 """
 
 from __future__ import annotations
@@ -21,16 +24,17 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 
 from hnnbook import config as C
 from hnnbook import models, store
 from hnnbook.data import Dataset, generate
-from hnnbook.models import kernels
+from hnnbook.models import kernels, npkernels
 
 #: Source files a trained model depends on (besides the system's and the model kind's own module).
 #: Registries (``__init__.py``) are left out: adding a system or a model kind changes no result.
 CODE = ("training.py", "data.py", "integrators/integrate.py", "integrators/rk4.py", "systems/base.py",
-        "models/network.py", "models/kernels.py")
+        "models/network.py", "models/kernels.py", "models/npkernels.py")
 
 
 MODEL_MODULES = {"mlp": "models/mlp.py", "hnn": "models/hnn.py", "separable_hnn": "models/separable.py"}
@@ -113,13 +117,82 @@ def gradient_step(loss_and_grad, shapes, compiled: bool):
     return torch.compile(step, dynamic=False, fullgraph=True)
 
 
+class _NumpyEngine:
+    """Flat parameters, Adam state and data as NumPy arrays; steps by the model's ``numpy_kernel``."""
+
+    def __init__(self, model, theta: torch.Tensor, shapes, data: Dataset, train_cfg: C.TrainConfig):
+        self.theta = theta.numpy().copy()
+        self.grad, self.m, self.v = (np.zeros_like(self.theta) for _ in range(3))
+        self.params, grads = npkernels.views(self.theta, shapes), npkernels.views(self.grad, shapes)
+        loss_and_grad, self._forward = model.numpy_kernel()
+        self._step = lambda x, y: loss_and_grad(self.params, grads, x, y)
+        self.x, self.y = (t.numpy() for t in data.pairs("train", train_cfg.n_train_trajectories))
+        self.x_val, self.y_val = (t.numpy() for t in data.pairs("val"))
+        self._xb = np.empty((train_cfg.batch_size, self.x.shape[1]))
+        self._yb = np.empty((train_cfg.batch_size, self.y.shape[1]))
+        self._adam = (train_cfg.lr, train_cfg.beta1, train_cfg.beta2, train_cfg.eps)
+
+    def step(self, idx: torch.Tensor, step: int) -> float:
+        i = idx.numpy()
+        xb, yb = self._xb[:i.size], self._yb[:i.size]
+        np.take(self.x, i, axis=0, out=xb)
+        np.take(self.y, i, axis=0, out=yb)
+        loss = self._step(xb, yb)
+        npkernels.adam(self.theta, self.grad, self.m, self.v, step, *self._adam)
+        return loss
+
+    def validate(self) -> float:
+        total = 0.0
+        for i in range(0, self.x_val.shape[0], VAL_BLOCK):
+            total += npkernels.squared_error(self._forward(self.params, self.x_val[i:i + VAL_BLOCK]),
+                                             self.y_val[i:i + VAL_BLOCK])
+        return total / self.x_val.shape[0]
+
+    def weights(self) -> torch.Tensor:
+        return torch.from_numpy(self.theta.copy())
+
+
+class _TorchEngine:
+    """Flat parameters, Adam state and data as torch tensors on the device; steps by the model's
+    torch ``kernel`` (eager, or through ``torch.compile``)."""
+
+    def __init__(self, model, theta: torch.Tensor, shapes, data: Dataset, train_cfg: C.TrainConfig):
+        dev = torch.device(train_cfg.device)
+        self.theta = theta.to(dev)
+        self.m, self.v = torch.zeros_like(self.theta), torch.zeros_like(self.theta)
+        self.params = kernels.views(self.theta, shapes)
+        loss_and_grad, self._forward = model.kernel()
+        self._step = gradient_step(loss_and_grad, shapes, train_cfg.engine == "torch_compiled")
+        self.x, self.y = (t.to(dev) for t in data.pairs("train", train_cfg.n_train_trajectories))
+        self.x_val, self.y_val = (t.to(dev) for t in data.pairs("val"))
+        self._dev = dev
+        self._adam = (train_cfg.lr, train_cfg.beta1, train_cfg.beta2, train_cfg.eps)
+
+    def step(self, idx: torch.Tensor, step: int) -> float:
+        idx = idx.to(self._dev)
+        loss, grad = self._step(self.theta, self.x[idx], self.y[idx])
+        lr, b1, b2, eps = self._adam
+        # torch.optim.Adam's update, on the flat vector
+        self.m.lerp_(grad, 1 - b1)
+        self.v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
+        denom = (self.v.sqrt() / ((1 - b2 ** step) ** 0.5)).add_(eps)
+        self.theta.addcdiv_(self.m, denom, value=-lr / (1 - b1 ** step))
+        return float(loss)
+
+    def validate(self) -> float:
+        return blocked_mse(self._forward, self.params, self.x_val, self.y_val)
+
+    def weights(self) -> torch.Tensor:
+        return self.theta.detach().cpu().clone()
+
+
 def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, progress=None) -> TrainedModel:
     """Train one model under the paper's protocol.
 
     Args:
         data: the dataset (its train and validation splits are used).
         model_cfg: the architecture.
-        train_cfg: the protocol and seed.
+        train_cfg: the protocol, seed and engine.
         progress: optional ``callable(epoch, epochs, train_loss, val_loss)`` after each epoch.
 
     Returns:
@@ -132,42 +205,28 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
     system = data.system
     if train_cfg.device == "cuda" and not torch.cuda.is_available():
         raise ValueError("TrainConfig.device='cuda' is invalid here: no CUDA device is available; allowed 'cpu'")
-    dev = torch.device(train_cfg.device)
-    with torch_threads(train_cfg.threads):
+    with torch_threads(train_cfg.threads), threadpool_limits(train_cfg.threads, user_api="blas"):
         gen = torch.Generator().manual_seed(train_cfg.seed)
         model = models.build(model_cfg, system.dim, generator=gen)
         shapes = [tuple(p.shape) for p in model.parameters()]
-        theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).to(dev)
-        m, v = torch.zeros_like(theta), torch.zeros_like(theta)
-        params = kernels.views(theta, shapes)
-        loss_and_grad, forward = model.kernel()
-        step_fn = gradient_step(loss_and_grad, shapes, train_cfg.compiled and dev.type == "cpu")
-
-        x_tr, y_tr = (t.to(dev) for t in data.pairs("train", train_cfg.n_train_trajectories))
-        x_val, y_val = (t.to(dev) for t in data.pairs("val"))
-        n, bs = x_tr.shape[0], train_cfg.batch_size
-        lr, b1, b2, eps = train_cfg.lr, train_cfg.beta1, train_cfg.beta2, train_cfg.eps
+        theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()])
+        engine = (_NumpyEngine if train_cfg.engine == "numpy" else _TorchEngine)(model, theta, shapes, data, train_cfg)
+        n, bs = engine.x.shape[0], train_cfg.batch_size
         history = np.empty((train_cfg.epochs, 2))
-        best, best_val, best_epoch, step = theta.clone(), float("inf"), 0, 0
+        best, best_val, best_epoch, step = engine.weights(), float("inf"), 0, 0
         for epoch in range(1, train_cfg.epochs + 1):
-            perm = torch.randperm(n, generator=gen).to(dev)  # drawn on the CPU generator on every device
+            perm = torch.randperm(n, generator=gen)  # drawn on the CPU generator for every engine
             total = 0.0
             for i in range(0, n, bs):
                 idx = perm[i:i + bs]
-                loss_t, grad = step_fn(theta, x_tr[idx], y_tr[idx])
-                loss = float(loss_t)
+                step += 1
+                loss = engine.step(idx, step)
                 if not np.isfinite(loss):
                     raise TrainingDiverged(
                         f"non-finite training loss {loss} for system={system.name}, model={model_cfg.kind}, "
                         f"seed={train_cfg.seed}, epoch={epoch}")
                 total += loss * idx.numel()
-                # torch.optim.Adam's update, on the flat vector
-                step += 1
-                m.lerp_(grad, 1 - b1)
-                v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
-                denom = (v.sqrt() / ((1 - b2 ** step) ** 0.5)).add_(eps)
-                theta.addcdiv_(m, denom, value=-lr / (1 - b1 ** step))
-            val = blocked_mse(forward, params, x_val, y_val)
+            val = engine.validate()
             history[epoch - 1] = (total / n, val)
             if not np.isfinite(val):
                 raise TrainingDiverged(
@@ -175,11 +234,11 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
                     f"seed={train_cfg.seed}, epoch={epoch}")
             if val < best_val:
                 best_val, best_epoch = val, epoch
-                best.copy_(theta)
+                best = engine.weights()
             if progress is not None:
                 progress(epoch, train_cfg.epochs, total / n, val)
         with torch.no_grad():
-            for p, b in zip(model.parameters(), kernels.views(best.cpu(), shapes)):
+            for p, b in zip(model.parameters(), kernels.views(best, shapes)):
                 p.copy_(b)
     model.eval()
     meta = {
@@ -189,7 +248,8 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
         "n_train_trajectories": train_cfg.n_train_trajectories or data.config.split_counts[0],
         "n_train_pairs": int(n), "best_epoch": best_epoch, "best_val": best_val,
         "history": {"train": history[:, 0].tolist(), "val": history[:, 1].tolist()},
-        "train_seconds": time.perf_counter() - t0, "torch": torch.__version__, "device": train_cfg.device,
+        "train_seconds": time.perf_counter() - t0, "torch": torch.__version__, "numpy": np.__version__,
+        "device": train_cfg.device, "engine": train_cfg.engine,
     }
     return TrainedModel(model=model, history=history, best_epoch=best_epoch, meta=meta)
 

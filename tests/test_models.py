@@ -7,7 +7,7 @@ import torch
 from hnnbook import integrators as I
 from hnnbook import models, reference
 from hnnbook.config import ModelConfig
-from hnnbook.models import kernels
+from hnnbook.models import kernels, npkernels
 
 
 def _build(kind, dim=1, seed=0):
@@ -75,6 +75,18 @@ def test_tanh_kernel_matches_torch_tanh():
     assert float((kernels.tanh(z) - torch.tanh(z)).abs().max()) < 4e-16
 
 
+def test_numpy_tanh_matches_numpy_tanh():
+    """The NumPy kernels' tanh, 1 - 2 / (exp(2z) + 1), agrees with np.tanh to 4e-16 absolute,
+    saturating to ±1 (exp overflow to inf gives exactly 1)."""
+    z = np.linspace(-800, 800, 200_001).reshape(-1, 1)
+    h = z.copy()
+    with np.errstate(over="ignore"):
+        npkernels._add_row_double(h, np.zeros(1))
+        np.exp(h, out=h)
+    npkernels._tanh_from_exp(h)
+    assert np.abs(h - np.tanh(z)).max() < 4e-16 and h.max() == 1.0 and h.min() == -1.0
+
+
 @pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("mlp", 3), ("hnn", 3), ("separable_hnn", 1),
                                        ("separable_hnn", 2)])
 def test_closed_form_gradient_equals_autograd(kind, dim):
@@ -97,6 +109,16 @@ def test_closed_form_gradient_equals_autograd(kind, dim):
                        for p in m.parameters()])
     assert loss == pytest.approx(float(ref.detach()), rel=1e-13)
     assert float((flat - ref_g).abs().max()) <= 1e-13 * float(ref_g.abs().max())
+    # the NumPy kernels (the CPU training path): the same loss, gradient and field
+    theta = torch.cat([p.reshape(-1) for p in params]).numpy().copy()
+    np_flat = np.full_like(theta, np.nan)  # every entry must be written
+    shapes = [tuple(p.shape) for p in params]
+    loss_and_grad, forward = m.numpy_kernel()
+    np_loss = loss_and_grad(npkernels.views(theta, shapes), npkernels.views(np_flat, shapes), x.numpy(), y.numpy())
+    assert np_loss == pytest.approx(float(ref.detach()), rel=1e-13)
+    assert np.abs(np_flat - ref_g.numpy()).max() <= 1e-13 * float(ref_g.abs().max())
+    f = forward(npkernels.views(theta, shapes), x.numpy())
+    np.testing.assert_allclose(f, m.vector_field(x).detach().numpy(), rtol=0, atol=1e-14)
 
 
 def test_separable_width_is_matched_to_the_hnn():

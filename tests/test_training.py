@@ -69,15 +69,25 @@ def test_thread_count_restored(small_data):
 
 
 @pytest.mark.parametrize("kind", ["mlp", "hnn", "separable_hnn"])
-def test_compiled_step_equals_eager_step(small_data, kind):
-    """The torch.compile'd gradient (the default) trains the same model as the eager kernels, to
-    round-off, and is deterministic; `compiled` is part of the stored model's key."""
+def test_engines_train_the_same_model(small_data, kind):
+    """The NumPy engine (the default), the torch kernels and their torch.compile'd form train the
+    same model to round-off; each is deterministic; the engine is part of the stored model's key."""
     hidden = (45, 45, 45) if kind == "separable_hnn" else (64, 64, 64)
     mc = C.ModelConfig(kind=kind, hidden=hidden)
-    a = training.train(small_data, mc, QUICK)
-    b = training.train(small_data, mc, dataclasses.replace(QUICK, compiled=False))
-    assert QUICK.compiled and float((_weights(a) - _weights(b)).abs().max()) < 1e-13
-    np.testing.assert_allclose(a.history, b.history, rtol=1e-11)
-    assert torch.equal(_weights(a), _weights(training.train(small_data, mc, QUICK)))
-    keys = {training.model_key(small_data.config, mc, t) for t in (QUICK, dataclasses.replace(QUICK, compiled=False))}
-    assert len(keys) == 2
+    cfgs = [dataclasses.replace(QUICK, engine=e) for e in C.ENGINES]
+    assert QUICK.engine == "numpy" == C.ENGINES[0]
+    runs = [training.train(small_data, mc, c) for c in cfgs]
+    for r in runs[1:]:
+        assert float((_weights(runs[0]) - _weights(r)).abs().max()) < 1e-13
+        np.testing.assert_allclose(runs[0].history, r.history, rtol=1e-11)
+    assert not torch.equal(_weights(runs[0]), _weights(runs[2]))  # other bits: other arithmetic
+    for c, r in zip(cfgs[:2], runs):
+        assert torch.equal(_weights(r), _weights(training.train(small_data, mc, c)))
+    assert len({training.model_key(small_data.config, mc, c) for c in cfgs}) == 3
+
+
+def test_cuda_needs_the_torch_engine():
+    """A CUDA training must name the torch engine; the error names the field and the value allowed."""
+    with pytest.raises(ValueError, match=r"TrainConfig.engine='numpy' is invalid: allowed 'torch' with device='cuda'"):
+        C.TrainConfig(device="cuda")
+    assert C.TrainConfig(device="cuda", engine="torch").engine == "torch"

@@ -2,8 +2,8 @@
 
 Contract: every model is a ``torch.nn.Module`` in float64 with ``vector_field(x) -> dx/dt``
 on ``(batch, 2*dim)`` tensors (the one contract the integrators use), ``separable``,
-``kernel()`` (its closed-form loss gradient and field on a flat parameter list, used by
-training), ``widths()``, and a ``state_dict`` whose tensors are those of plain
+``kernel()`` (its closed-form loss gradient and field on a flat parameter list, in torch) and
+``numpy_kernel()`` (the same in NumPy: the CPU training path), ``widths()``, and a ``state_dict`` whose tensors are those of plain
 ``nn.Sequential`` stacks of ``Linear``/``Tanh`` layers (keys ``net.0.weight``, ``net.0.bias``,
 ``net.2.weight``, ... in layer order; ``kinetic.*`` and ``potential.*`` for the separable
 HNN), so a stored model loads without hnnbook.

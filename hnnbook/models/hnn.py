@@ -13,7 +13,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from hnnbook.models import kernels
+from hnnbook.models import kernels, npkernels
 from hnnbook.models.network import autograd_field, tanh_mlp, widths
 
 
@@ -51,6 +51,12 @@ class HNN(nn.Module):
         d = self.dim
         return ((lambda P, G, x, y: kernels.hnn_loss_and_grad(P, G, x, y, d)),
                 (lambda P, x: kernels.hnn_forward(P, x, d)))
+
+    def numpy_kernel(self):
+        """:meth:`kernel` in NumPy (:mod:`hnnbook.models.npkernels`), on NumPy views, with its own buffers."""
+        d, ws, wf = self.dim, npkernels.Workspace(self.widths()), npkernels.Workspace(self.widths())
+        return ((lambda P, G, x, y: npkernels.hnn_loss_and_grad(P, G, x, y, d, ws)),
+                (lambda P, x: npkernels.hnn_forward(P, x, d, wf)))
 
     def widths(self) -> list[int]:
         return widths(self.net)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from hnnbook.models import kernels
+from hnnbook.models import kernels, npkernels
 from hnnbook.models.network import tanh_mlp, widths
 
 
@@ -29,6 +29,12 @@ class MLP(nn.Module):
     def kernel(self):
         """``(loss_and_grad(params, grads, x, y), forward(params, x))`` on the flat parameter list."""
         return kernels.mlp_loss_and_grad, kernels.mlp_forward
+
+    def numpy_kernel(self):
+        """:meth:`kernel` in NumPy (:mod:`hnnbook.models.npkernels`), on NumPy views, with its own buffers."""
+        ws, wf = npkernels.Workspace(self.widths()), npkernels.Workspace(self.widths())
+        return ((lambda P, G, x, y: npkernels.mlp_loss_and_grad(P, G, x, y, ws)),
+                (lambda P, x: npkernels.mlp_forward(P, x, wf)))
 
     def widths(self) -> list[int]:
         return widths(self.net)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from hnnbook.models import kernels
+from hnnbook.models import kernels, npkernels
 from hnnbook.models.network import autograd_field, count_parameters, tanh_mlp, widths
 
 
@@ -74,6 +74,14 @@ class SeparableHNN(nn.Module):
         d, n = self.dim, self._n_kinetic
         return ((lambda P, G, x, y: kernels.separable_loss_and_grad(P[:n], G[:n], P[n:], G[n:], x, y, d)),
                 (lambda P, x: kernels.separable_forward(P[:n], P[n:], x, d)))
+
+    def numpy_kernel(self):
+        """:meth:`kernel` in NumPy (:mod:`hnnbook.models.npkernels`), on NumPy views, with its own buffers."""
+        d, n = self.dim, self._n_kinetic
+        W = npkernels.Workspace
+        wt, wv, ft, fv = W(widths(self.kinetic)), W(widths(self.potential)), W(widths(self.kinetic)), W(widths(self.potential))
+        return ((lambda P, G, x, y: npkernels.separable_loss_and_grad(P[:n], G[:n], P[n:], G[n:], x, y, d, wt, wv)),
+                (lambda P, x: npkernels.separable_forward(P[:n], P[n:], x, d, ft, fv)))
 
     def widths(self) -> dict:
         return {"kinetic": widths(self.kinetic), "potential": widths(self.potential)}
