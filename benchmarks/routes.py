@@ -2,13 +2,16 @@
 
 Usage: ``python benchmarks/routes.py [--repeats 7] [--out benchmarks/results]``
 
-The book's training path is ``ours_compiled`` with ``val_blocked`` (adopted after this measured
+The book's training path is ``ours_numpy`` with ``val_blocked`` (adopted after this measured
 them; adopting a route changes every trained model's key). This script measures each route alone,
-in one process, one torch thread, alternating the variants so machine-load drifts hit them alike:
+in one process, one torch thread and one BLAS thread, alternating the variants so machine-load
+drifts hit them alike:
 
 - ``plain``: the reference step (``nn.Sequential``, double backward, ``torch.optim.Adam``);
 - ``ours``: the book's step (closed-form gradient, flat Adam), eager PyTorch;
 - ``ours_compiled``: the same closed-form gradient under ``torch.compile`` (Inductor, CPU C++);
+- ``ours_numpy``: the same closed-form gradient in NumPy on OpenBLAS with Numba-fused passes and
+  a Numba Adam (:mod:`hnnbook.models.npkernels`, ``TrainConfig.engine="numpy"``);
 - the per-epoch validation pass on the 14,985 validation pairs, in one product (``val_full``)
   and in blocks of 1,024 rows that stay in cache (``val_blocked``);
 - ``matmul_floor``: the 512 x 64 x 64 products a step cannot avoid (12 for the HNN, 6 for the
@@ -25,12 +28,14 @@ import statistics
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 
 import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import models, reference
-from hnnbook.models import kernels
+from hnnbook.models import kernels, npkernels
 
 BIG_MATMULS = {"mlp": 6, "hnn": 12}
 
@@ -87,6 +92,20 @@ def variants(kind: str):
         grad.copy_(compiled(theta, x, y))
         _adam(theta, grad, m, v, 1)
 
+    th_np = theta.numpy().copy()
+    g_np, m_np, v_np = np.zeros_like(th_np), np.zeros_like(th_np), np.zeros_like(th_np)
+    P_np, G_np = npkernels.views(th_np, shapes), npkernels.views(g_np, shapes)
+    np_step = model.numpy_kernel()[0]
+    x_np, y_np = x.numpy(), y.numpy()
+
+    def ours_numpy():
+        np_step(P_np, G_np, x_np, y_np)
+        npkernels.adam(th_np, g_np, m_np, v_np, 1, 1e-3, 0.9, 0.999, 1e-8)
+
+    np_step(P_np, G_np, x_np, y_np)
+    if not np.allclose(g_np, grad.numpy(), rtol=1e-12, atol=1e-16):
+        raise AssertionError(f"{kind}: the NumPy kernel's gradient differs from the torch kernel's")
+
     net = reference.plain_network((2, 64, 64, 64, 2 if kind == "mlp" else 1), torch.Generator().manual_seed(42))
     opt = torch.optim.Adam(net.parameters(), lr=1e-3)
 
@@ -110,7 +129,8 @@ def variants(kind: str):
         for _ in range(BIG_MATMULS[kind]):
             a @ w.T
 
-    return {"plain": plain, "ours": ours, "ours_compiled": ours_compiled, "val_full": val_full,
+    return {"plain": plain, "ours": ours, "ours_compiled": ours_compiled, "ours_numpy": ours_numpy,
+            "val_full": val_full,
             "val_blocked": val_blocked, "matmul_floor": matmul_floor}
 
 
@@ -120,6 +140,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args()
     torch.set_num_threads(1)
+    threadpool_limits(1, user_api="blas")
     rows = []
     for kind in ("mlp", "hnn"):
         fns = variants(kind)

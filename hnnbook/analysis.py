@@ -10,25 +10,16 @@ trajectories; ratios are ratios of means, as in the paper.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from hnnbook import models, paper
 from hnnbook import config as C
 from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
 from hnnbook.data import generate
-from hnnbook.metrics import cv, mean_std, ratio_of_means
+from hnnbook.metrics import cv, mean_std, nanmean, ratio_of_means
 
 LABELS = {"mlp": "Model A (MLP)", "hnn": "Model B (HNN)", "hnn_verlet": "HNN + Verlet (diagnostic)",
           "rk4_truth": "RK4 truth"}
-
-
-def nanmean(a, axis: int) -> np.ndarray:
-    """Mean over the entries that are not NaN (diverged), NaN where all are, without a warning."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        return np.nanmean(a, axis=axis)
 
 
 def _per_seed(res, name: str) -> np.ndarray:

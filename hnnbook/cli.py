@@ -34,6 +34,31 @@ def _run(job) -> tuple[str, float]:
     return job.label, time.perf_counter() - t0
 
 
+def _evaluate(name: str) -> tuple[str, float]:
+    """Evaluate one experiment (its results are written to the store); what ``reproduce`` runs
+    after the trainings, one experiment per worker."""
+    t0 = time.perf_counter()
+    preset, _, run = experiments.EXPERIMENTS[name]
+    run(preset())
+    return name, time.perf_counter() - t0
+
+
+#: Experiments whose evaluation takes longest (the model x integrator grid, then Hénon-Heiles'
+#: long rollouts), started first so two workers finish together.
+_EVAL_FIRST = ("integrator_grid", "henon_heiles")
+
+
+def _local(fn, items: list, n_jobs: int):
+    """``fn`` over ``items``, serially or in a pool of ``n_jobs`` spawned processes, yielding each
+    result as it is ready."""
+    if n_jobs == 1 or len(items) == 1:
+        yield from map(fn, items)
+        return
+    with cf.ProcessPoolExecutor(min(n_jobs, len(items)), mp_context=mp.get_context("spawn")) as pool:
+        for fut in cf.as_completed([pool.submit(fn, i) for i in items]):
+            yield fut.result()
+
+
 def _cost(job) -> float:
     """Rough relative cost, to start the longest trainings first."""
     n = job.train.n_train_trajectories or job.data.split_counts[0]
@@ -56,8 +81,8 @@ def pending_jobs(names: list[str], device: str = "cpu") -> list:
     for name in names:
         preset, jobs, _ = experiments.EXPERIMENTS[name]
         for j in jobs(preset()):
-            if device != j.train.device:
-                j = dataclasses.replace(j, train=dataclasses.replace(j.train, device=device))
+            if device != j.train.device:  # off the CPU only the torch engine runs
+                j = dataclasses.replace(j, train=dataclasses.replace(j.train, device=device, engine="torch"))
             if j not in seen and not j.done():
                 seen.add(j)
                 todo.append(j)
@@ -79,12 +104,8 @@ def _train(todo: list, n_jobs: int, scheduler: str | None):
                 store.atomic_write_bytes(path, weights)
                 store.atomic_write_bytes(store.sidecar_path(path), sidecar)
                 yield label, secs
-    elif n_jobs == 1:
-        yield from map(_run, todo)
     else:
-        with cf.ProcessPoolExecutor(n_jobs, mp_context=mp.get_context("spawn")) as pool:
-            for fut in cf.as_completed([pool.submit(_run, j) for j in todo]):
-                yield fut.result()
+        yield from _local(_run, todo, n_jobs)
 
 
 def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, device: str = "cpu") -> None:
@@ -97,9 +118,11 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
                 bar.update()
     if device != "cpu":
         return  # the book's evaluated results are those of the CPU models
-    for name in tqdm(names, desc="evaluating", unit="experiment", file=sys.stderr):
-        preset, _, run = experiments.EXPERIMENTS[name]
-        run(preset())
+    order = [n for n in _EVAL_FIRST if n in names] + [n for n in names if n not in _EVAL_FIRST]
+    with tqdm(total=len(order), desc="evaluating", unit="experiment", file=sys.stderr) as bar:
+        for name, secs in _local(_evaluate, order, n_jobs):
+            bar.set_postfix_str(f"{name} {secs:.0f}s")
+            bar.update()
 
 
 def orphans(root: Path | None = None) -> list[Path]:

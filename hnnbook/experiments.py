@@ -447,9 +447,7 @@ def integrator_grid(cfg: C.GridConfig | None = None, *, root: Path | None = None
                     sc = ts.score(by[kind, s], m)
                     drift[r, c, si], mse[r, c, si], diverged[r, c, si] = sc.drift, sc.mse, sc.diverged
                     if si == 0:
-                        with np.errstate(invalid="ignore"):
-                            run = np.maximum.accumulate(np.abs(sc.energy - sc.energy[:1]), 0)
-                        curve[r, c] = np.nanmean(np.where(np.isfinite(run), run, np.nan), 1)[::STRIDE]
+                        curve[r, c] = metrics.nanmean(metrics.running_drift(sc.energy), 1)[::STRIDE]
                         evals[r, c] = m.evals_per_step
                 hamiltonian = kind != "mlp"
                 symp[r, c] = hamiltonian and (name == "implicit_midpoint" or (name == "verlet" and not diag[r, c]))

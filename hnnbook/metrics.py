@@ -5,6 +5,8 @@ Paper: §4.3 (trajectory MSE, maximum energy drift), §4.1 (derivative MSE).
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 
@@ -40,6 +42,20 @@ def max_energy_drift(energy: np.ndarray, idx: np.ndarray) -> np.ndarray:
     """
     drift = np.maximum.accumulate(np.abs(energy - energy[:1]), axis=0)
     return drift[idx].T
+
+
+def nanmean(a, axis: int) -> np.ndarray:
+    """Mean over the entries that are not NaN (diverged), NaN where all are, without a warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(a, axis=axis)
+
+
+def running_drift(energy: np.ndarray) -> np.ndarray:
+    """``max_{s <= t} |H(s) - H(0)|`` along the first axis; NaN from where H stops being finite."""
+    with np.errstate(invalid="ignore"):
+        run = np.maximum.accumulate(np.abs(energy - energy[:1]), 0)
+    return np.where(np.isfinite(run), run, np.nan)
 
 
 def mean_std(a: np.ndarray, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:

@@ -307,7 +307,7 @@ def poincare_sections(res):
 @_figure
 def hh_drift(res):
     """Running max drift vs time on Hénon-Heiles, mean over test trajectories (seed 0)."""
-    from hnnbook.analysis import nanmean
+    from hnnbook.metrics import nanmean
 
     labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"energy_{k}" in res.arrays]
     t = res["t_fig"]

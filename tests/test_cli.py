@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 import torch
 
@@ -37,6 +38,30 @@ def test_dask_cluster_sweep_is_identical_to_local(tmp_path, monkeypatch):
     assert len(cli.verify(tmp_path / "dask")) == len(cli.verify(tmp_path / "local"))
 
 
+@pytest.mark.slow
+def test_parallel_reproduce_equals_serial(tmp_path, monkeypatch):
+    """``reproduce --jobs 2`` (trainings, then evaluations, in a pool of 2 processes) writes the
+    weights and the evaluated arrays of a serial run, bit for bit."""
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    names = ["pendulum", "separable"]
+    runs = {}
+    for n_jobs in (1, 2):
+        root = tmp_path / f"jobs{n_jobs}"
+        monkeypatch.setenv("HNNBOOK_STORE", str(root))
+        cli.reproduce(names, n_jobs)
+        arrays = {p.name: store.read_arrays(p) for p in sorted((root / "results").glob("*.npz"))}
+        runs[n_jobs] = (_weights(root), arrays)
+    (w1, a1), (w2, a2) = runs[1], runs[2]
+    assert sorted(w1) == sorted(w2) and len(w1) == 6 and sorted(a1) == sorted(a2) and len(a1) == 2
+    for name in w1:
+        for k in w1[name]:
+            assert torch.equal(w1[name][k], w2[name][k]), (name, k)
+    for name in a1:
+        assert sorted(a1[name]) == sorted(a2[name])
+        for k in a1[name]:
+            np.testing.assert_array_equal(a1[name][k], a2[name][k], err_msg=f"{name}:{k}")
+
+
 def test_reproduce_resumes_without_retraining(tmp_path, monkeypatch):
     """After a run, nothing is pending; deleting one model makes exactly that one pending again."""
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
@@ -48,6 +73,16 @@ def test_reproduce_resumes_without_retraining(tmp_path, monkeypatch):
     victim = sorted((tmp_path / "models").rglob("*.pt"))[0]
     victim.unlink()
     assert [j.location()[0].name for j in cli.pending_jobs(names)] == [victim.name]
+
+
+def test_cuda_jobs_train_on_the_torch_engine(tmp_path, monkeypatch):
+    """``reproduce --device cuda`` asks for the same trainings on the torch engine (the only one
+    off the CPU), under keys of their own; the CPU jobs keep the book's NumPy engine."""
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
+    cpu, cuda = cli.pending_jobs(["pendulum"]), cli.pending_jobs(["pendulum"], "cuda")
+    assert {j.train.engine for j in cpu} == {"numpy"} and {j.train.engine for j in cuda} == {"torch"}
+    assert {j.train.device for j in cuda} == {"cuda"} and len(cpu) == len(cuda) == 4
 
 
 def test_verify_names_each_bad_file_and_the_fix(tmp_path, monkeypatch, capsys):

@@ -1,5 +1,7 @@
 """hnnbook.metrics and the analysis helpers: definitions checked on cases with known answers."""
 
+import warnings
+
 import numpy as np
 import torch
 
@@ -12,6 +14,19 @@ def test_max_energy_drift_is_running_max():
     """max_{t<=T} |H(t) - H(0)| is non-decreasing in T and picks the right samples."""
     e = np.array([[1.0], [1.2], [0.7], [1.1]])
     np.testing.assert_allclose(metrics.max_energy_drift(e, np.array([1, 2, 3])), [[0.2, 0.3, 0.3]])
+
+
+def test_running_drift_and_nanmean_skip_what_diverged():
+    """The running drift is the running max of |H - H0|, NaN from where H stops being finite; the
+    NaN-aware mean skips those entries, is NaN only where all are, and warns about nothing."""
+    e = np.array([[1.0, 2.0], [1.5, 2.0], [0.2, np.inf], [1.1, np.nan]])
+    run = metrics.running_drift(e)
+    np.testing.assert_array_equal(run[:, 0], [0.0, 0.5, 0.8, 0.8])
+    assert run[1, 1] == 0.0 and np.isnan(run[2:, 1]).all()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        np.testing.assert_array_equal(metrics.nanmean(run, 1), [0.0, 0.25, 0.8, 0.8])
+        assert np.isnan(metrics.nanmean(np.full((2, 3), np.nan), 1)).all()
 
 
 def test_trajectory_mse_includes_t0_to_t():
