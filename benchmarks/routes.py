@@ -14,8 +14,11 @@ drifts hit them alike:
   a Numba Adam (:mod:`hnnbook.models.npkernels`, ``TrainConfig.engine="numpy"``);
 - the per-epoch validation pass on the 14,985 validation pairs, in one product (``val_full``)
   and in blocks of 1,024 rows that stay in cache (``val_blocked``);
+- the same pass in NumPy, in blocks (``val_blocked_numpy``, the book's);
 - ``matmul_floor``: the 512 x 64 x 64 products a step cannot avoid (12 for the HNN, 6 for the
-  MLP), timed alone: no implementation of the same arithmetic on this core beats it.
+  MLP), timed alone through torch (MKL), and ``matmul_floor_numpy`` through NumPy (OpenBLAS, the
+  products the NumPy engine calls): no implementation of the same arithmetic with that library on
+  this core beats it.
 
 Output: ``<out>/routes.jsonl`` (``name``, ``seconds``, ``vs_plain`` = plain / this) and a table.
 """
@@ -124,14 +127,27 @@ def variants(kind: str):
                 total += float(torch.einsum("ij,ij->", r, r))
 
     a, w = torch.randn(512, 64, dtype=torch.float64), torch.randn(64, 64, dtype=torch.float64)
+    a_np, w_np, out_np = a.numpy(), w.numpy(), np.empty((512, 64))
 
     def matmul_floor():
         for _ in range(BIG_MATMULS[kind]):
             a @ w.T
 
+    def matmul_floor_numpy():
+        for _ in range(BIG_MATMULS[kind]):
+            np.dot(a_np, w_np.T, out=out_np)
+
+    np_forward = model.numpy_kernel()[1]
+    xv_np, yv_np = x_val.numpy(), y_val.numpy()
+
+    def val_blocked_numpy():
+        total = 0.0
+        for i in range(0, xv_np.shape[0], 1024):
+            total += npkernels.squared_error(np_forward(P_np, xv_np[i:i + 1024]), yv_np[i:i + 1024])
+
     return {"plain": plain, "ours": ours, "ours_compiled": ours_compiled, "ours_numpy": ours_numpy,
-            "val_full": val_full,
-            "val_blocked": val_blocked, "matmul_floor": matmul_floor}
+            "val_full": val_full, "val_blocked": val_blocked, "val_blocked_numpy": val_blocked_numpy,
+            "matmul_floor": matmul_floor, "matmul_floor_numpy": matmul_floor_numpy}
 
 
 def main() -> None:
@@ -147,7 +163,7 @@ def main() -> None:
         t0 = time.perf_counter()
         fns["ours_compiled"]()  # compile once (Inductor caches it on disk for later processes)
         compile_s = time.perf_counter() - t0
-        calls = {"val_full": 3, "val_blocked": 3}
+        calls = {"val_full": 3, "val_blocked": 3, "val_blocked_numpy": 3}
         times = {k: [] for k in fns}
         for _ in range(args.repeats):
             for k, fn in fns.items():

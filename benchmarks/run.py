@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 
 import hnnbook as hb
 from hnnbook import config as C
@@ -36,13 +37,15 @@ def _median_time(fn, repeats: int) -> float:
     return statistics.median(out)
 
 
-def training_step(kind: str, repeats: int, steps: int = 100) -> dict:
+def training_step(kind: str, repeats: int, steps: int = 137) -> dict:
     """Seconds per training step (batch 512, float64): our loop vs the plain loop, same data and init.
 
     The marginal cost of a step: ``(t(3 epochs) - t(1 epoch)) / (2 x steps per epoch)``, so what a
     training pays once (building the model, ``torch.compile``'s trace and its disk-cached code)
-    cancels, as it does over the 300 epochs of a real training. Ours includes its per-epoch
-    validation pass; the plain loop has none.
+    cancels, as it does over the 300 epochs of a real training. Both run the protocol: each
+    epoch ends with the validation MSE on the 14,985 validation pairs and the best-validation
+    checkpoint; ``steps`` = 137 is the pendulum's full epoch, so the validation pass weighs on a
+    step as much as it does in the book's trainings.
     """
     data = hb.data.generate(C.DataConfig())
     n = steps * 512
@@ -56,7 +59,8 @@ def training_step(kind: str, repeats: int, steps: int = 100) -> dict:
         return (_median_time(lambda: run(3), repeats) - _median_time(lambda: run(1), repeats)) / (2 * n_steps)
 
     ours = per_step(lambda e: training.train(sub, C.ModelConfig(kind=kind), C.TrainConfig(epochs=e, batch_size=512)))
-    plain = per_step(lambda e: reference.plain_train(kind, sizes, xs, ys, epochs=e, batch_size=512, seed=42))
+    val = sub.pairs("val")
+    plain = per_step(lambda e: reference.plain_train(kind, sizes, xs, ys, epochs=e, batch_size=512, seed=42, val=val))
     return {"name": f"train_step_{kind}", "ours_s": ours, "reference_s": plain, "ratio": plain / ours}
 
 
@@ -91,8 +95,14 @@ def machine() -> dict:
     except (OSError, StopIteration):
         pass
     import os
+
+    import numba
+    from threadpoolctl import threadpool_info
+    blas = [f"{i['internal_api']} {i['version']} ({i.get('architecture', '?')})" for i in threadpool_info()
+            if i["user_api"] == "blas"]
     return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "torch": torch.__version__,
-            "numpy": np.__version__, "threads": 1, "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
+            "numpy": np.__version__, "numba": numba.__version__, "numpy_blas": blas, "threads": 1,
+            "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
 
 
 def main() -> None:
@@ -101,6 +111,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args()
     torch.set_num_threads(1)
+    threadpool_limits(1, user_api="blas")
     rows = [training_step("mlp", args.repeats), training_step("hnn", args.repeats)]
     rows += [r for k in ("mlp", "hnn") for b in (1, 15) for r in inference_step(k, b, args.repeats)]
     args.out.mkdir(parents=True, exist_ok=True)

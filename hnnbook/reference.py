@@ -8,6 +8,8 @@ produce the book's results.
 
 from __future__ import annotations
 
+import copy
+
 import torch
 from torch import nn
 
@@ -38,14 +40,25 @@ def plain_train_step(kind: str, net: nn.Sequential, opt: torch.optim.Optimizer, 
     return float(loss.detach())
 
 
-def plain_train(kind: str, sizes, x, y, *, epochs: int, batch_size: int, seed: int, lr: float = 1e-3):
-    """The paper's loop, plainly: returns the final network (no checkpointing)."""
+def plain_train(kind: str, sizes, x, y, *, epochs: int, batch_size: int, seed: int, lr: float = 1e-3,
+                val=None):
+    """The paper's loop, plainly: returns the final network. With ``val = (x_val, y_val)`` it also
+    evaluates the validation MSE after every epoch and keeps the best network's weights, as the
+    protocol does (paper §3.3): what a plain implementation of the whole protocol pays."""
     gen = torch.Generator().manual_seed(seed)
     net = plain_network(tuple(sizes), gen)
     opt = torch.optim.Adam(net.parameters(), lr=lr, betas=(0.9, 0.999), eps=1e-8)
+    best_val, best = float("inf"), None
     for _ in range(epochs):
         perm = torch.randperm(x.shape[0], generator=gen)
         for i in range(0, x.shape[0], batch_size):
             idx = perm[i:i + batch_size]
             plain_train_step(kind, net, opt, x[idx], y[idx])
+        if val is not None:
+            with torch.no_grad():
+                loss = float(((plain_field(kind, net, val[0], create_graph=False) - val[1]) ** 2).sum(-1).mean())
+            if loss < best_val:
+                best_val, best = loss, copy.deepcopy(net.state_dict())
+    if best is not None:
+        net.load_state_dict(best)
     return net

@@ -51,6 +51,19 @@ def test_best_validation_checkpoint_is_kept(small_data):
     assert val == pytest.approx(t.history[:, 1].min(), rel=1e-12)
 
 
+def test_best_checkpoint_equals_the_plain_protocol(small_data):
+    """With a learning rate that makes validation non-monotone, the fast path keeps the same
+    best-validation checkpoint as the plain loop with validation (the benchmarks' reference)."""
+    cfg = dataclasses.replace(QUICK, epochs=8, lr=5e-2)
+    fast = training.train(small_data, C.ModelConfig(kind="hnn"), cfg)
+    assert fast.best_epoch < cfg.epochs  # the checkpoint is not simply the last epoch
+    x, y = small_data.pairs("train")
+    plain = reference.plain_train("hnn", (2, 64, 64, 64, 1), x, y, epochs=cfg.epochs, batch_size=cfg.batch_size,
+                                  seed=cfg.seed, lr=cfg.lr, val=small_data.pairs("val"))
+    diff = max(float((a - b).abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters()))
+    assert diff < 1e-10
+
+
 def test_nonfinite_loss_stops_with_context(small_data):
     """A NaN in the training data stops training with TrainingDiverged naming system, model,
     seed and epoch."""
