@@ -2,17 +2,23 @@
 
 Usage: ``python benchmarks/routes.py [--repeats 7] [--out benchmarks/results]``
 
-The book's training path is ``ours_compiled`` with ``val_blocked`` (adopted after this measured
+The book's training path is ``ours_numpy`` with ``val_blocked`` (adopted after this measured
 them; adopting a route changes every trained model's key). This script measures each route alone,
-in one process, one torch thread, alternating the variants so machine-load drifts hit them alike:
+in one process, one torch thread and one BLAS thread, alternating the variants so machine-load
+drifts hit them alike:
 
 - ``plain``: the reference step (``nn.Sequential``, double backward, ``torch.optim.Adam``);
 - ``ours``: the book's step (closed-form gradient, flat Adam), eager PyTorch;
 - ``ours_compiled``: the same closed-form gradient under ``torch.compile`` (Inductor, CPU C++);
+- ``ours_numpy``: the same closed-form gradient in NumPy on OpenBLAS with Numba-fused passes and
+  a Numba Adam (:mod:`hnnbook.models.npkernels`, ``TrainConfig.engine="numpy"``);
 - the per-epoch validation pass on the 14,985 validation pairs, in one product (``val_full``)
   and in blocks of 1,024 rows that stay in cache (``val_blocked``);
+- the same pass in NumPy, in blocks (``val_blocked_numpy``, the book's);
 - ``matmul_floor``: the 512 x 64 x 64 products a step cannot avoid (12 for the HNN, 6 for the
-  MLP), timed alone: no implementation of the same arithmetic on this core beats it.
+  MLP), timed alone through torch (MKL), and ``matmul_floor_numpy`` through NumPy (OpenBLAS, the
+  products the NumPy engine calls): no implementation of the same arithmetic with that library on
+  this core beats it.
 
 Output: ``<out>/routes.jsonl`` (``name``, ``seconds``, ``vs_plain`` = plain / this) and a table.
 """
@@ -25,12 +31,14 @@ import statistics
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 
 import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import models, reference
-from hnnbook.models import kernels
+from hnnbook.models import kernels, npkernels
 
 BIG_MATMULS = {"mlp": 6, "hnn": 12}
 
@@ -87,6 +95,20 @@ def variants(kind: str):
         grad.copy_(compiled(theta, x, y))
         _adam(theta, grad, m, v, 1)
 
+    th_np = theta.numpy().copy()
+    g_np, m_np, v_np = np.zeros_like(th_np), np.zeros_like(th_np), np.zeros_like(th_np)
+    P_np, G_np = npkernels.views(th_np, shapes), npkernels.views(g_np, shapes)
+    np_step = model.numpy_kernel()[0]
+    x_np, y_np = x.numpy(), y.numpy()
+
+    def ours_numpy():
+        np_step(P_np, G_np, x_np, y_np)
+        npkernels.adam(th_np, g_np, m_np, v_np, 1, 1e-3, 0.9, 0.999, 1e-8)
+
+    np_step(P_np, G_np, x_np, y_np)
+    if not np.allclose(g_np, grad.numpy(), rtol=1e-12, atol=1e-16):
+        raise AssertionError(f"{kind}: the NumPy kernel's gradient differs from the torch kernel's")
+
     net = reference.plain_network((2, 64, 64, 64, 2 if kind == "mlp" else 1), torch.Generator().manual_seed(42))
     opt = torch.optim.Adam(net.parameters(), lr=1e-3)
 
@@ -105,13 +127,27 @@ def variants(kind: str):
                 total += float(torch.einsum("ij,ij->", r, r))
 
     a, w = torch.randn(512, 64, dtype=torch.float64), torch.randn(64, 64, dtype=torch.float64)
+    a_np, w_np, out_np = a.numpy(), w.numpy(), np.empty((512, 64))
 
     def matmul_floor():
         for _ in range(BIG_MATMULS[kind]):
             a @ w.T
 
-    return {"plain": plain, "ours": ours, "ours_compiled": ours_compiled, "val_full": val_full,
-            "val_blocked": val_blocked, "matmul_floor": matmul_floor}
+    def matmul_floor_numpy():
+        for _ in range(BIG_MATMULS[kind]):
+            np.dot(a_np, w_np.T, out=out_np)
+
+    np_forward = model.numpy_kernel()[1]
+    xv_np, yv_np = x_val.numpy(), y_val.numpy()
+
+    def val_blocked_numpy():
+        total = 0.0
+        for i in range(0, xv_np.shape[0], 1024):
+            total += npkernels.squared_error(np_forward(P_np, xv_np[i:i + 1024]), yv_np[i:i + 1024])
+
+    return {"plain": plain, "ours": ours, "ours_compiled": ours_compiled, "ours_numpy": ours_numpy,
+            "val_full": val_full, "val_blocked": val_blocked, "val_blocked_numpy": val_blocked_numpy,
+            "matmul_floor": matmul_floor, "matmul_floor_numpy": matmul_floor_numpy}
 
 
 def main() -> None:
@@ -120,13 +156,14 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args()
     torch.set_num_threads(1)
+    threadpool_limits(1, user_api="blas")
     rows = []
     for kind in ("mlp", "hnn"):
         fns = variants(kind)
         t0 = time.perf_counter()
         fns["ours_compiled"]()  # compile once (Inductor caches it on disk for later processes)
         compile_s = time.perf_counter() - t0
-        calls = {"val_full": 3, "val_blocked": 3}
+        calls = {"val_full": 3, "val_blocked": 3, "val_blocked_numpy": 3}
         times = {k: [] for k in fns}
         for _ in range(args.repeats):
             for k, fn in fns.items():
