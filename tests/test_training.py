@@ -60,7 +60,7 @@ def test_best_checkpoint_equals_the_plain_protocol(small_data):
     x, y = small_data.pairs("train")
     plain = reference.plain_train("hnn", (2, 64, 64, 64, 1), x, y, epochs=cfg.epochs, batch_size=cfg.batch_size,
                                   seed=cfg.seed, lr=cfg.lr, val=small_data.pairs("val"))
-    diff = max(float((a - b).abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters()))
+    diff = max(float((a - b).detach().abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters()))
     assert diff < 1e-10
 
 
