@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import concurrent.futures as cf
+import hashlib
 import multiprocessing as mp
 import os
 import sys
@@ -171,8 +172,6 @@ def notebooks(root: Path, names: list[str]) -> None:
     executing an unchanged chapter again writes the same bytes (timing cells aside)."""
     import jupytext
     import nbclient
-
-    import hashlib
 
     paths = [p for p in chapters(root) if not names or p.stem in names]
     # The kernels import the hnnbook this command runs, not whichever checkout an editable install

@@ -497,8 +497,7 @@ def henon_heiles(cfg: C.ExperimentConfig | None = None, *, root: Path | None = N
                 acc["valid"].append(metrics.valid_time(r.traj, ref, threshold, dt))
                 if si == 0:
                     out[f"section_{label}"] = metrics.poincare_section(r.traj[:, 0])
-                    with np.errstate(invalid="ignore"):
-                        out[f"energy_{label}"] = np.maximum.accumulate(np.abs(r.energy - r.energy[:1]), 0)[::STRIDE]
+                    out[f"energy_{label}"] = metrics.running_drift(r.energy)[::STRIDE]
             out |= {f"{n}_{label}": np.stack(v) for n, v in acc.items()}
         return out
 

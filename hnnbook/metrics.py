@@ -54,7 +54,7 @@ def nanmean(a, axis: int) -> np.ndarray:
 def running_drift(energy: np.ndarray) -> np.ndarray:
     """``max_{s <= t} |H(s) - H(0)|`` along the first axis; NaN from where H stops being finite."""
     with np.errstate(invalid="ignore"):
-        run = np.maximum.accumulate(np.abs(energy - energy[:1]), 0)
+        run = max_energy_drift(energy, np.arange(len(energy))).T
     return np.where(np.isfinite(run), run, np.nan)
 
 
