@@ -15,7 +15,6 @@ Output: ``<out>/floor.json`` and a summary on stdout.
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import time
@@ -23,7 +22,8 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+
+import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 
 PRODUCTS = {"mlp": 6, "hnn": 12, "separable_hnn": 24}
 
@@ -44,12 +44,10 @@ def product_seconds(h: int, repeats: int, calls: int = 500) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=7)
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    ap = _common.parser(__doc__, 7)
     ap.add_argument("--store", type=Path, default=Path(__file__).parents[1] / "data")
     args = ap.parse_args()
-    threadpool_limits(1, user_api="blas")
+    _common.one_thread()
     metas = [json.loads(p.read_text()) for p in sorted((args.store / "models").rglob("*.json"))]
     width = {id(m): (m["widths"]["kinetic"][1] if m["kind"] == "separable_hnn" else m["widths"][1]) for m in metas}
     per_product = {h: product_seconds(h, args.repeats) for h in sorted(set(width.values()))}

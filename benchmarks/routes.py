@@ -25,20 +25,19 @@ Output: ``<out>/routes.jsonl`` (``name``, ``seconds``, ``vs_plain`` = plain / th
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 import torch
-from threadpoolctl import threadpool_limits
 
 import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import models, reference
 from hnnbook.models import kernels, npkernels
+
+import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 
 BIG_MATMULS = {"mlp": 6, "hnn": 12}
 
@@ -151,12 +150,8 @@ def variants(kind: str):
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=7)
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
-    args = ap.parse_args()
-    torch.set_num_threads(1)
-    threadpool_limits(1, user_api="blas")
+    args = _common.parser(__doc__, 7).parse_args()
+    _common.one_thread()
     rows = []
     for kind in ("mlp", "hnn"):
         fns = variants(kind)

@@ -11,7 +11,6 @@ in ``<out>/machine.json``, and a table on stdout. These are measurements, not te
 
 from __future__ import annotations
 
-import argparse
 import json
 import platform
 import statistics
@@ -20,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from threadpoolctl import threadpool_limits
 
 import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import integrators, models, reference, timing, training
+
+import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -106,12 +106,8 @@ def machine() -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
-    args = ap.parse_args()
-    torch.set_num_threads(1)
-    threadpool_limits(1, user_api="blas")
+    args = _common.parser(__doc__, 5).parse_args()
+    _common.one_thread()
     rows = [training_step("mlp", args.repeats), training_step("hnn", args.repeats)]
     rows += [r for k in ("mlp", "hnn") for b in (1, 15) for r in inference_step(k, b, args.repeats)]
     args.out.mkdir(parents=True, exist_ok=True)
