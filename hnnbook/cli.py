@@ -200,7 +200,10 @@ def main(argv: list[str] | None = None) -> int:
     rep.add_argument("--device", default="cpu", help="train on 'cpu' (the book's results) or 'cuda' (optional)")
     rep.add_argument("--prune", action="store_true",
                      help="afterwards, delete store files that no current experiment uses")
-    sub.add_parser("verify", help="check every committed artifact; exit 1 naming each bad file")
+    ver = sub.add_parser("verify", help="check every committed artifact; exit 1 naming each bad file")
+    ver.add_argument("--retrain", action="store_true",
+                     help="also retrain the seed-42 pendulum models (about 2 min on 2 cores) and check them "
+                          "against the reproduction promise that applies on this machine")
     nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter")
     nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
     args = parser.parse_args(argv)
@@ -237,6 +240,16 @@ def main(argv: list[str] | None = None) -> int:
             print(line, file=sys.stderr)
         n = len(experiments.expected_artifacts())
         print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
+        if args.retrain and not problems:
+            from hnnbook import reproduction
+
+            print("verify --retrain: retraining pendulum seed 42 (MLP and HNN, 300 epochs) ...", file=sys.stderr)
+            checks = reproduction.retrain_check()
+            print(reproduction.report(checks))
+            held = all(c.ok for c in checks)
+            print(f"verify --retrain: {'reproduced' if held else 'NOT reproduced'} "
+                  f"(promise: {', '.join(sorted({c.promise for c in checks}))})", file=sys.stderr)
+            return 0 if held else 1
         return 1 if problems else 0
     return 0
 

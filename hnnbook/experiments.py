@@ -1,7 +1,7 @@
 """Experiments: train (through the store) and evaluate the matched-integrator comparison.
 
 Contract: an experiment is a function of its config that returns a frozen result object of
-named numpy arrays, cached in the store under a key of (config, trained-model keys, code).
+named numpy arrays, cached in the store under a key of (config, trained-model keys, numerics version).
 :func:`jobs` lists the trainings an experiment needs, so ``reproduce`` can run them in
 parallel before the (cheap) evaluation.
 
@@ -19,13 +19,10 @@ import numpy as np
 import torch
 
 from hnnbook import config as C
-from hnnbook import integrators, metrics, models, store, training
+from hnnbook import host, integrators, metrics, models, store, training
 from hnnbook.data import generate
 from hnnbook.integrators.tao import Tao, integrate_lifted
 
-CODE = ("experiments.py", "metrics.py", "models/inference.py", "integrators/integrate.py", "integrators/rk4.py",
-        "integrators/verlet.py", "integrators/implicit_midpoint.py", "integrators/tao.py", "systems/pendulum.py",
-        "systems/kepler.py", "systems/henon_heiles.py")
 #: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
 STRIDE = 5
 
@@ -74,7 +71,7 @@ def experiment_jobs(cfg: C.ExperimentConfig, n_train: int | None = None) -> list
 
 def result_location(what: str, cfg_json: str, model_keys: list[str], root: Path | None = None) -> tuple[Path, str]:
     """Path and key of an experiment's evaluated result."""
-    key = store.make_key(what, json.dumps({"config": cfg_json, "models": model_keys}), CODE + training.CODE)
+    key = store.make_key(what, json.dumps({"config": cfg_json, "models": model_keys}))
     return (root or store.root()) / "results" / f"{what}-{key[:12]}.npz", key
 
 
@@ -85,7 +82,8 @@ def _cached(what: str, cfg_json: str, model_keys: list[str], compute, root: Path
     arrays = compute()
     store.write_arrays(path, arrays)
     store.write_json(store.sidecar_path(path), {"key": key, "sha256": store.sha256_file(path), "what": what,
-                                                "config": json.loads(cfg_json), "models": model_keys})
+                                                "config": json.loads(cfg_json), "models": model_keys,
+                                                "platform": host.describe()})
     return arrays
 
 
@@ -540,7 +538,7 @@ EXPERIMENTS = {"pendulum": (C.pendulum, experiment_jobs, pendulum),
 def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:
     """Every artifact the named experiments (default: all) need now: ``(experiment, label, path, key)``.
 
-    Keys are computed from configs and code alone, so this trains nothing.
+    Keys are computed from configs alone, so this trains nothing.
     """
     out, seen = [], set()
     for name in names or EXPERIMENTS:

@@ -1,10 +1,15 @@
 """The on-disk result store: atomic writes, safe loads, keys that name what changed.
 
 Contract:
-- A *key* is the SHA-256 of (what is stored, its schema version, the canonical config JSON,
-  the source bytes of every module the result depends on, the torch version). A stored
-  result is used only when its sidecar key equals the key computed now; otherwise it is a
-  miss and is recomputed. Hits are therefore bit-identical to a fresh computation.
+- A *key* is the SHA-256 of (what is stored, the store's schema version :data:`SCHEMA`, the
+  numerics version :data:`NUMERICS`, the canonical config JSON). A stored result is used only
+  when its sidecar key equals the key computed now; otherwise it is a miss and is recomputed.
+  The source text is not part of the key, so a refactor keeps every artifact; what guards the
+  key instead is ``tests/test_numerics.py``, golden values of a short training of every model
+  kind and a short rollout of every integrator, which fails when a change moves the arithmetic
+  beyond round-off until :data:`NUMERICS` is bumped (and the artifacts are regenerated). Hits
+  are bit-identical to a fresh computation on the platform that made them (see
+  :mod:`hnnbook.host` for what a platform is).
 - Every write goes to a temporary file in the same folder, is flushed and fsync'ed, then
   renamed over the target (``os.replace``), so a killed writer never leaves a half-file.
 - Loads never unpickle: weights with ``torch.load(weights_only=True)``, arrays with
@@ -25,7 +30,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-SCHEMA = 1
+#: Layout of keys, names and sidecars.
+SCHEMA = 2
+#: The arithmetic every stored result depends on: bump it with any change that moves a result
+#: beyond round-off (``tests/test_numerics.py`` fails until then), and regenerate the store.
+NUMERICS = 1
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
@@ -35,18 +44,10 @@ def root() -> Path:
     return Path(env) if env else PACKAGE_DIR.parent / "data"
 
 
-def code_digest(modules: tuple[str, ...]) -> str:
-    """SHA-256 over the source files (paths relative to the package) a result depends on."""
-    h = hashlib.sha256()
-    for rel in sorted(modules):
-        h.update(rel.encode() + b"\0" + (PACKAGE_DIR / rel).read_bytes() + b"\0")
-    return h.hexdigest()
-
-
-def make_key(what: str, config_json: str, modules: tuple[str, ...]) -> str:
+def make_key(what: str, config_json: str) -> str:
     """The key of a result (see module docstring)."""
     h = hashlib.sha256()
-    for part in (what, str(SCHEMA), config_json, code_digest(modules), torch.__version__):
+    for part in (what, str(SCHEMA), str(NUMERICS), config_json):
         h.update(part.encode() + b"\0")
     return h.hexdigest()
 

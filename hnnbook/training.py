@@ -27,18 +27,9 @@ import torch
 from threadpoolctl import threadpool_limits
 
 from hnnbook import config as C
-from hnnbook import models, store
+from hnnbook import host, models, store
 from hnnbook.data import Dataset, generate
 from hnnbook.models import kernels, npkernels
-
-#: Source files a trained model depends on (besides the system's and the model kind's own module).
-#: Registries (``__init__.py``) are left out: adding a system or a model kind changes no result.
-CODE = ("training.py", "data.py", "integrators/integrate.py", "integrators/rk4.py", "systems/base.py",
-        "models/network.py", "models/kernels.py", "models/npkernels.py")
-
-
-MODEL_MODULES = {"mlp": "models/mlp.py", "hnn": "models/hnn.py", "separable_hnn": "models/separable.py"}
-
 
 class TrainingDiverged(RuntimeError):
     """A non-finite training loss."""
@@ -249,15 +240,14 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
         "n_train_pairs": int(n), "best_epoch": best_epoch, "best_val": best_val,
         "history": {"train": history[:, 0].tolist(), "val": history[:, 1].tolist()},
         "train_seconds": time.perf_counter() - t0, "torch": torch.__version__, "numpy": np.__version__,
-        "device": train_cfg.device, "engine": train_cfg.engine,
+        "device": train_cfg.device, "engine": train_cfg.engine, "platform": host.describe(),
     }
     return TrainedModel(model=model, history=history, best_epoch=best_epoch, meta=meta)
 
 
 def model_key(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig) -> str:
     cfg = {"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg), "train": C.to_dict(train_cfg)}
-    return store.make_key("trained-model", json.dumps(cfg, sort_keys=True),
-                          CODE + (f"systems/{data_cfg.system}.py", MODEL_MODULES[model_cfg.kind]))
+    return store.make_key("trained-model", json.dumps(cfg, sort_keys=True))
 
 
 def model_path(data_cfg, model_cfg, train_cfg, key: str, root: Path | None = None) -> Path:

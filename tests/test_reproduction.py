@@ -1,37 +1,124 @@
-"""The committed artifacts come from the code: retrain one and compare (the CI reproduction check)."""
+"""The committed artifacts come from the code, on this machine: retrain and compare under the
+promise that applies here (identical bits, or round-off agreement), and the fingerprint of every
+CPU-dependent path identical under emulated CPU paths."""
 
 import concurrent.futures as cf
-import multiprocessing as mp
+import json
+import os
+import subprocess
+import sys
 
+import numpy as np
 import pytest
-import torch
 
-from hnnbook import config as C
-from hnnbook import store, training
-from hnnbook.experiments import experiment_jobs
+from hnnbook import host, reproduction
 
 
-def _retrain(job):
-    data = training.generate(job.data)
-    t = training.train(data, job.model, job.train)
-    return {k: v.clone() for k, v in t.model.state_dict().items()}, t.history.tolist()
+def test_prediction_band_covers_a_new_seed_and_not_a_far_value():
+    """The band is the log-scale t prediction interval: symmetric in log10 around the geometric
+    mean, wider than the seeds' range, and excluding a value 10x above them."""
+    seeds = [3.1e-7, 2.4e-7, 5.0e-7, 3.9e-7, 4.4e-7]
+    lo, hi = reproduction.prediction_band(seeds)
+    g = 10 ** np.mean(np.log10(seeds))
+    assert lo < min(seeds) and hi > max(seeds)
+    assert np.isclose(np.log10(g) - np.log10(lo), np.log10(hi) - np.log10(g))
+    assert not lo <= 10 * max(seeds) <= hi
+    assert reproduction.prediction_band(seeds, 0.5)[1] < hi
+
+
+def _fingerprint(env_update: dict) -> dict:
+    code = "import json, hnnbook; from hnnbook import reproduction; print(json.dumps(reproduction.fingerprint()))"
+    env = dict(os.environ, **env_update)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+#: CPU paths a vendor library can be told to take on one machine. MKL's instruction sets and a
+#: user's MKL_CBWR must change nothing (hnnbook pins MKL's branch); Numba's target and torch's
+#: ATen capability must change nothing either. NumPy without its AVX-512 loops is outside the bit
+#: promise on a machine that has them (its exp differs): the fingerprint then must say so through
+#: the platform and still agree to round-off. OPENBLAS_CORETYPE is not varied: some machines need
+#: the value they set (benchmarks/host_dependence.py varies it where it is unset).
+EMULATED = {
+    "MKL SSE4.2": {"MKL_ENABLE_INSTRUCTIONS": "SSE4_2"},
+    "MKL AVX2": {"MKL_ENABLE_INSTRUCTIONS": "AVX2"},
+    "MKL AVX-512": {"MKL_ENABLE_INSTRUCTIONS": "AVX512"},
+    "user MKL_CBWR=AVX2": {"MKL_CBWR": "AVX2"},
+    "Numba generic target": {"NUMBA_CPU_NAME": "generic"},
+    "ATen AVX2": {"ATEN_CPU_CAPABILITY": "avx2"},
+    "NumPy without AVX-512": {"NPY_DISABLE_CPU_FEATURES": "X86_V4,AVX512_ICL,AVX512_SPR"},
+}
 
 
 @pytest.mark.slow
-def test_committed_seed42_models_are_reproduced_bit_for_bit():
-    """Retraining pendulum seed 42 (MLP and HNN, full protocol) gives the committed weights exactly."""
-    cfg = C.ExperimentConfig()  # the paper's protocol, whatever the profile
-    jobs = [j for j in experiment_jobs(cfg) if j.train.seed == 42]
-    committed = []
-    for j in jobs:
-        key = training.model_key(j.data, j.model, j.train)
-        path = training.model_path(j.data, j.model, j.train, key, store.PACKAGE_DIR.parent / "data")
-        assert store.lookup(path, key) is not None, f"{j.label}: no committed artifact for the current code " \
-                                                    "(run `python -m hnnbook reproduce`)"
-        committed.append(training.load(path))
-    with cf.ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
-        fresh = list(pool.map(_retrain, jobs))
-    for j, c, (state, history) in zip(jobs, committed, fresh):
-        for k, v in c.model.state_dict().items():
-            assert torch.equal(v, state[k]), f"{j.label}: {k} differs from the committed weights"
-        assert history == c.history.tolist()
+def test_fingerprint_identical_under_emulated_cpu_paths():
+    """Data, two epochs of training, a rollout with its energy and the exact solution have the same
+    bits under every emulated CPU path that the platform description calls equivalent, and agree to
+    round-off (losses to 1e-12) under the others, which the description must tell apart."""
+    with cf.ThreadPoolExecutor(2) as pool:
+        base, *variants = pool.map(_fingerprint, [{}] + list(EMULATED.values()))
+    assert base["platform"]["mkl_branch"] in ("COMPATIBLE", None)
+    digests = [k for k in base if k not in ("histories", "platform")]
+    outside = []
+    for name, fp in zip(EMULATED, variants):
+        promised, why = host.bit_promise(base["platform"], fp["platform"])
+        if promised:
+            for k in digests:
+                assert fp[k] == base[k], f"{name}: {k} differs although the platform is equivalent"
+        else:
+            outside.append(f"{name} ({'; '.join(why)})")
+            for kind, hist in base["histories"].items():
+                a, b = np.array(hist), np.array(fp["histories"][kind])
+                assert np.allclose(a, b, rtol=reproduction.ROUNDOFF_RTOL, atol=0), f"{name}: {kind} losses"
+    # the equivalent paths are the rule; a machine without AVX-512 sees the NumPy variant as equivalent
+    assert len(outside) <= 2, outside
+
+
+@pytest.mark.slow
+def test_committed_seed42_models_reproduce_under_the_promise_that_applies(capsys):
+    """Retraining pendulum seed 42 (MLP and HNN, full protocol) gives the committed weights exactly
+    where the platform matches the committed one, and round-off agreement with a result inside the
+    committed seeds' band elsewhere. The promise checked is printed, never skipped."""
+    checks = reproduction.retrain_check()
+    with capsys.disabled():
+        print("\n" + reproduction.report(checks))
+    assert {c.label for c in checks} == {"pendulum/mlp/seed42/n70", "pendulum/hnn/seed42/n70"}
+    for c in checks:
+        assert c.ok, reproduction.report([c])
+
+
+def _committed_fake(platform):
+    import torch
+
+    from hnnbook import config as C
+    from hnnbook import models, training
+
+    model = models.build(C.ModelConfig(kind="mlp", hidden=(4,)), 1, generator=torch.Generator().manual_seed(0))
+    history = np.column_stack([np.geomspace(1e-2, 1e-6, 20), np.geomspace(2e-2, 3e-7, 20)])
+    return training.TrainedModel(model=model, history=history, best_epoch=20, meta={"platform": platform})
+
+
+PEERS = dict(peer_best=[3e-7, 2.5e-7, 4e-7, 3.5e-7, 5e-7], peer_test=[1e-6, 8e-7, 1.2e-6, 9e-7, 1.5e-6])
+
+
+def test_judge_gives_each_outcome_of_both_promises():
+    """Same platform: equal bits hold, one changed weight breaks. Other platform: round-off-sized
+    loss differences and in-band metrics hold; a 1e-9 loss difference or an out-of-band metric breaks."""
+    here = host.describe()
+    c = _committed_fake(here)
+    state = {k: v.clone() for k, v in c.model.state_dict().items()}
+    assert reproduction.judge("x", c, state, c.history.copy(), 1e-6, here=here, **PEERS).ok
+    bumped = dict(state, **{"net.0.weight": state["net.0.weight"] + 1e-16})
+    r = reproduction.judge("x", c, bumped, c.history.copy(), 1e-6, here=here, **PEERS)
+    assert r.promise == "bits" and not r.ok and "net.0.weight" in r.findings[0]
+
+    other = _committed_fake(dict(here, openblas=["openblas 0.3.31 (Haswell)"]))
+    h = other.history * (1 + 3e-15)
+    r = reproduction.judge("x", other, state, h, 1e-6, here=here, **PEERS)
+    assert r.promise == "round-off" and r.ok and r.why and r.why[0].startswith("openblas")
+    assert not reproduction.judge("x", other, state, other.history * (1 + 1e-9), 1e-6, here=here, **PEERS).ok
+    far = other.history.copy()
+    far[5:, 1] = 1e-5  # best validation MSE 30x the seeds'
+    assert not reproduction.judge("x", other, state, far, 1e-6, here=here, **PEERS).ok
+    assert not reproduction.judge("x", other, state, h, 1e-4, here=here, **PEERS).ok

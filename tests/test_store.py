@@ -34,6 +34,27 @@ def test_key_changes_with_config_and_not_with_other_systems_fields():
     assert base != training.model_key(C.DataConfig(n_trajectories=21, t_end=2.0), C.ModelConfig(kind="mlp"), TRAIN)
     assert base != training.model_key(DATA, C.ModelConfig(kind="hnn"), TRAIN)
     assert base == training.model_key(C.DataConfig(n_trajectories=20, t_end=2.0), C.ModelConfig(kind="mlp"), TRAIN)
+    # Kepler's and Henon-Heiles' initial-condition fields do not change pendulum data
+    other = C.DataConfig(n_trajectories=20, t_end=2.0, r_min=0.5, r_max=2.0, e_min=0.01, e_max=0.1)
+    assert base == training.model_key(other, C.ModelConfig(kind="mlp"), TRAIN)
+    assert base != training.model_key(C.DataConfig(n_trajectories=20, t_end=2.0, ic_box=0.9),
+                                      C.ModelConfig(kind="mlp"), TRAIN)
+
+
+def test_key_follows_the_numerics_version_not_the_source_text(monkeypatch):
+    """Keys hash (what, schema, numerics version, config) only: the same for the same config
+    whatever the source says, and different once NUMERICS is bumped (tests/test_numerics.py guards
+    when it must be)."""
+    base = training.model_key(DATA, C.ModelConfig(kind="mlp"), TRAIN)
+    cfg = {"data": C.to_dict(DATA), "model": C.to_dict(C.ModelConfig(kind="mlp")), "train": C.to_dict(TRAIN)}
+    import hashlib
+    import json
+    h = hashlib.sha256()
+    for part in ("trained-model", str(store.SCHEMA), str(store.NUMERICS), json.dumps(cfg, sort_keys=True)):
+        h.update(part.encode() + b"\0")
+    assert base == h.hexdigest()
+    monkeypatch.setattr(store, "NUMERICS", store.NUMERICS + 1)
+    assert training.model_key(DATA, C.ModelConfig(kind="mlp"), TRAIN) != base
 
 
 def test_sidecar_is_self_describing(store_dir):

@@ -1,0 +1,146 @@
+"""The machine the arithmetic runs on: one fixed vector-maths path, and a record of the rest.
+
+Contract:
+- :func:`pin` (run when ``hnnbook`` is imported, before any torch maths) fixes MKL's
+  conditional numerical reproducibility branch to ``COMPATIBLE``. torch hands ``sin`` / ``cos``
+  of float64 tensors (the pendulum's field and energy) to MKL's vector maths, which otherwise picks
+  its code path by CPU: an Intel Xeon and an AMD EPYC then generate pendulum data that differ in
+  the last bits, and after 300 epochs models that differ like two seeds. ``COMPATIBLE`` is MKL's
+  path on every x86-64 CPU (it is what MKL already runs on AMD, where the book's artifacts were
+  trained), so pinning it changes no committed result. A user's ``MKL_CBWR`` is overridden.
+- :func:`describe` records what else decides the bits and cannot be fixed without giving up the
+  vendor libraries' speed: NumPy's SIMD dispatch (``exp`` in the training engine and ``tanh`` in the
+  rollouts differ between its AVX-512 and AVX2 loops), OpenBLAS's kernel for the products (its
+  ``SkylakeX`` and ``Haswell`` kernels sum in other orders), torch's ATen capability (its
+  initialisation differs between ``DEFAULT`` and ``AVX2``), the architecture and library versions.
+  ``benchmarks/host_dependence.py`` measures each of these.
+- :func:`bit_promise` says whether two descriptions promise identical bits: when every field of
+  :data:`DECIDES_BITS` agrees. Elsewhere only round-off agreement is promised.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import platform as _platform
+import sys
+from pathlib import Path
+
+#: ``MKL_CBWR_COMPATIBLE`` in ``mkl_cbwr.h``; ``MKL_CBWR_BRANCH`` asks for the current branch.
+_MKL_COMPATIBLE, _MKL_BRANCH = 3, 1
+_MKL_BRANCHES = {1: "OFF", 2: "AUTO", 3: "COMPATIBLE", 4: "SSE2", 6: "SSSE3", 7: "SSE4_1", 8: "SSE4_2",
+                 9: "AVX", 10: "AVX2", 12: "AVX512", 14: "AVX512_E1"}
+
+#: The fields of :func:`describe` that must agree for a training to be promised identical bits.
+DECIDES_BITS = ("machine", "numpy_simd", "openblas", "aten_capability", "mkl_branch", "versions")
+
+
+def _mkl():
+    """MKL's CBWR entry points inside torch's CPU library, or None where torch has no MKL."""
+    import torch
+
+    lib_dir = Path(torch.__file__).parent / "lib"
+    for name in ("libtorch_cpu.so", "libtorch_cpu.dylib", "torch_cpu.dll"):
+        if (lib_dir / name).exists():
+            try:
+                lib = ctypes.CDLL(str(lib_dir / name))
+                get, set_ = lib.mkl_serv_cbwr_get, lib.mkl_serv_cbwr_set
+            except (OSError, AttributeError):
+                return None
+            get.restype = set_.restype = ctypes.c_int
+            get.argtypes = set_.argtypes = [ctypes.c_int]
+            return get, set_
+    return None
+
+
+def mkl_branch() -> str | None:
+    """MKL's current CBWR branch (``"COMPATIBLE"`` once pinned); None where torch has no MKL."""
+    fns = _mkl()
+    if fns is None:
+        return None
+    code = fns[0](_MKL_BRANCH)
+    return _MKL_BRANCHES.get(code, str(code))
+
+
+def pin() -> str | None:
+    """Fix MKL's branch to ``COMPATIBLE`` (also for child processes, through ``MKL_CBWR``).
+
+    Returns the branch in force afterwards. MKL accepts the change only before its first call in
+    the process; where something used MKL earlier, the branch stays as it was, :func:`describe`
+    records it and :func:`bit_promise` then promises round-off agreement only.
+    """
+    os.environ["MKL_CBWR"] = "COMPATIBLE"
+    fns = _mkl()
+    if fns is None:
+        return None
+    if fns[0](_MKL_BRANCH) != _MKL_COMPATIBLE:
+        fns[1](_MKL_COMPATIBLE)
+    return mkl_branch()
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return _platform.processor() or "unknown"
+
+
+def _cpu_flags() -> list[str]:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("flags"):
+                have = set(line.split(":", 1)[1].split())
+                return [f for f in ("sse4_2", "avx", "avx2", "fma", "avx512f", "avx512dq", "avx512vl") if f in have]
+    except OSError:
+        pass
+    return []
+
+
+def _openblas() -> list[str]:
+    from threadpoolctl import threadpool_info
+
+    return sorted(f"{i.get('internal_api')} {i.get('version')} ({i.get('architecture')})"
+                  for i in threadpool_info() if i.get("user_api") == "blas" and "numpy" in i.get("filepath", ""))
+
+
+def describe() -> dict:
+    """The platform a computation runs on: what decides its bits (:data:`DECIDES_BITS`) and the CPU.
+
+    ``numpy_simd`` lists NumPy's dispatch targets in use, ``openblas`` NumPy's BLAS with the
+    kernel it chose, ``cpu`` and ``cpu_flags`` the processor (for the record: two CPUs with the same
+    dispatch, kernel and branch compute the same bits).
+    """
+    import numba
+    import numpy as np
+    import scipy
+    import torch
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    return {
+        "machine": _platform.machine(),
+        "cpu": _cpu_model(),
+        "cpu_flags": _cpu_flags(),
+        "numpy_simd": [f for f in __cpu_dispatch__ if __cpu_features__.get(f)],
+        "openblas": _openblas(),
+        "openblas_coretype_env": os.environ.get("OPENBLAS_CORETYPE"),
+        "aten_capability": torch.backends.cpu.get_cpu_capability(),
+        "mkl_branch": mkl_branch(),
+        "versions": {"python": _platform.python_version(), "torch": torch.__version__, "numpy": np.__version__,
+                     "scipy": scipy.__version__, "numba": numba.__version__},
+        "os": sys.platform,
+    }
+
+
+def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
+    """Whether a computation on ``here`` is promised the bits it gave on ``trained_on``.
+
+    Returns ``(promised, differences)``: promised when every field of :data:`DECIDES_BITS` agrees;
+    ``differences`` names each field that does not (``"field: there -> here"``).
+    """
+    if not trained_on:
+        return False, ["no platform recorded for the committed artifact"]
+    diffs = [f"{k}: {trained_on.get(k)!r} -> {here.get(k)!r}" for k in DECIDES_BITS if trained_on.get(k) != here.get(k)]
+    return not diffs, diffs

@@ -1,0 +1,194 @@
+"""Does this machine reproduce the committed models? The check behind ``verify --retrain``.
+
+Contract: :func:`retrain_check` retrains the committed seed-42 pendulum models (MLP and HNN, the
+paper's full protocol) and holds each against the promise that applies on this machine
+(:func:`hnnbook.host.bit_promise`, comparing the platform in the committed sidecar with this one):
+
+- **bits**: every weight and every loss of the history equal the committed ones exactly;
+- **round-off** (another BLAS kernel, NumPy dispatch, architecture or library build): the losses of
+  the first :data:`ROUNDOFF_EPOCHS` epochs agree to :data:`ROUNDOFF_RTOL`, and the retrained model's
+  best validation MSE and test derivative MSE lie inside the 99 % prediction interval of the
+  committed five seeds (:func:`prediction_band`). A round-off difference grows over 300 epochs until
+  the retraining is a new draw from the seed distribution (a different BLAS kernel moves the losses
+  by ~1e-15 in epoch 1 and ~1e-14 by epoch 8; after 300 epochs the weights differ like two seeds'),
+  so the honest promise for the end result is that of a new seed.
+
+:func:`fingerprint` is the short form (data, two epochs of each model, a rollout and its energy,
+the exact pendulum solution) that catches the same differences in seconds; the tests run it under
+emulated CPU paths.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import multiprocessing as mp
+from dataclasses import dataclass
+
+import numpy as np
+
+from hnnbook import config as C
+from hnnbook import host, store, training
+
+#: Epochs whose losses the round-off promise compares, and the relative tolerance. Measured on one
+#: AMD EPYC between OpenBLAS's SkylakeX and Haswell kernels and between NumPy's AVX-512 and AVX2
+#: dispatch (``benchmarks/host_dependence.py``): at most 3e-15 over the first 5 epochs, so 1e-12
+#: leaves a 300x margin for round-off while any change of formula (>= 1e-8 here) fails it.
+ROUNDOFF_EPOCHS, ROUNDOFF_RTOL = 5, 1e-12
+#: Coverage of the prediction interval for a new seed's metric (two-sided).
+BAND_COVERAGE = 0.99
+
+
+@dataclass(frozen=True)
+class ModelCheck:
+    """What the check found for one model.
+
+    Attributes:
+        label: the training (``system/kind/seed/n``).
+        promise: ``"bits"`` or ``"round-off"``.
+        why: for round-off, each platform field that differs from the committed sidecar's.
+        ok: whether the promise held.
+        findings: one line per comparison made.
+    """
+
+    label: str
+    promise: str
+    why: tuple[str, ...]
+    ok: bool
+    findings: tuple[str, ...]
+
+
+def prediction_band(values, coverage: float = BAND_COVERAGE) -> tuple[float, float]:
+    """The ``coverage`` prediction interval for one new draw, from ``values`` of other seeds.
+
+    On log10 (the MSEs of different seeds are spread over factors, not differences):
+    mean ± t_{(1+coverage)/2, n-1} · s · sqrt(1 + 1/n), mapped back.
+    """
+    from scipy import stats
+
+    v = np.log10(np.asarray(values, dtype=float))
+    n = v.size
+    half = stats.t.ppf((1 + coverage) / 2, n - 1) * v.std(ddof=1) * np.sqrt(1 + 1 / n)
+    return float(10 ** (v.mean() - half)), float(10 ** (v.mean() + half))
+
+
+def _jobs(cfg: C.ExperimentConfig):
+    from hnnbook.experiments import experiment_jobs
+
+    return experiment_jobs(cfg)
+
+
+def _retrain(job) -> tuple[dict, list, float]:
+    """Retrain one job in a fresh process (the same path as ``reproduce``)."""
+    data = training.generate(job.data)
+    t = training.train(data, job.model, job.train)
+    return ({k: v.clone() for k, v in t.model.state_dict().items()}, t.history.tolist(),
+            held_out_mse(t.model, job.data))
+
+
+def held_out_mse(model, data_cfg: C.DataConfig) -> float:
+    """The model's derivative MSE on the held-out test pairs (the paper's fit metric)."""
+    import torch
+
+    x, y = training.generate(data_cfg).pairs("test")
+    with torch.no_grad():
+        return training.mse(model.vector_field(x), y)
+
+
+def _committed(job, root):
+    path, key = job.location(root)
+    if store.lookup(path, key) is None:
+        raise FileNotFoundError(f"{path}: no committed artifact for {job.label}; "
+                                "regenerate with `python -m hnnbook reproduce pendulum`")
+    return training.load(path)
+
+
+def retrain_check(root=None, n_jobs: int = 2) -> list[ModelCheck]:
+    """Retrain the committed seed-42 pendulum models and check them (see module docstring)."""
+    cfg = C.ExperimentConfig()  # the paper's protocol, whatever the profile
+    jobs = _jobs(cfg)
+    committed = {j: _committed(j, root) for j in jobs}
+    targets = [j for j in jobs if j.train.seed == 42]
+    with cf.ProcessPoolExecutor(min(n_jobs, len(targets)), mp_context=mp.get_context("spawn")) as pool:
+        fresh = list(pool.map(_retrain, targets))
+    here = host.describe()
+    out = []
+    for job, (state, history, fresh_test) in zip(targets, fresh):
+        c = committed[job]
+        peers = [committed[j] for j in jobs if j.model == job.model]
+        out.append(judge(job.label, c, state, np.asarray(history), fresh_test,
+                         peer_best=[p.best_val for p in peers],
+                         peer_test=[held_out_mse(p.model, job.data) for p in peers], here=here))
+    return out
+
+
+def judge(label: str, committed, state: dict, history: np.ndarray, fresh_test: float, *,
+          peer_best, peer_test, here: dict) -> ModelCheck:
+    """Hold one retraining against the promise that applies (see module docstring).
+
+    Args:
+        committed: the committed :class:`~hnnbook.training.TrainedModel` (its sidecar's platform
+            decides the promise).
+        state, history, fresh_test: the retrained weights, loss history ``(epochs, 2)`` and test MSE.
+        peer_best, peer_test: the committed seeds' best validation and test MSEs (the band).
+        here: this platform (:func:`hnnbook.host.describe`).
+    """
+    promised, why = host.bit_promise(committed.meta.get("platform"), here)
+    if promised:
+        bad = [k for k, v in committed.model.state_dict().items() if not bool((v == state[k]).all())]
+        same_hist = history.tolist() == committed.history.tolist()
+        findings = (f"weights: {'all equal' if not bad else 'differ in ' + ', '.join(bad)}",
+                    f"loss history: {'equal' if same_hist else 'differs'} over {len(history)} epochs")
+        return ModelCheck(label, "bits", (), not bad and same_hist, findings)
+    ch, k = committed.history, ROUNDOFF_EPOCHS
+    rel = float(np.max(np.abs(history[:k] - ch[:k]) / np.abs(ch[:k])))
+    findings = [f"first {k} epochs' losses: max relative difference {rel:.1e} (tolerance {ROUNDOFF_RTOL:.0e})"]
+    ok = rel <= ROUNDOFF_RTOL
+    for name, value, seeds in (("best validation MSE", float(history[:, 1].min()), peer_best),
+                               ("test derivative MSE", fresh_test, peer_test)):
+        lo, hi = prediction_band(seeds)
+        inside = lo <= value <= hi
+        ok &= inside
+        findings.append(f"{name}: {value:.3e}, committed seeds {min(seeds):.3e}..{max(seeds):.3e}, "
+                        f"{BAND_COVERAGE:.0%} band for a new seed [{lo:.3e}, {hi:.3e}]: "
+                        f"{'inside' if inside else 'OUTSIDE'}")
+    return ModelCheck(label, "round-off", tuple(why), bool(ok), tuple(findings))
+
+
+def report(checks: list[ModelCheck]) -> str:
+    """The check as lines of text: promise, reasons, findings, verdict."""
+    lines = []
+    for c in checks:
+        lines.append(f"{c.label}: promise '{c.promise}' -> {'HELD' if c.ok else 'BROKEN'}")
+        lines += [f"  platform differs: {w}" for w in c.why]
+        lines += [f"  {f}" for f in c.findings]
+    return "\n".join(lines)
+
+
+def fingerprint(epochs: int = 2) -> dict:
+    """Digests of everything whose bits the book depends on, in seconds rather than minutes.
+
+    The pendulum data (RK4 on the true field: MKL's sin), ``epochs`` of the MLP and HNN on the
+    NumPy engine (OpenBLAS products, NumPy's exp, Numba passes), a 200-step RK4 rollout of the HNN
+    through the NumPy inference field (NumPy's tanh, small products) with its true energy (MKL's
+    cos), and the exact pendulum solution (SciPy's elliptic functions). Returns the digests and
+    the raw loss histories (for round-off comparisons).
+    """
+    from hnnbook import exact, integrators, models
+    from hnnbook.data import generate
+
+    def digest(*arrays) -> str:
+        return hashlib.sha256(b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)).hexdigest()[:16]
+
+    data = generate(C.DataConfig())
+    out = {"data": digest(data.trajectories), "histories": {}}
+    x0 = data.initial_conditions("test")
+    for kind in ("mlp", "hnn"):
+        t = training.train(data, C.ModelConfig(kind=kind), C.TrainConfig(epochs=epochs, seed=42))
+        out[f"weights_{kind}"] = digest(*(v.numpy() for v in t.model.state_dict().values()))
+        out["histories"][kind] = t.history.tolist()
+    traj = integrators.integrate(models.fast(t.model), x0, dt=0.01, n_steps=200, method=integrators.RK4_METHOD)
+    out["rollout_hnn"] = digest(traj.numpy(), data.system.hamiltonian(traj).numpy())
+    out["exact"] = digest(exact.pendulum(x0.numpy(), np.linspace(0.0, 50.0, 501)))
+    out["platform"] = host.describe()
+    return out
