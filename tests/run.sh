@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The README's test command: bring what the tests need, then run all of them.
+#
+#   bash tests/run.sh [pytest arguments]
+#
+# Two tests need system packages that pip cannot install: the browser test drives Debian's
+# Chromium, and the engine comparison compiles C++ through torch.compile (g++). They are installed
+# here when missing (apt-get, through sudo when not root), never skipped: a missing package fails
+# this script with a line that names it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need=()
+command -v chromium >/dev/null 2>&1 || [ -x "${HNNBOOK_CHROMIUM:-/usr/bin/chromium}" ] || need+=(chromium)
+command -v g++ >/dev/null 2>&1 || need+=(g++)
+if [ ${#need[@]} -gt 0 ]; then
+  echo "tests/run.sh: installing ${need[*]} (apt-get)" >&2
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  if ! { $sudo apt-get update -q && $sudo apt-get install -y -q "${need[@]}"; } >&2; then
+    echo "tests/run.sh: could not install ${need[*]}; install them (apt-get install -y ${need[*]}) and rerun" >&2
+    exit 2
+  fi
+fi
+if ! python -c "import hnnbook, pytest, nbval, playwright" 2>/dev/null; then
+  echo "tests/run.sh: this Python ($(command -v python)) lacks hnnbook's test extras; run pip install -e \".[dev]\" first" >&2
+  exit 2
+fi
+exec python -m pytest "$@"
