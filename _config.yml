@@ -6,7 +6,7 @@ only_build_toc_files: true
 # Virtual environments inside the checkout (.venv, venv, env: what `python -m venv` and `uv venv`
 # make) ship Markdown files of their own; Sphinx must not read them.
 exclude_patterns: ["chapters/*.ipynb", "_build", "README.md", "benchmarks", "data", "tests", ".ci", ".pytest_cache",
-                   "**/.ipynb_checkpoints", ".venv", "venv", "env", ".env", "**/site-packages", "**/pyvenv.cfg"]
+                   "**/.ipynb_checkpoints", ".venv", "venv", "env", ".env", "**/site-packages", "**/pyvenv.cfg", "_store"]
 
 execute:
   # Every build executes every chapter; a failing cell fails the build.

@@ -7,7 +7,7 @@ bit-identical to a serial run) or, with ``--scheduler tcp://HOST:PORT``, on a Da
 a progress bar of models done / total and time left; models already in the store are not
 retrained. Then each experiment is evaluated and its
 results written to the store. ``notebooks`` writes each chapter's paired, executed ``.ipynb``
-(what nbval checks). Bad arguments exit with code 2 and one readable line.
+(what nbval checks). Every expected failure is one line and an exit code (:data:`EXIT`).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from hnnbook import experiments, store
 
 def _run(job) -> tuple[str, float]:
     t0 = time.perf_counter()
-    job.run()
+    job.run(progress=False)
     return job.label, time.perf_counter() - t0
 
 
@@ -66,14 +66,59 @@ def _cost(job) -> float:
     return n * job.train.epochs * (1.8 if job.model.kind != "mlp" else 1.0)
 
 
-def _run_remote(job) -> tuple[str, float, bytes, bytes]:
+def _run_remote(job) -> tuple[str, float, bytes, bytes, str]:
     """Train ``job`` in a private store on whichever machine runs it; return the artifact's bytes
-    (weights, sidecar), so a cluster needs no shared filesystem."""
+    (weights, sidecar) and the worker's address, so a cluster needs no shared filesystem."""
+    try:
+        from distributed import get_worker
+        where = get_worker().address
+    except (ImportError, ValueError):
+        where = "local"
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
-        job.run(root=Path(d))
+        job.run(root=Path(d), progress=False)
         path, _ = job.location(Path(d))
-        return job.label, time.perf_counter() - t0, path.read_bytes(), store.sidecar_path(path).read_bytes()
+        return job.label, time.perf_counter() - t0, path.read_bytes(), store.sidecar_path(path).read_bytes(), where
+
+
+class UsageError(Exception):
+    """An expected failure of the command line (exit code 2, one line)."""
+
+
+#: Seconds to wait for a Dask scheduler to answer and for its first worker (``HNNBOOK_DASK_WAIT``).
+def _dask_wait() -> float:
+    raw = os.environ.get("HNNBOOK_DASK_WAIT", "60")
+    try:
+        value = float(raw)
+    except ValueError:
+        value = -1.0
+    if not value > 0:
+        raise UsageError(f"HNNBOOK_DASK_WAIT={raw!r} is invalid: allowed a number of seconds > 0")
+    return value
+
+
+def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
+    """An artifact a worker returned is the one this client asked for: its sidecar parses, names
+    the expected key and weights file, and the weights' checksum is the sidecar's.
+
+    Raises:
+        store.StoreError: one line naming the worker and what differs.
+    """
+    import hashlib
+    import json
+
+    path, key = job.location()
+    try:
+        meta = json.loads(sidecar)
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        meta = None
+    if not isinstance(meta, dict):
+        raise store.StoreError(f"worker {where} returned an unreadable sidecar for {job.label}")
+    if meta.get("key") != key:
+        raise store.StoreError(f"worker {where} returned {job.label} under key {str(meta.get('key'))[:12]}, expected "
+                               f"{key[:12]}: it runs other code or settings (install this checkout there)")
+    if meta.get("weights") != path.name or meta.get("sha256") != hashlib.sha256(weights).hexdigest():
+        raise store.StoreError(f"worker {where} returned weights for {job.label} that do not match their sidecar")
 
 
 def pending_jobs(names: list[str], device: str = "cpu") -> list:
@@ -90,28 +135,62 @@ def pending_jobs(names: list[str], device: str = "cpu") -> list:
     return sorted(todo, key=_cost, reverse=True)
 
 
-def _train(todo: list, n_jobs: int, scheduler: str | None):
+def connect(scheduler: str):
+    """A Dask client of ``scheduler`` with at least one worker, within :func:`_dask_wait` seconds.
+
+    Raises:
+        UsageError: no scheduler answered (refused, timed out, not Dask), or it has no workers.
+    """
+    from distributed import Client
+
+    wait = _dask_wait()
+    try:
+        client = Client(scheduler, timeout=wait)
+    except Exception as e:  # refused, timed out, or not a Dask scheduler: one line, not a traceback
+        detail = str(e).splitlines()[0] if str(e) else "no detail"
+        raise UsageError(f"--scheduler {scheduler}: no Dask scheduler answered within {wait:.0f} s "
+                         f"({type(e).__name__}: {detail[:200]})") from None
+    try:
+        client.wait_for_workers(1, timeout=wait)
+    except Exception:
+        client.close()
+        raise UsageError(f"--scheduler {scheduler}: the scheduler has no workers after {wait:.0f} s "
+                         "(start some with `dask worker ADDRESS`)") from None
+    return client
+
+
+def _train(todo: list, n_jobs: int, scheduler):
     """Run the trainings serially, in a local process pool or on a Dask scheduler, yielding
     ``(label, seconds)`` as each one finishes (a cluster's artifacts are written here)."""
     if scheduler:
-        from distributed import Client, as_completed
+        from distributed import as_completed
 
-        with Client(scheduler) as client:
+        with scheduler as client:
             futures = client.map(_run_remote, todo, pure=False)
             jobs_of = {f.key: j for f, j in zip(futures, todo)}
             for fut in as_completed(futures):
-                label, secs, weights, sidecar = fut.result()
-                path, _ = jobs_of[fut.key].location()
-                store.atomic_write_bytes(path, weights)
-                store.atomic_write_bytes(store.sidecar_path(path), sidecar)
+                label, secs, weights, sidecar, where = fut.result()
+                job = jobs_of[fut.key]
+                check_remote(job, weights, sidecar, where)
+                path, _ = job.location()
+                with store.locked(path):
+                    store.atomic_write_bytes(path, weights)
+                    store.atomic_write_bytes(store.sidecar_path(path), sidecar)
                 yield label, secs
     else:
         yield from _local(_run, todo, n_jobs)
 
 
 def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, device: str = "cpu") -> None:
-    """Train what is missing (locally, or on a Dask scheduler), then evaluate each experiment."""
+    """Train what is missing (locally, or on a Dask scheduler), then evaluate each experiment.
+
+    The store is probed for writability and cleared of leftover temporary files first."""
+    store.probe_writable()
+    for p in store.clean_leftovers():
+        print(f"removed {p} (leftover of an interrupted write)", file=sys.stderr)
     todo = pending_jobs(names, device)
+    if todo and scheduler:
+        scheduler = connect(scheduler)  # before any bar: a scheduler that cannot serve is one line
     if todo:
         with tqdm(total=len(todo), desc="training", unit="model", file=sys.stderr) as bar:
             for label, secs in _train(todo, n_jobs, scheduler):
@@ -127,35 +206,58 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
 
 
 def orphans(root: Path | None = None) -> list[Path]:
-    """Files in the store that no current experiment uses (stale keys, leftovers)."""
+    """Store files that ``--prune`` removes: artifacts (by the store's own names) that no current
+    experiment uses, leftover temporary files of killed writers, and free lock files. Files the
+    store did not name are never included."""
     root = root or store.root()
+    if not root.exists():
+        return []
     wanted = {q for *_, p, _ in experiments.expected_artifacts(root=root) for q in (p, store.sidecar_path(p))}
-    return sorted(p for p in root.rglob("*") if p.is_file() and p not in wanted)
+    leftover = set(store.leftovers(root))
+    out = []
+    for p in sorted(root.rglob("*")):
+        kind = store.owned(p, root) if p.is_file() else None
+        if (kind == "artifact" and p not in wanted) or p in leftover or (
+                kind == "lock" and store._lock_free(p.with_name(p.name[1:-len(".lock")]))):
+            out.append(p)
+    return out
 
 
 def verify(root: Path | None = None) -> list[str]:
-    """Problems with the store: missing, corrupt, unloadable or stale artifacts (empty: all good)."""
+    """Problems with the store: missing, corrupt, unloadable, inconsistent or stale artifacts, each
+    with its file and reason (empty: all good). Leftover temporary files and artifacts of other
+    configs are named as notes (see :func:`notes`), not problems."""
+    from hnnbook import training
+
     root = root or store.root()
     problems = []
     for name, label, path, key in experiments.expected_artifacts(root=root):
         fix = f"python -m hnnbook reproduce {name}"
-        if not path.exists() or not store.sidecar_path(path).exists():
-            problems.append(f"{path}: missing ({label}); regenerate with `{fix}`")
-            continue
-        meta = store.read_json(store.sidecar_path(path))
-        if meta.get("sha256") != store.sha256_file(path):
-            problems.append(f"{path}: checksum differs from its sidecar ({label}); regenerate with `{fix}`")
-            continue
-        try:
-            store.read_state_dict(path) if path.suffix == ".pt" else store.read_arrays(path)
-        except Exception as e:  # any load failure is a bad artifact
-            problems.append(f"{path}: does not load safely ({type(e).__name__}: {e}); regenerate with `{fix}`")
-            continue
-        if meta.get("key") != key:
-            problems.append(f"{path}: key is not current ({label}); regenerate with `{fix}`")
-    problems += [f"{path}: not an artifact of the current code and configs; "
-                 "remove it with `python -m hnnbook reproduce --prune`" for path in orphans(root)]
+        why = store.problem(path, key)
+        if why is None:
+            try:
+                meta = store.read_json(store.sidecar_path(path))
+                if path.suffix == ".pt":
+                    training.check_sidecar(path, meta)
+                else:
+                    experiments.check_result(path, meta)
+            except store.StoreError as e:
+                why = str(e).split(": ", 1)[1]
+        if why is not None:
+            problems.append(f"{path}: {why} ({label}); regenerate with `{fix}`")
     return problems
+
+
+def notes(root: Path | None = None) -> list[str]:
+    """What ``verify`` mentions without counting it a problem: what ``--prune`` would remove."""
+    root = root or store.root()
+    out = []
+    for p in orphans(root):
+        kind = store.owned(p, root)
+        what = {"temporary": "leftover of an interrupted write", "lock": "unused lock file"}.get(
+            kind, "an artifact no current experiment uses")
+        out.append(f"{p}: {what}; `python -m hnnbook reproduce --prune` removes it")
+    return out
 
 
 def chapters(root: Path) -> list[Path]:
@@ -188,7 +290,34 @@ def notebooks(root: Path, names: list[str]) -> None:
         jupytext.write(nb, path.with_suffix(".ipynb"), fmt="ipynb")
 
 
+#: Exit codes of ``python -m hnnbook`` (also in the README).
+EXIT = {"ok": 0, "problems": 1, "usage": 2, "store": 3, "diverged": 4, "interrupted": 130}
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; every expected failure is one line on stderr and an exit code of
+    :data:`EXIT` (bad arguments, configuration or environment: 2; an unusable store or a bad
+    artifact: 3; a diverged training: 4; Ctrl-C: 130, finished models kept)."""
+    from hnnbook.training import TrainingDiverged
+
+    try:
+        return _main(argv)
+    except (UsageError, ValueError) as e:
+        print(f"python -m hnnbook: error: {e}", file=sys.stderr)
+        return EXIT["usage"]
+    except store.StoreError as e:
+        print(f"python -m hnnbook: store error: {e}", file=sys.stderr)
+        return EXIT["store"]
+    except TrainingDiverged as e:
+        print(f"python -m hnnbook: training diverged: {e}", file=sys.stderr)
+        return EXIT["diverged"]
+    except KeyboardInterrupt:
+        print("python -m hnnbook: interrupted; every model finished so far is kept in the store, "
+              "and the next run resumes from there", file=sys.stderr)
+        return EXIT["interrupted"]
+
+
+def _main(argv: list[str] | None) -> int:
     parser = argparse.ArgumentParser(prog="python -m hnnbook", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="regenerate the committed artifacts")
@@ -199,7 +328,8 @@ def main(argv: list[str] | None = None) -> int:
                      help="run the trainings on this Dask distributed scheduler (pip install 'dask[distributed]')")
     rep.add_argument("--device", default="cpu", help="train on 'cpu' (the book's results) or 'cuda' (optional)")
     rep.add_argument("--prune", action="store_true",
-                     help="afterwards, delete store files that no current experiment uses")
+                     help="afterwards, list and delete the store's own files that no current experiment uses "
+                          "(never a file the store did not name)")
     ver = sub.add_parser("verify", help="check every committed artifact; exit 1 naming each bad file")
     ver.add_argument("--retrain", action="store_true",
                      help="also retrain the seed-42 pendulum models (about 2 min on 2 cores) and check them "
@@ -207,6 +337,8 @@ def main(argv: list[str] | None = None) -> int:
     nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter")
     nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
     args = parser.parse_args(argv)
+    C.profile()  # a bad HNNBOOK_PROFILE is one line, before any work
+    store.root()  # so is a store the profile may not use
     if args.command == "notebooks":
         root = Path(__file__).resolve().parent.parent
         known = {p.stem for p in chapters(root)}
@@ -232,12 +364,17 @@ def main(argv: list[str] | None = None) -> int:
                 parser.error("--scheduler needs Dask: pip install 'dask[distributed]'")
         reproduce(names, args.jobs, scheduler=args.scheduler, device=args.device)
         if args.prune:
-            for path in orphans():
-                path.unlink()
+            gone = orphans()
+            for path in gone:
+                print(f"prune: removing {path}", file=sys.stderr)
+                path.unlink(missing_ok=True)
+            print(f"prune: {len(gone)} file(s) removed from {store.root()}", file=sys.stderr)
     if args.command == "verify":
         problems = verify()
         for line in problems:
             print(line, file=sys.stderr)
+        for line in notes():
+            print(f"note: {line}", file=sys.stderr)
         n = len(experiments.expected_artifacts())
         print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
         if args.retrain and not problems:
@@ -249,7 +386,6 @@ def main(argv: list[str] | None = None) -> int:
             held = all(c.ok for c in checks)
             print(f"verify --retrain: {'reproduced' if held else 'NOT reproduced'} "
                   f"(promise: {', '.join(sorted({c.promise for c in checks}))})", file=sys.stderr)
-            return 0 if held else 1
-        return 1 if problems else 0
-    return 0
-
+            return EXIT["ok"] if held else EXIT["problems"]
+        return EXIT["problems"] if problems else EXIT["ok"]
+    return EXIT["ok"]

@@ -36,8 +36,33 @@ def _positive_int(cls, name, value):
 
 
 def _positive_float(cls, name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+    if not _finite(value) or value <= 0:
         _fail(cls, name, value, "a finite number > 0")
+
+
+def _finite(value) -> bool:
+    """A real, finite number (bools are not numbers here)."""
+    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+
+
+#: Seeds reach NumPy's and torch's generators, which take at most 64 bits.
+SEED_LIMIT = 2 ** 64
+
+
+def _seed(cls, name, value):
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < SEED_LIMIT:
+        _fail(cls, name, value, "an integer in [0, 2**64)")
+
+
+def _tuple(cls, name, value, what: str):
+    """Tuples, not lists: configs are hashable values (use ``tuple(...)``)."""
+    if not isinstance(value, tuple):
+        _fail(cls, name, value, f"a tuple of {what} (configs are hashable values: pass tuple(...))")
+
+
+def _instance(cls, name, value, kind):
+    if not isinstance(value, kind):
+        _fail(cls, name, value, f"a {kind.__name__}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -83,19 +108,21 @@ class DataConfig:
         _positive_float(c, "dt", self.dt)
         if self.t_end / self.dt < 2:
             _fail(c, "dt", self.dt, f"a step with at least 2 steps in t_end={self.t_end}")
+        if abs(self.t_end / self.dt - round(self.t_end / self.dt)) > 1e-9:
+            _fail(c, "dt", self.dt, f"a step that divides t_end={self.t_end} (trajectories would end short of it)")
         _positive_float(c, "ic_box", self.ic_box)
         if self.system == "pendulum" and not (0 < self.max_energy <= 2):
             _fail(c, "max_energy", self.max_energy, "0 < max_energy <= 2 (the pendulum librates only below H = 2)")
-        if (len(self.split) != 3 or any(not isinstance(s, (int, float)) or s <= 0 for s in self.split)
+        _tuple(c, "split", self.split, "three fractions")
+        if (len(self.split) != 3 or any(not _finite(s) or s <= 0 for s in self.split)
                 or abs(sum(self.split) - 1) > 1e-9):
-            _fail(c, "split", self.split, "three fractions > 0 that sum to 1")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            _fail(c, "seed", self.seed, "an integer >= 0")
+            _fail(c, "split", self.split, "three finite fractions > 0 that sum to 1")
+        _seed(c, "seed", self.seed)
         if self.system == "kepler":
-            if not (isinstance(self.r_min, (int, float)) and self.r_min > 0):
-                _fail(c, "r_min", self.r_min, "a radius > 0 (the potential is singular at r = 0)")
-            if not (isinstance(self.r_max, (int, float)) and self.r_max >= self.r_min):
-                _fail(c, "r_max", self.r_max, f"a radius >= r_min={self.r_min}")
+            if not (_finite(self.r_min) and self.r_min > 0):
+                _fail(c, "r_min", self.r_min, "a finite radius > 0 (the potential is singular at r = 0)")
+            if not (_finite(self.r_max) and self.r_max >= self.r_min):
+                _fail(c, "r_max", self.r_max, f"a finite radius >= r_min={self.r_min}")
             limit = math.sqrt(2) - 1
             if not (isinstance(self.speed_perturbation, (int, float)) and 0 <= self.speed_perturbation < limit):
                 _fail(c, "speed_perturbation", self.speed_perturbation,
@@ -210,8 +237,7 @@ class TrainConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < 1:
                 _fail(c, name, v, "a number in [0, 1)")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            _fail(c, "seed", self.seed, "an integer >= 0")
+        _seed(c, "seed", self.seed)
         if self.n_train_trajectories is not None:
             _positive_int(c, "n_train_trajectories", self.n_train_trajectories)
         _positive_int(c, "threads", self.threads)
@@ -247,13 +273,19 @@ class ExperimentConfig:
         c = "ExperimentConfig"
         if not isinstance(self.name, str) or not self.name or not self.name.replace("_", "").isalnum():
             _fail(c, "name", self.name, "a non-empty name of letters, digits and '_'")
-        if not self.models or len({m.kind for m in self.models}) != len(self.models):
+        _instance(c, "data", self.data, DataConfig)
+        _instance(c, "train", self.train, TrainConfig)
+        _tuple(c, "models", self.models, "ModelConfig")
+        if (not self.models or any(not isinstance(m, ModelConfig) for m in self.models)
+                or len({m.kind for m in self.models}) != len(self.models)):
             _fail(c, "models", self.models, "a non-empty tuple of ModelConfig with distinct kinds")
+        _tuple(c, "seeds", self.seeds, "integers")
         if not self.seeds or len(set(self.seeds)) != len(self.seeds) or any(
-                isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in self.seeds):
-            _fail(c, "seeds", self.seeds, "a non-empty tuple of distinct integers >= 0")
-        if not self.horizons or any(not isinstance(h, (int, float)) or h <= 0 for h in self.horizons):
-            _fail(c, "horizons", self.horizons, "a non-empty tuple of numbers > 0")
+                isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < SEED_LIMIT for s in self.seeds):
+            _fail(c, "seeds", self.seeds, "a non-empty tuple of distinct integers in [0, 2**64)")
+        _tuple(c, "horizons", self.horizons, "numbers")
+        if not self.horizons or any(not _finite(h) or h <= 0 for h in self.horizons):
+            _fail(c, "horizons", self.horizons, "a non-empty tuple of finite numbers > 0")
         if list(self.horizons) != sorted(self.horizons):
             _fail(c, "horizons", self.horizons, "horizons in increasing order")
         for h in self.horizons:
@@ -337,6 +369,8 @@ class GridConfig:
     separable: ExperimentConfig = field(default_factory=lambda: ExperimentConfig(name="separable", models=(SEPARABLE,)))
 
     def __post_init__(self):
+        _instance("GridConfig", "main", self.main, ExperimentConfig)
+        _instance("GridConfig", "separable", self.separable, ExperimentConfig)
         if self.main.data != self.separable.data or self.main.seeds != self.separable.seeds:
             _fail("GridConfig", "separable", self.separable.name,
                   "an experiment on the same data and seeds as GridConfig.main")
@@ -362,6 +396,31 @@ def to_dict(cfg) -> dict:
     return d
 
 
+def from_dict(d: dict):
+    """The config :func:`to_dict` wrote (lists back to tuples), validated on construction.
+
+    Raises:
+        ValueError: not a config this version knows, naming the type or field.
+    """
+    if not isinstance(d, dict) or d.get("__type__") not in _TYPES:
+        raise ValueError(f"not a stored config: __type__={d.get('__type__') if isinstance(d, dict) else d!r}; "
+                         f"allowed one of {sorted(_TYPES)}")
+    cls = _TYPES[d["__type__"]]
+    names = {f.name for f in dataclasses.fields(cls)}
+    extra = set(d) - names - {"__type__"}
+    if extra:
+        raise ValueError(f"{cls.__name__}: unknown field(s) {sorted(extra)}")
+
+    def value(v):
+        if isinstance(v, dict):
+            return from_dict(v)
+        if isinstance(v, list):
+            return tuple(value(x) for x in v)
+        return v
+
+    return cls(**{k: value(v) for k, v in d.items() if k != "__type__"})
+
+
 @dataclass(frozen=True, kw_only=True)
 class SweepConfig:
     """The sample-efficiency sweep (paper §4.6): the main experiment at smaller training budgets.
@@ -376,6 +435,8 @@ class SweepConfig:
     budgets: tuple[int, ...] = (8, 16, 32, 64)
 
     def __post_init__(self):
+        _instance("SweepConfig", "experiment", self.experiment, ExperimentConfig)
+        _tuple("SweepConfig", "budgets", self.budgets, "integers")
         n_train = self.experiment.data.split_counts[0]
         if (not self.budgets or list(self.budgets) != sorted(set(self.budgets))
                 or any(isinstance(b, bool) or not isinstance(b, int) or not 1 <= b <= n_train for b in self.budgets)):
@@ -388,3 +449,6 @@ def sample_efficiency() -> SweepConfig:
     if profile() == "quick":
         return SweepConfig(experiment=pendulum(), budgets=(4, 8))
     return SweepConfig()
+
+
+_TYPES = {c.__name__: c for c in (DataConfig, ModelConfig, TrainConfig, ExperimentConfig, GridConfig, SweepConfig)}

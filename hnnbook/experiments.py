@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 
 from hnnbook import config as C
 from hnnbook import host, integrators, metrics, models, store, training
@@ -49,7 +50,7 @@ class Job:
         return training.model_path(self.data, self.model, self.train, key, root), key
 
     def done(self, root: Path | None = None) -> bool:
-        return store.lookup(*self.location(root)) is not None
+        return store.problem(*self.location(root)) is None
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,15 +76,51 @@ def result_location(what: str, cfg_json: str, model_keys: list[str], root: Path 
     return (root or store.root()) / "results" / f"{what}-{key[:12]}.npz", key
 
 
-def _cached(what: str, cfg_json: str, model_keys: list[str], compute, root: Path | None):
-    path, key = result_location(what, cfg_json, model_keys, root)
-    if store.lookup(path, key) is not None:
+def check_result(path: Path, meta: dict) -> dict:
+    """Check an evaluated result's sidecar as a whole and load its arrays.
+
+    Checked: ``key``, ``sha256``, ``what``, ``config`` (an object) and ``models`` (a list of keys)
+    present with their types; the key recomputed from the stored config and model keys; the
+    checksum; the arrays load without pickles.
+
+    Raises:
+        store.StoreError: naming the file and the first thing that is wrong.
+    """
+    for name, kind in (("key", str), ("sha256", str), ("what", str), ("config", dict), ("models", list)):
+        if not isinstance(meta.get(name), kind):
+            raise store.StoreError(f"{path}: sidecar lacks {name!r} or it is not a {kind.__name__}")
+    cfg_json = json.dumps(meta["config"], sort_keys=True, separators=(",", ":"))
+    if result_location(meta["what"], cfg_json, meta["models"], path.parent.parent)[1] != meta["key"]:
+        raise store.StoreError(f"{path}: sidecar key is not the key of its own config and models")
+    if meta["sha256"] != store.sha256_file(path):
+        raise store.StoreError(f"{path}: checksum differs from its sidecar")
+    try:
         return store.read_arrays(path)
-    arrays = compute()
-    store.write_arrays(path, arrays)
-    store.write_json(store.sidecar_path(path), {"key": key, "sha256": store.sha256_file(path), "what": what,
-                                                "config": json.loads(cfg_json), "models": model_keys,
-                                                "platform": host.describe()})
+    except Exception as e:  # any failure to load is a bad artifact, reported by file
+        raise store.StoreError(f"{path}: arrays do not load safely ({type(e).__name__}: {e})") from None
+
+
+def _cached(what: str, cfg_json: str, model_keys: list[str], compute, root: Path | None):
+    """A stored result if current and intact, else ``compute()`` (on one torch and one BLAS thread,
+    so the arrays do not depend on the machine's core count) written under the result's lock."""
+    import warnings
+
+    path, key = result_location(what, cfg_json, model_keys, root)
+    if store.problem(path, key) is None:
+        return check_result(path, store.read_json(store.sidecar_path(path)))
+    store.probe_writable(path.parent)
+    with store.locked(path):
+        why = store.problem(path, key)
+        if why is None:
+            return check_result(path, store.read_json(store.sidecar_path(path)))
+        if why not in ("missing", "key is not current"):
+            warnings.warn(f"{path}: {why}; evaluating it again", stacklevel=3)
+        with training.torch_threads(1), threadpool_limits(1, user_api="blas"):
+            arrays = compute()
+        store.write_arrays(path, arrays)
+        store.write_json(store.sidecar_path(path), {"key": key, "sha256": store.sha256_file(path), "what": what,
+                                                    "config": json.loads(cfg_json), "models": model_keys,
+                                                    "platform": host.describe()})
     return arrays
 
 

@@ -15,15 +15,26 @@ Contract:
 - Loads never unpickle: weights with ``torch.load(weights_only=True)``, arrays with
   ``np.load(allow_pickle=False)``, metadata as JSON.
 
-The committed store is ``data/`` at the repository root; ``HNNBOOK_STORE`` points elsewhere.
+The committed store is ``data/`` at the repository root, used by the ``full`` profile;
+``HNNBOOK_STORE`` points elsewhere (a relative path is taken from the repository root, so a
+notebook kernel, which runs in ``chapters/``, means the same folder as the shell). Any other
+profile writes its own store, ``_store/<profile>/``, and may never use ``data/``.
+
+The store owns only files named like its artifacts (:func:`owned`): ``--prune`` removes nothing
+else. Each write of an artifact holds a per-artifact lock (:func:`locked`), so concurrent runs
+never compute the same artifact twice, and a temporary file whose lock is free is a leftover of a
+killed writer, which the next run removes (:func:`leftovers`).
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import io
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -38,10 +49,122 @@ NUMERICS = 1
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
+REPO = PACKAGE_DIR.parent
+COMMITTED = REPO / "data"
+
+
+class StoreError(RuntimeError):
+    """A store that cannot be used, or an artifact that is not what its sidecar says; the message
+    names the file and the reason."""
+
+
 def root() -> Path:
-    """The store folder: ``$HNNBOOK_STORE`` or ``<repo>/data``."""
+    """The store folder: ``$HNNBOOK_STORE`` (relative: from the repository root), else ``data/``
+    under the ``full`` profile and ``_store/<profile>/`` under any other.
+
+    Raises:
+        ValueError: a non-full profile pointed at the committed store.
+    """
+    from hnnbook.config import profile
+
+    prof = profile()
     env = os.environ.get("HNNBOOK_STORE")
-    return Path(env) if env else PACKAGE_DIR.parent / "data"
+    if env:
+        path = Path(env).expanduser()
+        path = path if path.is_absolute() else REPO / path
+    else:
+        path = COMMITTED if prof == "full" else REPO / "_store" / prof
+    if prof != "full" and path.resolve() == COMMITTED.resolve():
+        raise ValueError(f"HNNBOOK_STORE={env!r} is invalid under HNNBOOK_PROFILE={prof!r}: the committed store "
+                         f"data/ holds the full protocol only; allowed any other folder (default _store/{prof})")
+    return path
+
+
+#: The names the store gives its files, relative to its root (anything else is not the store's).
+_MODEL = re.compile(r"models/[a-z_]+/[a-z_]+-seed\d+-n\d+-[0-9a-f]{12}\.(pt|json)")
+_RESULT = re.compile(r"results/[a-z_]+-[0-9a-f]{12}\.(npz|json)")
+_TEMP = re.compile(r"(models/[a-z_]+|results)/\.(?P<target>[^/]+)\.[^./]+\.tmp")
+_LOCK = re.compile(r"(models/[a-z_]+|results)/\.[^/]+\.lock")
+
+
+def owned(path: Path, base: Path | None = None) -> str | None:
+    """What the store's name for ``path`` says it is (``"artifact"``, ``"temporary"``,
+    ``"lock"``), or None for a file that is not the store's."""
+    try:
+        rel = Path(path).relative_to(base or root()).as_posix()
+    except ValueError:
+        return None
+    for kind, pattern in (("artifact", _MODEL), ("artifact", _RESULT), ("temporary", _TEMP), ("lock", _LOCK)):
+        if pattern.fullmatch(rel):
+            return kind
+    return None
+
+
+def _lock_path(path: Path) -> Path:
+    path = Path(path)
+    return path.with_name(f".{path.name}.lock")
+
+
+@contextlib.contextmanager
+def locked(path: Path):
+    """Hold the lock of the artifact at ``path`` (blocking) for the duration."""
+    lock = _lock_path(path)
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def _lock_free(target: Path) -> bool:
+    lock = _lock_path(target)
+    if not lock.exists():
+        return True
+    with open(lock, "a") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False
+        fcntl.flock(f, fcntl.LOCK_UN)
+        return True
+
+
+def leftovers(base: Path | None = None) -> list[Path]:
+    """Temporary files of killed writers: the store's temp names whose artifact nobody is writing."""
+    base = base or root()
+    out = []
+    for p in sorted(base.glob("*/**/.*.tmp")) + sorted(base.glob("results/.*.tmp")):
+        m = _TEMP.fullmatch(p.relative_to(base).as_posix())
+        if m and p not in out and _lock_free(p.with_name(m.group("target"))):
+            out.append(p)
+    return out
+
+
+def clean_leftovers(base: Path | None = None) -> list[Path]:
+    """Remove :func:`leftovers`; returns what was removed."""
+    gone = leftovers(base)
+    for p in gone:
+        p.unlink(missing_ok=True)
+    return gone
+
+
+def probe_writable(base: Path | None = None) -> Path:
+    """Check that the store can be written (before any work starts).
+
+    Raises:
+        StoreError: naming the folder and why (read-only, not a folder, no space).
+    """
+    base = base or root()
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=base, prefix=".probe.", suffix=".tmp")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as e:
+        raise StoreError(f"{base}: the store is not writable ({e.strerror or e})") from None
+    return base
 
 
 def make_key(what: str, config_json: str) -> str:
@@ -57,16 +180,28 @@ def sha256_file(path: Path) -> str:
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temp file + fsync + rename)."""
+    """Write ``data`` to ``path`` atomically (temp file + fsync + rename).
+
+    Raises:
+        StoreError: the write failed (full disk, read-only folder), naming the file; the previous
+            content of ``path``, if any, is left intact.
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as e:
+        raise StoreError(f"{path}: cannot write ({e.strerror or e})") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
+    except OSError as e:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise StoreError(f"{path}: cannot write ({e.strerror or e}); the previous file, if any, is intact") from None
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -77,8 +212,19 @@ def write_json(path: Path, obj) -> None:
     atomic_write_bytes(path, (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode())
 
 
-def read_json(path: Path):
-    return json.loads(Path(path).read_text())
+def read_json(path: Path) -> dict:
+    """A sidecar: a JSON object.
+
+    Raises:
+        StoreError: unreadable, empty, truncated or not an object, naming the file.
+    """
+    try:
+        obj = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise StoreError(f"{path}: sidecar is not readable JSON ({e})") from None
+    if not isinstance(obj, dict):
+        raise StoreError(f"{path}: sidecar is not a JSON object (got {type(obj).__name__})")
+    return obj
 
 
 def write_state_dict(path: Path, state: dict) -> None:
@@ -107,11 +253,23 @@ def sidecar_path(path: Path) -> Path:
 
 
 def lookup(path: Path, key: str) -> dict | None:
-    """The sidecar of ``path`` if it exists with this key and an intact payload, else None."""
+    """The sidecar of ``path`` if it exists with this key and an intact payload, else None
+    (:func:`problem` says why)."""
+    return None if problem(path, key) else read_json(sidecar_path(path))
+
+
+def problem(path: Path, key: str) -> str | None:
+    """Why the artifact at ``path`` cannot be served for ``key`` (None: it can): missing, an
+    unreadable sidecar, another key, or a payload whose checksum differs."""
     side = sidecar_path(path)
-    if not (Path(path).exists() and side.exists()):
-        return None
-    meta = read_json(side)
-    if meta.get("key") != key or meta.get("sha256") != sha256_file(path):
-        return None
-    return meta
+    if not Path(path).exists() or not side.exists():
+        return "missing"
+    try:
+        meta = read_json(side)
+    except StoreError as e:
+        return str(e).split(": ", 1)[1]
+    if meta.get("key") != key:
+        return "key is not current"
+    if meta.get("sha256") != sha256_file(path):
+        return "checksum differs from its sidecar"
+    return None

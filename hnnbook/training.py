@@ -256,32 +256,135 @@ def model_path(data_cfg, model_cfg, train_cfg, key: str, root: Path | None = Non
     return (root or store.root()) / "models" / data_cfg.system / name
 
 
-def load(path: Path) -> TrainedModel:
-    """A stored model from its weights file and sidecar (safe load: ``weights_only``)."""
-    meta = store.read_json(store.sidecar_path(path))
-    model = _from_meta(meta)
-    model.load_state_dict(store.read_state_dict(path))
+#: Sidecar fields of a stored model and their JSON types.
+SIDECAR_FIELDS = {"system": str, "dim": int, "kind": str, "widths": (list, dict), "activation": str, "seed": int,
+                  "n_parameters": int, "best_epoch": int, "best_val": float, "history": dict, "config": dict,
+                  "key": str, "weights": str, "sha256": str}
+
+
+def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
+    """Check a stored model's sidecar as a whole and load its weights into the model it names.
+
+    Checked: every field of :data:`SIDECAR_FIELDS` present with its type; the config rebuilds and
+    its key is the sidecar's; kind, seed, dim, widths and history agree with the config and with
+    each other; the payload's checksum; the weights load (``weights_only``) into the rebuilt model.
+
+    Returns:
+        The model (eval mode) and the history ``(epochs, 2)``.
+
+    Raises:
+        store.StoreError: naming the file and the first thing that is wrong.
+    """
+    def bad(reason: str):
+        raise store.StoreError(f"{path}: {reason}")
+
+    for name, kind in SIDECAR_FIELDS.items():
+        if name not in meta:
+            bad(f"sidecar lacks {name!r}")
+        if not isinstance(meta[name], kind) or isinstance(meta[name], bool):
+            want = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
+            bad(f"sidecar field {name!r} is a {type(meta[name]).__name__}, not a {want}")
+    try:
+        cfg = {k: C.from_dict(meta["config"].get(k)) for k in ("data", "model", "train")}
+    except (ValueError, TypeError, AttributeError) as e:
+        bad(f"sidecar config does not rebuild ({e})")
+    if model_key(cfg["data"], cfg["model"], cfg["train"]) != meta["key"]:
+        bad("sidecar key is not the key of its own config")
+    hist = meta["history"]
+    if not (isinstance(hist.get("train"), list) and isinstance(hist.get("val"), list)
+            and len(hist["train"]) == len(hist["val"]) == cfg["train"].epochs):
+        bad(f"sidecar history is not {cfg['train'].epochs} epochs of train and validation losses")
+    history = np.array([hist["train"], hist["val"]], dtype=float).T
+    checks = {"system": cfg["data"].system, "kind": cfg["model"].kind, "seed": cfg["train"].seed,
+              "dim": _dim(cfg["data"].system), "weights": Path(path).name}
+    for name, want in checks.items():
+        if meta[name] != want:
+            bad(f"sidecar {name}={meta[name]!r} contradicts its config ({want!r})")
+    if not 1 <= meta["best_epoch"] <= len(history) or meta["best_val"] != history[meta["best_epoch"] - 1, 1]:
+        bad("sidecar best_epoch/best_val do not match its history")
+    if meta["sha256"] != store.sha256_file(path):
+        bad("checksum differs from its sidecar")
+    model = models.build(cfg["model"], meta["dim"])
+    if meta["widths"] != model.widths() or meta["n_parameters"] != models.count_parameters(model):
+        bad("sidecar widths/n_parameters do not match the model its config builds")
+    try:
+        model.load_state_dict(store.read_state_dict(path))
+    except Exception as e:  # any failure to load is a bad artifact, reported by file
+        bad(f"weights do not load into the model ({type(e).__name__}: {str(e).splitlines()[0]})")
     model.eval()
-    history = np.stack([meta["history"]["train"], meta["history"]["val"]], axis=1)
+    return model, history
+
+
+def _dim(system: str) -> int:
+    from hnnbook import systems
+
+    return systems.get(system).dim
+
+
+def load(path: Path) -> TrainedModel:
+    """A stored model from its weights file and sidecar, both checked (:func:`check_sidecar`).
+
+    Raises:
+        store.StoreError: the artifact is missing or not what its sidecar says, naming the file.
+    """
+    side = store.sidecar_path(path)
+    if not Path(path).exists() or not side.exists():
+        raise store.StoreError(f"{path}: missing (weights or sidecar)")
+    meta = store.read_json(side)
+    model, history = check_sidecar(path, meta)
     return TrainedModel(model=model, history=history, best_epoch=meta["best_epoch"], meta=meta)
 
 
-def _from_meta(meta: dict) -> torch.nn.Module:
-    mc = meta["config"]["model"]
-    cfg = C.ModelConfig(kind=mc["kind"], hidden=tuple(mc["hidden"]), activation=mc["activation"])
-    return models.build(cfg, meta["dim"])
+def epoch_bar(label: str, epochs: int):
+    """A progress callback for :func:`train` drawing a ``tqdm.auto`` bar (a widget in a notebook,
+    text on a terminal) of epochs done, with the losses; call ``.close()`` when done."""
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=epochs, desc=f"training {label}", unit="epoch", leave=False)
+
+    def progress(epoch, total, train_loss, val_loss):
+        bar.update(epoch - bar.n)
+        bar.set_postfix_str(f"train {train_loss:.2e} val {val_loss:.2e}", refresh=False)
+
+    progress.close = bar.close
+    return progress
 
 
 def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *,
                  root: Path | None = None, progress=None) -> TrainedModel:
-    """:func:`train` through the store: a hit loads, a miss trains and writes atomically."""
+    """:func:`train` through the store: a hit loads, a miss trains and writes atomically.
+
+    A miss holds the artifact's lock (a concurrent run waits, then loads what this one wrote). An
+    artifact that exists but is bad is reported (a warning naming the file and the reason) before
+    it is retrained. ``progress``: a :func:`train` callback; None draws an :func:`epoch_bar`;
+    False shows nothing.
+
+    Raises:
+        store.StoreError: the store is not writable (checked before training), naming the folder.
+    """
+    import warnings
+
     key = model_key(data_cfg, model_cfg, train_cfg)
     path = model_path(data_cfg, model_cfg, train_cfg, key, root)
-    if store.lookup(path, key) is not None:
+    if store.problem(path, key) is None:
         return load(path)
-    result = train(generate(data_cfg), model_cfg, train_cfg, progress=progress)
-    store.write_state_dict(path, result.model.state_dict())
-    meta = dict(result.meta, key=key, weights=path.name, sha256=store.sha256_file(path),
-                config={"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg), "train": C.to_dict(train_cfg)})
-    store.write_json(store.sidecar_path(path), meta)
+    store.probe_writable(path.parent)
+    with store.locked(path):
+        why = store.problem(path, key)
+        if why is None:  # another run wrote it while this one waited
+            return load(path)
+        if why != "missing" and why != "key is not current":
+            warnings.warn(f"{path}: {why}; retraining it", stacklevel=2)
+        label = f"{data_cfg.system}/{model_cfg.kind}/seed{train_cfg.seed}"
+        bar = epoch_bar(label, train_cfg.epochs) if progress is None else None
+        try:
+            result = train(generate(data_cfg), model_cfg, train_cfg, progress=bar or (progress or None))
+        finally:
+            if bar is not None:
+                bar.close()
+        store.write_state_dict(path, result.model.state_dict())
+        meta = dict(result.meta, key=key, weights=path.name, sha256=store.sha256_file(path),
+                    config={"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg),
+                            "train": C.to_dict(train_cfg)})
+        store.write_json(store.sidecar_path(path), meta)
     return TrainedModel(model=result.model, history=result.history, best_epoch=result.best_epoch, meta=meta)

@@ -97,8 +97,10 @@ def test_verify_names_each_bad_file_and_the_fix(tmp_path, monkeypatch, capsys):
     stale.write_bytes(b"x")
     problems = cli.verify(tmp_path)
     text = "\n".join(problems)
-    assert f"{pts[0]}: checksum differs" in text and f"{pts[1]}: missing" in text and str(stale) in text
-    assert "python -m hnnbook reproduce pendulum" in text and "--prune" in text
+    assert f"{pts[0]}: checksum differs" in text and f"{pts[1]}: missing" in text and str(stale) not in text
+    assert "python -m hnnbook reproduce pendulum" in text
+    notes = "\n".join(cli.notes(tmp_path))  # an artifact of another config is a note with the fix, not a problem
+    assert str(stale) in notes and "--prune" in notes
     assert cli.main(["verify"]) == 1
     assert "problem(s)" in capsys.readouterr().err
 
@@ -128,10 +130,12 @@ def test_killed_reproduce_resumes_to_the_same_artifacts(tmp_path, monkeypatch):
     proc.wait()
     done = list(models_dir.rglob("*.pt"))
     assert 1 <= len(done) < 4, "the kill did not land mid-run"
-    assert not [p for p in models_dir.rglob("*") if p.is_file() and p.suffix not in (".pt", ".json")]
+    # besides artifacts only the store's lock files, and a temporary file if the kill hit a write
+    assert not [p for p in models_dir.rglob("*") if p.is_file() and p.suffix not in (".pt", ".json", ".lock", ".tmp")]
     problems = _pendulum_problems(tmp_path / "killed")
     assert problems and all("missing" in p for p in problems), problems  # nothing corrupt, only not yet made
     subprocess.run(cmd, env=env, check=True, capture_output=True)
+    assert not list(models_dir.rglob("*.tmp")), "the rerun removes leftovers of the killed writer"
     env_clean = dict(env, HNNBOOK_STORE=str(tmp_path / "clean"))
     subprocess.run(cmd, env=env_clean, check=True, capture_output=True)
     killed, clean = _weights(tmp_path / "killed"), _weights(tmp_path / "clean")
@@ -178,3 +182,115 @@ def test_notebook_kernels_import_this_checkout(tmp_path):
     cells = jupytext.read(tmp_path / "chapters" / "probe.ipynb").cells
     out = next(c for c in cells if c.cell_type == "code").outputs[0]["text"].strip()
     assert Path(out).resolve() == Path(hnnbook.__file__).resolve()
+
+
+# --- issue 13: one line and an exit code for every expected failure ----------------------------
+
+def _cli(args, **env):
+    import os
+    import subprocess
+    import sys
+
+    e = dict(os.environ, **env)
+    return subprocess.run([sys.executable, "-m", "hnnbook", *args], env=e, capture_output=True, text=True, timeout=300)
+
+
+def test_expected_errors_are_one_line_with_their_exit_code(tmp_path, monkeypatch, capsys):
+    """Defect 8: a bad profile exits 2 in one line; a diverged training 4; Ctrl-C 130, saying that
+    finished models are kept; a store error 3. None prints a traceback."""
+    from hnnbook.training import TrainingDiverged
+
+    out = _cli(["verify"], HNNBOOK_PROFILE="bogus")
+    assert out.returncode == 2 and out.stderr.count("\n") == 1 and "HNNBOOK_PROFILE='bogus'" in out.stderr
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
+    for exc, code, text in ((TrainingDiverged("non-finite training loss nan for system=pendulum"), 4, "diverged"),
+                            (KeyboardInterrupt(), 130, "finished so far is kept"),
+                            (cli.store.StoreError(f"{tmp_path}: the store is not writable"), 3, str(tmp_path))):
+        def boom(*a, exc=exc, **k):
+            raise exc
+        monkeypatch.setattr(cli, "reproduce", boom)
+        assert cli.main(["reproduce", "pendulum"]) == code
+        err = capsys.readouterr().err
+        assert text in err and "Traceback" not in err and err.count("\n") == 1
+
+
+def test_an_artifact_from_a_worker_is_checked_against_what_was_asked(tmp_path, monkeypatch):
+    """Defect 2: a worker's sidecar with another key, or weights that do not match it, stop the run
+    with one line naming the worker."""
+    import hashlib
+    import json
+
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
+    job = cli.pending_jobs(["pendulum"])[0]
+    path, key = job.location()
+    weights = b"weights"
+    good = {"key": key, "weights": path.name, "sha256": hashlib.sha256(weights).hexdigest()}
+    cli.check_remote(job, weights, json.dumps(good).encode(), "tcp://w1:1")
+    for meta, text in ((dict(good, key="f" * 64), "under key ffffffffffff"),
+                       (dict(good, sha256="0" * 64), "do not match their sidecar")):
+        with pytest.raises(cli.store.StoreError, match=f"worker tcp://w2:2 .*{text}"):
+            cli.check_remote(job, weights, json.dumps(meta).encode(), "tcp://w2:2")
+    with pytest.raises(cli.store.StoreError, match="unreadable sidecar"):
+        cli.check_remote(job, weights, b"{trunc", "tcp://w3:3")
+
+
+def test_a_scheduler_that_cannot_serve_is_one_line_and_exit_2(tmp_path):
+    """Defect 3: no workers within the wait, a closed port and a listener that is not Dask each exit 2
+    with one line, within a bounded time."""
+    import socket
+    import threading
+
+    from distributed import LocalCluster
+
+    env = dict(HNNBOOK_PROFILE="quick", HNNBOOK_STORE=str(tmp_path), HNNBOOK_DASK_WAIT="3")
+    with LocalCluster(n_workers=0, protocol="tcp://", dashboard_address=None) as cluster:
+        out = _cli(["reproduce", "pendulum", "--scheduler", cluster.scheduler_address], **env)
+    assert out.returncode == 2 and "no workers" in out.stderr and "Traceback" not in out.stderr, out.stderr[-500:]
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()  # nothing listens there now
+    out = _cli(["reproduce", "pendulum", "--scheduler", f"tcp://127.0.0.1:{port}"], **env)
+    assert out.returncode == 2 and "no Dask scheduler answered" in out.stderr and "Traceback" not in out.stderr
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen()
+
+    def junk():
+        while True:
+            try:
+                conn, _ = srv.accept()
+            except OSError:
+                return
+            conn.sendall(b"\xff" * 64)
+            conn.close()
+    threading.Thread(target=junk, daemon=True).start()
+    out = _cli(["reproduce", "pendulum", "--scheduler", f"tcp://127.0.0.1:{srv.getsockname()[1]}"], **env)
+    srv.close()
+    assert out.returncode == 2 and "Traceback" not in out.stderr and out.stderr.strip().count("\n") == 0, out.stderr[-800:]
+
+
+def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
+    """The issue's done-when: `HNNBOOK_PROFILE=quick python -m hnnbook reproduce pendulum --prune`
+    without HNNBOOK_STORE touches no file under data/ (it writes _store/quick)."""
+    import subprocess
+
+    clone = tmp_path / "c"
+    subprocess.run(["git", "clone", "-q", str(cli.store.REPO), str(clone)], check=True)
+    before = sorted(p.relative_to(clone) for p in (clone / "data").rglob("*") if p.is_file())
+    import os
+    env = {k: v for k, v in os.environ.items() if k not in ("HNNBOOK_STORE", "PYTHONPATH")}
+    env.update(HNNBOOK_PROFILE="quick", PYTHONPATH=str(clone))
+    out = subprocess.run([sys_executable(), "-m", "hnnbook", "reproduce", "pendulum", "--jobs", "1", "--prune"],
+                         cwd=clone, env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-1000:]
+    after = sorted(p.relative_to(clone) for p in (clone / "data").rglob("*") if p.is_file())
+    assert after == before and (clone / "_store" / "quick" / "results").is_dir()
+
+
+def sys_executable():
+    import sys
+    return sys.executable

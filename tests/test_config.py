@@ -47,12 +47,33 @@ BAD = [
     (C.ExperimentConfig, "horizons", (5.0, 2.0), "ExperimentConfig.horizons"),
     (C.ExperimentConfig, "horizons", (2.005,), "ExperimentConfig.horizons"),
     (C.ExperimentConfig, "name", "a b", "ExperimentConfig.name"),
+    # issue 13, item 12: the gaps a careful user found
+    (C.DataConfig, "split", (0.7, 0.15, float("nan")), "DataConfig.split"),
+    (C.DataConfig, "split", (0.7, float("inf"), 0.15), "DataConfig.split"),
+    (C.DataConfig, "split", [0.7, 0.15, 0.15], "DataConfig.split"),
+    (C.DataConfig, "seed", 2 ** 64, "DataConfig.seed"),
+    (C.DataConfig, "dt", 0.03, "DataConfig.dt"),
+    (C.TrainConfig, "seed", 2 ** 64, "TrainConfig.seed"),
+    (C.ExperimentConfig, "horizons", (2.0, float("nan")), "ExperimentConfig.horizons"),
+    (C.ExperimentConfig, "horizons", (2.0, float("inf")), "ExperimentConfig.horizons"),
+    (C.ExperimentConfig, "horizons", [2.0, 5.0], "ExperimentConfig.horizons"),
+    (C.ExperimentConfig, "seeds", [42, 43], "ExperimentConfig.seeds"),
+    (C.ExperimentConfig, "seeds", (2 ** 64,), "ExperimentConfig.seeds"),
+    (C.ExperimentConfig, "models", [C.ModelConfig(kind="mlp")], "ExperimentConfig.models"),
+    (C.ExperimentConfig, "models", ("mlp",), "ExperimentConfig.models"),
+    (C.ExperimentConfig, "data", "pendulum", "ExperimentConfig.data"),
+    (C.ExperimentConfig, "train", {"epochs": 3}, "ExperimentConfig.train"),
+    (C.SweepConfig, "budgets", [8, 16], "SweepConfig.budgets"),
+    (C.SweepConfig, "experiment", "pendulum", "SweepConfig.experiment"),
+    (C.GridConfig, "main", None, "GridConfig.main"),
 ]
 
 KEPLER_BAD = [
     ("r_min", 0.0, "DataConfig.r_min"), ("r_min", -1.0, "DataConfig.r_min"),
     ("r_max", 0.5, "DataConfig.r_max"), ("speed_perturbation", 0.5, "DataConfig.speed_perturbation"),
     ("speed_perturbation", -0.1, "DataConfig.speed_perturbation"),
+    ("r_max", float("inf"), "DataConfig.r_max"), ("r_min", float("inf"), "DataConfig.r_min"),
+    ("r_min", float("nan"), "DataConfig.r_min"),
 ]
 
 
