@@ -113,12 +113,12 @@ def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
     except (json.JSONDecodeError, UnicodeDecodeError):
         meta = None
     if not isinstance(meta, dict):
-        raise store.StoreError(f"worker {where} returned an unreadable sidecar for {job.label}")
+        raise store.StoreError(path, f"worker {where} returned an unreadable sidecar for {job.label}")
     if meta.get("key") != key:
-        raise store.StoreError(f"worker {where} returned {job.label} under key {str(meta.get('key'))[:12]}, expected "
+        raise store.StoreError(path, f"worker {where} returned {job.label} under key {str(meta.get('key'))[:12]}, expected "
                                f"{key[:12]}: it runs other code or settings (install this checkout there)")
     if meta.get("weights") != path.name or meta.get("sha256") != hashlib.sha256(weights).hexdigest():
-        raise store.StoreError(f"worker {where} returned weights for {job.label} that do not match their sidecar")
+        raise store.StoreError(path, f"worker {where} returned weights for {job.label} that do not match their sidecar")
 
 
 def pending_jobs(names: list[str], device: str = "cpu") -> list:
@@ -213,14 +213,8 @@ def orphans(root: Path | None = None) -> list[Path]:
     if not root.exists():
         return []
     wanted = {q for *_, p, _ in experiments.expected_artifacts(root=root) for q in (p, store.sidecar_path(p))}
-    leftover = set(store.leftovers(root))
-    out = []
-    for p in sorted(root.rglob("*")):
-        kind = store.owned(p, root) if p.is_file() else None
-        if (kind == "artifact" and p not in wanted) or p in leftover or (
-                kind == "lock" and store._lock_free(p.with_name(p.name[1:-len(".lock")]))):
-            out.append(p)
-    return out
+    stale = [p for p in root.rglob("*") if p.is_file() and store.owned(p, root) == "artifact" and p not in wanted]
+    return sorted(stale + store.leftovers(root, locks=True))
 
 
 def verify(root: Path | None = None) -> list[str]:
@@ -242,7 +236,7 @@ def verify(root: Path | None = None) -> list[str]:
                 else:
                     experiments.check_result(path, meta)
             except store.StoreError as e:
-                why = str(e).split(": ", 1)[1]
+                why = e.reason
         if why is not None:
             problems.append(f"{path}: {why} ({label}); regenerate with `{fix}`")
     return problems

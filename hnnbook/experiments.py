@@ -88,40 +88,35 @@ def check_result(path: Path, meta: dict) -> dict:
     """
     for name, kind in (("key", str), ("sha256", str), ("what", str), ("config", dict), ("models", list)):
         if not isinstance(meta.get(name), kind):
-            raise store.StoreError(f"{path}: sidecar lacks {name!r} or it is not a {kind.__name__}")
+            raise store.StoreError(path, f"sidecar lacks {name!r} or it is not a {kind.__name__}")
     cfg_json = json.dumps(meta["config"], sort_keys=True, separators=(",", ":"))
     if result_location(meta["what"], cfg_json, meta["models"], path.parent.parent)[1] != meta["key"]:
-        raise store.StoreError(f"{path}: sidecar key is not the key of its own config and models")
+        raise store.StoreError(path, "sidecar key is not the key of its own config and models")
     if meta["sha256"] != store.sha256_file(path):
-        raise store.StoreError(f"{path}: checksum differs from its sidecar")
+        raise store.StoreError(path, "checksum differs from its sidecar")
     try:
         return store.read_arrays(path)
     except Exception as e:  # any failure to load is a bad artifact, reported by file
-        raise store.StoreError(f"{path}: arrays do not load safely ({type(e).__name__}: {e})") from None
+        raise store.StoreError(path, f"arrays do not load safely ({type(e).__name__}: {e})") from None
 
 
 def _cached(what: str, cfg_json: str, model_keys: list[str], compute, root: Path | None):
-    """A stored result if current and intact, else ``compute()`` (on one torch and one BLAS thread,
-    so the arrays do not depend on the machine's core count) written under the result's lock."""
-    import warnings
-
+    """A stored result through the store (:func:`hnnbook.store.fetch`), else ``compute()`` on one
+    torch and one BLAS thread (so the arrays do not depend on the machine's core count), written
+    under the result's lock."""
     path, key = result_location(what, cfg_json, model_keys, root)
-    if store.problem(path, key) is None:
-        return check_result(path, store.read_json(store.sidecar_path(path)))
-    store.probe_writable(path.parent)
-    with store.locked(path):
-        why = store.problem(path, key)
-        if why is None:
-            return check_result(path, store.read_json(store.sidecar_path(path)))
-        if why not in ("missing", "key is not current"):
-            warnings.warn(f"{path}: {why}; evaluating it again", stacklevel=3)
+
+    def make() -> dict:
         with training.torch_threads(1), threadpool_limits(1, user_api="blas"):
             arrays = compute()
         store.write_arrays(path, arrays)
         store.write_json(store.sidecar_path(path), {"key": key, "sha256": store.sha256_file(path), "what": what,
                                                     "config": json.loads(cfg_json), "models": model_keys,
                                                     "platform": host.describe()})
-    return arrays
+        return arrays
+
+    return store.fetch(path, key, lambda: check_result(path, store.read_json(store.sidecar_path(path))), make,
+                       again="evaluating it again", stacklevel=3)
 
 
 def rollout(dynamics, x0: torch.Tensor, t_max: float, dt: float, method=integrators.RK4_METHOD) -> np.ndarray:

@@ -78,25 +78,18 @@ def pin() -> str | None:
     return mkl_branch()
 
 
-def _cpu_model() -> str:
+def _cpuinfo() -> dict:
+    """The first processor's fields in ``/proc/cpuinfo`` (empty where there is none)."""
     try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
+        text = Path("/proc/cpuinfo").read_text()
     except OSError:
-        pass
-    return _platform.processor() or "unknown"
+        return {}
+    pairs = (line.split(":", 1) for line in text.split("\n\n")[0].splitlines() if ":" in line)
+    return {k.strip(): v.strip() for k, v in pairs}
 
 
-def _cpu_flags() -> list[str]:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("flags"):
-                have = set(line.split(":", 1)[1].split())
-                return [f for f in ("sse4_2", "avx", "avx2", "fma", "avx512f", "avx512dq", "avx512vl") if f in have]
-    except OSError:
-        pass
-    return []
+#: The ISA flags recorded with a platform (for the reader; :data:`DECIDES_BITS` has what decides).
+_FLAGS = ("sse4_2", "avx", "avx2", "fma", "avx512f", "avx512dq", "avx512vl")
 
 
 def _openblas() -> list[str]:
@@ -119,10 +112,11 @@ def describe() -> dict:
     import torch
     from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
+    cpu = _cpuinfo()
     return {
         "machine": _platform.machine(),
-        "cpu": _cpu_model(),
-        "cpu_flags": _cpu_flags(),
+        "cpu": cpu.get("model name") or _platform.processor() or "unknown",
+        "cpu_flags": [f for f in _FLAGS if f in cpu.get("flags", "").split()],
         "numpy_simd": [f for f in __cpu_dispatch__ if __cpu_features__.get(f)],
         "openblas": _openblas(),
         "openblas_coretype_env": os.environ.get("OPENBLAS_CORETYPE"),

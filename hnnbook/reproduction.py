@@ -29,6 +29,7 @@ import numpy as np
 
 from hnnbook import config as C
 from hnnbook import host, store, training
+from hnnbook.experiments import experiment_jobs
 
 #: Epochs whose losses the round-off promise compares, and the relative tolerance. Measured on one
 #: AMD EPYC between OpenBLAS's SkylakeX and Haswell kernels and between NumPy's AVX-512 and AVX2
@@ -72,12 +73,6 @@ def prediction_band(values, coverage: float = BAND_COVERAGE) -> tuple[float, flo
     return float(10 ** (v.mean() - half)), float(10 ** (v.mean() + half))
 
 
-def _jobs(cfg: C.ExperimentConfig):
-    from hnnbook.experiments import experiment_jobs
-
-    return experiment_jobs(cfg)
-
-
 def _retrain(job) -> tuple[dict, list, float]:
     """Retrain one job in a fresh process (the same path as ``reproduce``)."""
     data = training.generate(job.data)
@@ -106,7 +101,7 @@ def _committed(job, root):
 def retrain_check(root=None, n_jobs: int = 2) -> list[ModelCheck]:
     """Retrain the committed seed-42 pendulum models and check them (see module docstring)."""
     cfg = C.ExperimentConfig()  # the paper's protocol, whatever the profile
-    jobs = _jobs(cfg)
+    jobs = experiment_jobs(cfg)
     committed = {j: _committed(j, root) for j in jobs}
     targets = [j for j in jobs if j.train.seed == 42]
     with cf.ProcessPoolExecutor(min(n_jobs, len(targets)), mp_context=mp.get_context("spawn")) as pool:

@@ -54,8 +54,16 @@ COMMITTED = REPO / "data"
 
 
 class StoreError(RuntimeError):
-    """A store that cannot be used, or an artifact that is not what its sidecar says; the message
-    names the file and the reason."""
+    """A store that cannot be used, or an artifact that is not what its sidecar says.
+
+    Attributes:
+        path: the file or folder concerned; reason: what is wrong with it. The message is
+            ``"<path>: <reason>"``.
+    """
+
+    def __init__(self, path, reason: str):
+        super().__init__(f"{path}: {reason}")
+        self.path, self.reason = Path(path), reason
 
 
 def root() -> Path:
@@ -84,7 +92,7 @@ def root() -> Path:
 _MODEL = re.compile(r"models/[a-z_]+/[a-z_]+-seed\d+-n\d+-[0-9a-f]{12}\.(pt|json)")
 _RESULT = re.compile(r"results/[a-z_]+-[0-9a-f]{12}\.(npz|json)")
 _TEMP = re.compile(r"(models/[a-z_]+|results)/\.(?P<target>[^/]+)\.[^./]+\.tmp")
-_LOCK = re.compile(r"(models/[a-z_]+|results)/\.[^/]+\.lock")
+_LOCK = re.compile(r"(models/[a-z_]+|results)/\.(?P<target>[^/]+)\.lock")
 
 
 def owned(path: Path, base: Path | None = None) -> str | None:
@@ -131,13 +139,15 @@ def _lock_free(target: Path) -> bool:
         return True
 
 
-def leftovers(base: Path | None = None) -> list[Path]:
-    """Temporary files of killed writers: the store's temp names whose artifact nobody is writing."""
+def leftovers(base: Path | None = None, *, locks: bool = False) -> list[Path]:
+    """Temporary files of killed writers: the store's temp names whose artifact nobody is writing;
+    with ``locks``, also the lock files nobody holds (removed only by an explicit ``--prune``:
+    a run that deleted a lock file could race a run about to take it)."""
     base = base or root()
     out = []
-    for p in sorted(base.glob("*/**/.*.tmp")) + sorted(base.glob("results/.*.tmp")):
-        m = _TEMP.fullmatch(p.relative_to(base).as_posix())
-        if m and p not in out and _lock_free(p.with_name(m.group("target"))):
+    for p in sorted(base.glob("**/.*.tmp")) + (sorted(base.glob("**/.*.lock")) if locks else []):
+        m = (_TEMP if p.suffix == ".tmp" else _LOCK).fullmatch(p.relative_to(base).as_posix())
+        if m and _lock_free(p.with_name(m.group("target"))):
             out.append(p)
     return out
 
@@ -163,7 +173,7 @@ def probe_writable(base: Path | None = None) -> Path:
         os.close(fd)
         os.unlink(tmp)
     except OSError as e:
-        raise StoreError(f"{base}: the store is not writable ({e.strerror or e})") from None
+        raise StoreError(base, f"the store is not writable ({e.strerror or e})") from None
     return base
 
 
@@ -191,7 +201,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     except OSError as e:
-        raise StoreError(f"{path}: cannot write ({e.strerror or e})") from None
+        raise StoreError(path, f"cannot write ({e.strerror or e})") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -201,7 +211,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     except OSError as e:
         if os.path.exists(tmp):
             os.unlink(tmp)
-        raise StoreError(f"{path}: cannot write ({e.strerror or e}); the previous file, if any, is intact") from None
+        raise StoreError(path, f"cannot write ({e.strerror or e}); the previous file, if any, is intact") from None
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -221,9 +231,9 @@ def read_json(path: Path) -> dict:
     try:
         obj = json.loads(Path(path).read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise StoreError(f"{path}: sidecar is not readable JSON ({e})") from None
+        raise StoreError(path, f"sidecar is not readable JSON ({e})") from None
     if not isinstance(obj, dict):
-        raise StoreError(f"{path}: sidecar is not a JSON object (got {type(obj).__name__})")
+        raise StoreError(path, f"sidecar is not a JSON object (got {type(obj).__name__})")
     return obj
 
 
@@ -258,6 +268,29 @@ def lookup(path: Path, key: str) -> dict | None:
     return None if problem(path, key) else read_json(sidecar_path(path))
 
 
+def fetch(path: Path, key: str, load, make, *, again: str, stacklevel: int = 2):
+    """What every cached computation does: ``load()`` the artifact at ``path`` when it is current
+    and intact, else ``make()`` (which computes and writes it) holding the artifact's lock.
+
+    The store is probed for writability before ``make`` runs; a run that waited for the lock loads
+    what the other one wrote; an artifact that exists but is bad is reported (a warning naming the
+    file, the reason and ``again``, what happens now) before it is made anew. ``stacklevel`` is
+    that of the warning as seen from the caller of ``fetch``.
+    """
+    import warnings
+
+    if problem(path, key) is None:
+        return load()
+    probe_writable(path.parent)
+    with locked(path):
+        why = problem(path, key)
+        if why is None:  # another run wrote it while this one waited
+            return load()
+        if why not in ("missing", "key is not current"):
+            warnings.warn(f"{path}: {why}; {again}", stacklevel=stacklevel + 1)
+        return make()
+
+
 def problem(path: Path, key: str) -> str | None:
     """Why the artifact at ``path`` cannot be served for ``key`` (None: it can): missing, an
     unreadable sidecar, another key, or a payload whose checksum differs."""
@@ -267,7 +300,7 @@ def problem(path: Path, key: str) -> str | None:
     try:
         meta = read_json(side)
     except StoreError as e:
-        return str(e).split(": ", 1)[1]
+        return e.reason
     if meta.get("key") != key:
         return "key is not current"
     if meta.get("sha256") != sha256_file(path):

@@ -27,7 +27,7 @@ import torch
 from threadpoolctl import threadpool_limits
 
 from hnnbook import config as C
-from hnnbook import host, models, store
+from hnnbook import host, models, store, systems
 from hnnbook.data import Dataset, generate
 from hnnbook.models import kernels, npkernels
 
@@ -276,7 +276,7 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
         store.StoreError: naming the file and the first thing that is wrong.
     """
     def bad(reason: str):
-        raise store.StoreError(f"{path}: {reason}")
+        raise store.StoreError(path, reason)
 
     for name, kind in SIDECAR_FIELDS.items():
         if name not in meta:
@@ -296,7 +296,7 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
         bad(f"sidecar history is not {cfg['train'].epochs} epochs of train and validation losses")
     history = np.array([hist["train"], hist["val"]], dtype=float).T
     checks = {"system": cfg["data"].system, "kind": cfg["model"].kind, "seed": cfg["train"].seed,
-              "dim": _dim(cfg["data"].system), "weights": Path(path).name}
+              "dim": systems.get(cfg["data"].system).dim, "weights": Path(path).name}
     for name, want in checks.items():
         if meta[name] != want:
             bad(f"sidecar {name}={meta[name]!r} contradicts its config ({want!r})")
@@ -315,12 +315,6 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
     return model, history
 
 
-def _dim(system: str) -> int:
-    from hnnbook import systems
-
-    return systems.get(system).dim
-
-
 def load(path: Path) -> TrainedModel:
     """A stored model from its weights file and sidecar, both checked (:func:`check_sidecar`).
 
@@ -329,7 +323,7 @@ def load(path: Path) -> TrainedModel:
     """
     side = store.sidecar_path(path)
     if not Path(path).exists() or not side.exists():
-        raise store.StoreError(f"{path}: missing (weights or sidecar)")
+        raise store.StoreError(path, "missing (weights or sidecar)")
     meta = store.read_json(side)
     model, history = check_sidecar(path, meta)
     return TrainedModel(model=model, history=history, best_epoch=meta["best_epoch"], meta=meta)
@@ -352,33 +346,23 @@ def epoch_bar(label: str, epochs: int):
 
 def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *,
                  root: Path | None = None, progress=None) -> TrainedModel:
-    """:func:`train` through the store: a hit loads, a miss trains and writes atomically.
-
-    A miss holds the artifact's lock (a concurrent run waits, then loads what this one wrote). An
-    artifact that exists but is bad is reported (a warning naming the file and the reason) before
-    it is retrained. ``progress``: a :func:`train` callback; None draws an :func:`epoch_bar`;
-    False shows nothing.
+    """:func:`train` through the store (:func:`hnnbook.store.fetch`): a hit loads, a miss trains
+    under the artifact's lock and writes atomically; a bad artifact is reported before it is
+    retrained. ``progress``: a :func:`train` callback; None draws an :func:`epoch_bar`; False
+    shows nothing.
 
     Raises:
         store.StoreError: the store is not writable (checked before training), naming the folder.
     """
-    import warnings
-
     key = model_key(data_cfg, model_cfg, train_cfg)
     path = model_path(data_cfg, model_cfg, train_cfg, key, root)
-    if store.problem(path, key) is None:
-        return load(path)
-    store.probe_writable(path.parent)
-    with store.locked(path):
-        why = store.problem(path, key)
-        if why is None:  # another run wrote it while this one waited
-            return load(path)
-        if why != "missing" and why != "key is not current":
-            warnings.warn(f"{path}: {why}; retraining it", stacklevel=2)
+
+    def make() -> TrainedModel:
         label = f"{data_cfg.system}/{model_cfg.kind}/seed{train_cfg.seed}"
         bar = epoch_bar(label, train_cfg.epochs) if progress is None else None
+        callback = bar if bar is not None else (progress or None)  # False: no callback at all
         try:
-            result = train(generate(data_cfg), model_cfg, train_cfg, progress=bar or (progress or None))
+            result = train(generate(data_cfg), model_cfg, train_cfg, progress=callback)
         finally:
             if bar is not None:
                 bar.close()
@@ -387,4 +371,6 @@ def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.
                     config={"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg),
                             "train": C.to_dict(train_cfg)})
         store.write_json(store.sidecar_path(path), meta)
-    return TrainedModel(model=result.model, history=result.history, best_epoch=result.best_epoch, meta=meta)
+        return TrainedModel(model=result.model, history=result.history, best_epoch=result.best_epoch, meta=meta)
+
+    return store.fetch(path, key, lambda: load(path), make, again="retraining it")

@@ -206,7 +206,7 @@ def test_expected_errors_are_one_line_with_their_exit_code(tmp_path, monkeypatch
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
     for exc, code, text in ((TrainingDiverged("non-finite training loss nan for system=pendulum"), 4, "diverged"),
                             (KeyboardInterrupt(), 130, "finished so far is kept"),
-                            (cli.store.StoreError(f"{tmp_path}: the store is not writable"), 3, str(tmp_path))):
+                            (cli.store.StoreError(tmp_path, "the store is not writable"), 3, str(tmp_path))):
         def boom(*a, exc=exc, **k):
             raise exc
         monkeypatch.setattr(cli, "reproduce", boom)
@@ -277,6 +277,7 @@ def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
     """The issue's done-when: `HNNBOOK_PROFILE=quick python -m hnnbook reproduce pendulum --prune`
     without HNNBOOK_STORE touches no file under data/ (it writes _store/quick)."""
     import subprocess
+    import sys
 
     clone = tmp_path / "c"
     subprocess.run(["git", "clone", "-q", str(cli.store.REPO), str(clone)], check=True)
@@ -284,13 +285,8 @@ def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
     import os
     env = {k: v for k, v in os.environ.items() if k not in ("HNNBOOK_STORE", "PYTHONPATH")}
     env.update(HNNBOOK_PROFILE="quick", PYTHONPATH=str(clone))
-    out = subprocess.run([sys_executable(), "-m", "hnnbook", "reproduce", "pendulum", "--jobs", "1", "--prune"],
+    out = subprocess.run([sys.executable, "-m", "hnnbook", "reproduce", "pendulum", "--jobs", "1", "--prune"],
                          cwd=clone, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-1000:]
     after = sorted(p.relative_to(clone) for p in (clone / "data").rglob("*") if p.is_file())
     assert after == before and (clone / "_store" / "quick" / "results").is_dir()
-
-
-def sys_executable():
-    import sys
-    return sys.executable
