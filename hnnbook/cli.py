@@ -26,7 +26,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from hnnbook import config as C
-from hnnbook import experiments, store
+from hnnbook import experiments, store, training
 
 
 def _run(job) -> tuple[str, float]:
@@ -115,10 +115,11 @@ def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
     if not isinstance(meta, dict):
         raise store.StoreError(path, f"worker {where} returned an unreadable sidecar for {job.label}")
     if meta.get("key") != key:
-        raise store.StoreError(path, f"worker {where} returned {job.label} under key {str(meta.get('key'))[:12]}, expected "
-                               f"{key[:12]}: it runs other code or settings (install this checkout there)")
+        raise store.StoreError(path, f"worker {where} returned {job.label} under key {str(meta.get('key'))[:12]}, "
+                                     f"expected {key[:12]}: it runs other code or settings")
     if meta.get("weights") != path.name or meta.get("sha256") != hashlib.sha256(weights).hexdigest():
-        raise store.StoreError(path, f"worker {where} returned weights for {job.label} that do not match their sidecar")
+        raise store.StoreError(path, f"worker {where} returned weights for {job.label} that do not match "
+                                     "their sidecar")
 
 
 def pending_jobs(names: list[str], device: str = "cpu") -> list:
@@ -159,13 +160,14 @@ def connect(scheduler: str):
     return client
 
 
-def _train(todo: list, n_jobs: int, scheduler):
-    """Run the trainings serially, in a local process pool or on a Dask scheduler, yielding
-    ``(label, seconds)`` as each one finishes (a cluster's artifacts are written here)."""
-    if scheduler:
+def _train(todo: list, n_jobs: int, client):
+    """Run the trainings serially, in a local process pool or through a Dask ``client``
+    (:func:`connect`), yielding ``(label, seconds)`` as each one finishes (a cluster's artifacts
+    are checked and written here)."""
+    if client is not None:
         from distributed import as_completed
 
-        with scheduler as client:
+        with client:
             futures = client.map(_run_remote, todo, pure=False)
             jobs_of = {f.key: j for f, j in zip(futures, todo)}
             for fut in as_completed(futures):
@@ -189,11 +191,11 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
     for p in store.clean_leftovers():
         print(f"removed {p} (leftover of an interrupted write)", file=sys.stderr)
     todo = pending_jobs(names, device)
-    if todo and scheduler:
-        scheduler = connect(scheduler)  # before any bar: a scheduler that cannot serve is one line
+    # connected before any bar is drawn: a scheduler that cannot serve is one line
+    client = connect(scheduler) if todo and scheduler else None
     if todo:
         with tqdm(total=len(todo), desc="training", unit="model", file=sys.stderr) as bar:
-            for label, secs in _train(todo, n_jobs, scheduler):
+            for label, secs in _train(todo, n_jobs, client):
                 bar.set_postfix_str(f"{label} {secs:.0f}s")
                 bar.update()
     if device != "cpu":
@@ -221,8 +223,6 @@ def verify(root: Path | None = None) -> list[str]:
     """Problems with the store: missing, corrupt, unloadable, inconsistent or stale artifacts, each
     with its file and reason (empty: all good). Leftover temporary files and artifacts of other
     configs are named as notes (see :func:`notes`), not problems."""
-    from hnnbook import training
-
     root = root or store.root()
     problems = []
     for name, label, path, key in experiments.expected_artifacts(root=root):
@@ -292,8 +292,6 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; every expected failure is one line on stderr and an exit code of
     :data:`EXIT` (bad arguments, configuration or environment: 2; an unusable store or a bad
     artifact: 3; a diverged training: 4; Ctrl-C: 130, finished models kept)."""
-    from hnnbook.training import TrainingDiverged
-
     try:
         return _main(argv)
     except (UsageError, ValueError) as e:
@@ -302,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
     except store.StoreError as e:
         print(f"python -m hnnbook: store error: {e}", file=sys.stderr)
         return EXIT["store"]
-    except TrainingDiverged as e:
+    except training.TrainingDiverged as e:
         print(f"python -m hnnbook: training diverged: {e}", file=sys.stderr)
         return EXIT["diverged"]
     except KeyboardInterrupt:

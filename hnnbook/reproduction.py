@@ -34,7 +34,8 @@ from hnnbook.experiments import experiment_jobs
 #: Epochs whose losses the round-off promise compares, and the relative tolerance. Measured on one
 #: AMD EPYC between OpenBLAS's SkylakeX and Haswell kernels and between NumPy's AVX-512 and AVX2
 #: dispatch (``benchmarks/host_dependence.py``): at most 3e-15 over the first 5 epochs, so 1e-12
-#: leaves a 300x margin for round-off while any change of formula (>= 1e-8 here) fails it.
+#: leaves a 300x margin for round-off, while a change of arithmetic beyond round-off (a 1e-7
+#: relative change of Adam's step) moved the first epochs' losses by ~1e-6 (tests/test_numerics.py).
 ROUNDOFF_EPOCHS, ROUNDOFF_RTOL = 5, 1e-12
 #: Coverage of the prediction interval for a new seed's metric (two-sided).
 BAND_COVERAGE = 0.99
@@ -93,8 +94,8 @@ def held_out_mse(model, data_cfg: C.DataConfig) -> float:
 def _committed(job, root):
     path, key = job.location(root)
     if store.lookup(path, key) is None:
-        raise FileNotFoundError(f"{path}: no committed artifact for {job.label}; "
-                                "regenerate with `python -m hnnbook reproduce pendulum`")
+        raise store.StoreError(path, f"no committed artifact for {job.label}; "
+                                     "regenerate with `python -m hnnbook reproduce pendulum`")
     return training.load(path)
 
 

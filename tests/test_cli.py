@@ -270,7 +270,8 @@ def test_a_scheduler_that_cannot_serve_is_one_line_and_exit_2(tmp_path):
     threading.Thread(target=junk, daemon=True).start()
     out = _cli(["reproduce", "pendulum", "--scheduler", f"tcp://127.0.0.1:{srv.getsockname()[1]}"], **env)
     srv.close()
-    assert out.returncode == 2 and "Traceback" not in out.stderr and out.stderr.strip().count("\n") == 0, out.stderr[-800:]
+    assert out.returncode == 2 and "Traceback" not in out.stderr, out.stderr[-800:]
+    assert out.stderr.strip().count("\n") == 0, out.stderr[-800:]
 
 
 def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
