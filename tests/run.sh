@@ -11,7 +11,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 need=()
-command -v chromium >/dev/null 2>&1 || [ -x "${HNNBOOK_CHROMIUM:-/usr/bin/chromium}" ] || need+=(chromium)
+# the browser test drives ${HNNBOOK_CHROMIUM:-/usr/bin/chromium}: check that very path
+[ -x "${HNNBOOK_CHROMIUM:-/usr/bin/chromium}" ] || need+=(chromium)
 command -v g++ >/dev/null 2>&1 || need+=(g++)
 if [ ${#need[@]} -gt 0 ]; then
   echo "tests/run.sh: installing ${need[*]} (apt-get)" >&2
