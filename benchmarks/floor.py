@@ -21,9 +21,8 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-import numpy as np
-
 import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
+import numpy as np
 
 PRODUCTS = {"mlp": 6, "hnn": 12, "separable_hnn": 24}
 

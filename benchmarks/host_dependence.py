@@ -18,7 +18,6 @@ import sys
 import time
 
 import numpy as np
-
 from _common import parser  # benchmarks/_common.py (the script's own folder is on sys.path)
 
 SETTINGS = {

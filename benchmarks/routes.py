@@ -29,6 +29,7 @@ import json
 import statistics
 import time
 
+import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 import numpy as np
 import torch
 
@@ -37,16 +38,7 @@ from hnnbook import config as C
 from hnnbook import models, reference
 from hnnbook.models import kernels, npkernels
 
-import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
-
 BIG_MATMULS = {"mlp": 6, "hnn": 12}
-
-
-def _adam(theta, grad, m, v, step, lr=1e-3, b1=0.9, b2=0.999, eps=1e-8):
-    m.lerp_(grad, 1 - b1)
-    v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
-    denom = (v.sqrt() / ((1 - b2 ** step) ** 0.5)).add_(eps)
-    theta.addcdiv_(m, denom, value=-lr / (1 - b1 ** step))
 
 
 def variants(kind: str):
@@ -64,35 +56,17 @@ def variants(kind: str):
 
     def ours():
         loss_and_grad(params, grads, x, y)
-        _adam(theta, grad, m, v, 1)
+        kernels.adam_(theta, grad, m, v, 1, 1e-3, 0.9, 0.999, 1e-8)
 
-    def functional(th, xb, yb):
-        """The closed-form gradient with the loss kept a tensor (``float()`` would break the graph)."""
-        g = torch.zeros_like(th)
-        P, G = kernels.views(th, shapes), kernels.views(g, shapes)
-        c = 2.0 / xb.shape[0]
-        if kind == "hnn":
-            gh, tape = kernels.grad_pass(P, xb)
-            r = torch.cat([gh[:, 1:], -gh[:, :1]], dim=1) - yb
-            kernels.grad_backward(P, G, tape, torch.cat([-r[:, 1:], r[:, :1]], dim=1) * c)
-        else:
-            hs = kernels._hidden(P, xb)
-            dz = (torch.addmm(P[-1], hs[-1], P[-2].T) - yb) * c
-            for k in range(len(P) // 2 - 1, -1, -1):
-                G[2 * k].copy_(dz.T @ hs[k])
-                G[2 * k + 1].copy_(dz.sum(0))
-                if k > 0:
-                    dz = (dz @ P[2 * k]) * (1.0 - hs[k] * hs[k])
-        return g
-
+    # the library's compiled step (training.gradient_step), checked against the eager kernel
+    compiled = hb.training.gradient_step(loss_and_grad, shapes, compiled=True)
     loss_and_grad(params, grads, x, y)
-    if not torch.allclose(functional(theta, x, y), grad, rtol=1e-12, atol=1e-16):
-        raise AssertionError(f"{kind}: the functional gradient differs from the book's kernel")
-    compiled = torch.compile(functional, dynamic=False)
+    if not torch.allclose(compiled(theta, x, y)[1], grad, rtol=1e-12, atol=1e-16):
+        raise AssertionError(f"{kind}: the compiled gradient differs from the book's kernel")
 
     def ours_compiled():
-        grad.copy_(compiled(theta, x, y))
-        _adam(theta, grad, m, v, 1)
+        grad.copy_(compiled(theta, x, y)[1])
+        kernels.adam_(theta, grad, m, v, 1, 1e-3, 0.9, 0.999, 1e-8)
 
     th_np = theta.numpy().copy()
     g_np, m_np, v_np = np.zeros_like(th_np), np.zeros_like(th_np), np.zeros_like(th_np)
@@ -119,11 +93,7 @@ def variants(kind: str):
             hb.training.mse(forward(params, x_val), y_val)
 
     def val_blocked():
-        total = 0.0
-        with torch.no_grad():
-            for i in range(0, x_val.shape[0], 1024):
-                r = forward(params, x_val[i:i + 1024]) - y_val[i:i + 1024]
-                total += float(torch.einsum("ij,ij->", r, r))
+        hb.training.blocked_mse(forward, params, x_val, y_val, block=1024)
 
     a, w = torch.randn(512, 64, dtype=torch.float64), torch.randn(64, 64, dtype=torch.float64)
     a_np, w_np, out_np = a.numpy(), w.numpy(), np.empty((512, 64))
@@ -140,9 +110,8 @@ def variants(kind: str):
     xv_np, yv_np = x_val.numpy(), y_val.numpy()
 
     def val_blocked_numpy():
-        total = 0.0
         for i in range(0, xv_np.shape[0], 1024):
-            total += npkernels.squared_error(np_forward(P_np, xv_np[i:i + 1024]), yv_np[i:i + 1024])
+            npkernels.squared_error(np_forward(P_np, xv_np[i:i + 1024]), yv_np[i:i + 1024])
 
     return {"plain": plain, "ours": ours, "ours_compiled": ours_compiled, "ours_numpy": ours_numpy,
             "val_full": val_full, "val_blocked": val_blocked, "val_blocked_numpy": val_blocked_numpy,

@@ -17,14 +17,13 @@ import statistics
 import time
 from pathlib import Path
 
+import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 import numpy as np
 import torch
 
 import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import integrators, models, reference, timing, training
-
-import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -68,16 +67,17 @@ def inference_step(kind: str, batch: int, repeats: int, calls: int = 2000) -> li
     """Seconds per RK4 rollout step against the plain field (MLP forward / HNN autograd) under
     torch RK4: our NumPy closed-form field (the book's rollouts) and our field + RK4 compiled
     together (the compute-cost chapter's path)."""
-    from hnnbook.models.compiled import FusedRK4, compiled
+    from hnnbook.integrators import FusedRK4
+    from hnnbook.models.compiled import compiled
 
     m = models.build(C.ModelConfig(kind=kind), 1)
     x0 = hb.data.generate(C.DataConfig()).initial_conditions("test")[:batch]
     rk4 = integrators.RK4_METHOD
     plain = (m.net if kind == "mlp" else
              (lambda x: reference.plain_field("hnn", m.net, x, create_graph=False)))
-    paths = {"": timing.Path("numpy", rk4, models.fast(m).vector_field, 4),
-             "_compiled": timing.Path("compiled", FusedRK4(), compiled(m), 4),
-             "reference": timing.Path("plain", rk4, plain, 4)}
+    paths = {"": timing.InferencePath("numpy", rk4, models.fast(m).vector_field, 4),
+             "_compiled": timing.InferencePath("compiled", FusedRK4(), compiled(m), 4),
+             "reference": timing.InferencePath("plain", rk4, plain, 4)}
     times = {k: [] for k in paths}
     for _ in range(repeats):  # alternate, so drifts in machine load hit every path alike
         for k, p in paths.items():

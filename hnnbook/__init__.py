@@ -8,7 +8,23 @@ from hnnbook import host
 
 host.pin()
 
-from hnnbook import analysis, book, config, data, experiments, integrators, metrics, models, paper, plotting, store, systems, training
+from hnnbook import (  # noqa: E402 (after the MKL pin)
+    analyses,
+    book,
+    config,
+    data,
+    experiments,
+    integrators,
+    metrics,
+    models,
+    names,
+    paper,
+    plotting,
+    scorecard,
+    store,
+    systems,
+    training,
+)
 
-__all__ = ["analysis", "book", "config", "data", "experiments", "host", "integrators", "metrics", "models", "paper",
-           "plotting", "store", "systems", "training"]
+__all__ = ["analyses", "book", "config", "data", "experiments", "host", "integrators", "metrics", "models", "names",
+           "paper", "plotting", "scorecard", "store", "systems", "training"]

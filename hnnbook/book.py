@@ -77,9 +77,9 @@ class Table:
         return "\n".join(lines)
 
     def __repr__(self) -> str:
-        cols = list(zip(self.headers, *self.rows))
+        cols = list(zip(self.headers, *self.rows, strict=False))
         w = [max(len(c) for c in col) for col in cols]
-        fmt = lambda r: "  ".join(c.ljust(n) for c, n in zip(r, w))  # noqa: E731
+        fmt = lambda r: "  ".join(c.ljust(n) for c, n in zip(r, w, strict=False))  # noqa: E731
         out = [self.caption] if self.caption else []
         return "\n".join(out + [fmt(self.headers), "  ".join("-" * n for n in w)] + [fmt(r) for r in self.rows])
 
@@ -138,18 +138,27 @@ class Claims:
 
 @dataclass(frozen=True)
 class Report:
-    """A chapter's results: named tables, claims and glue values (``chapter.key`` names)."""
+    """A chapter's results: named tables, claims and glue values.
 
+    ``slug`` is the chapter's name without its number (``long_horizon`` for
+    ``03_long_horizon.md``); every value is glued as ``<slug>.<key>``.
+    """
+
+    slug: str
     tables: dict = field(default_factory=dict)
     claims: Claims = Claims(())
     values: dict = field(default_factory=dict)
+
+    @property
+    def glue_names(self) -> list[str]:
+        return [f"{self.slug}.{k}" for k in self.values]
 
     def glue(self) -> None:
         """Glue every value for ``{glue:text}`` references in the chapter's prose."""
         from myst_nb import glue
 
-        for k, v in self.values.items():
-            glue(k, v.item() if hasattr(v, "item") else v, display=False)  # numpy scalars as Python numbers
+        for name, v in zip(self.glue_names, self.values.values(), strict=False):
+            glue(name, v.item() if hasattr(v, "item") else v, display=False)  # numpy scalars as Python numbers
 
 
 def environment() -> Table:

@@ -13,8 +13,8 @@ results written to the store. ``notebooks`` writes each chapter's paired, execut
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import concurrent.futures as cf
+import dataclasses
 import hashlib
 import multiprocessing as mp
 import os
@@ -26,7 +26,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from hnnbook import config as C
-from hnnbook import experiments, store, training
+from hnnbook import store, training
+from hnnbook.experiments import registry, skeleton, trained
 
 
 def _run(job) -> tuple[str, float]:
@@ -39,8 +40,8 @@ def _evaluate(name: str) -> tuple[str, float]:
     """Evaluate one experiment (its results are written to the store); what ``reproduce`` runs
     after the trainings, one experiment per worker."""
     t0 = time.perf_counter()
-    preset, _, run = experiments.EXPERIMENTS[name]
-    run(preset())
+    exp = registry.get(name)
+    exp.run(exp.preset())
     return name, time.perf_counter() - t0
 
 
@@ -126,8 +127,8 @@ def pending_jobs(names: list[str], device: str = "cpu") -> list:
     """The trainings the named experiments need that are not in the store, longest first."""
     todo, seen = [], set()
     for name in names:
-        preset, jobs, _ = experiments.EXPERIMENTS[name]
-        for j in jobs(preset()):
+        exp = registry.get(name)
+        for j in exp.jobs(exp.preset()):
             if device != j.train.device:  # off the CPU only the torch engine runs
                 j = dataclasses.replace(j, train=dataclasses.replace(j.train, device=device, engine="torch"))
             if j not in seen and not j.done():
@@ -169,7 +170,7 @@ def _train(todo: list, n_jobs: int, client):
 
         with client:
             futures = client.map(_run_remote, todo, pure=False)
-            jobs_of = {f.key: j for f, j in zip(futures, todo)}
+            jobs_of = {f.key: j for f, j in zip(futures, todo, strict=False)}
             for fut in as_completed(futures):
                 label, secs, weights, sidecar, where = fut.result()
                 job = jobs_of[fut.key]
@@ -214,7 +215,7 @@ def orphans(root: Path | None = None) -> list[Path]:
     root = root or store.root()
     if not root.exists():
         return []
-    wanted = {q for *_, p, _ in experiments.expected_artifacts(root=root) for q in (p, store.sidecar_path(p))}
+    wanted = {q for *_, p, _ in registry.expected_artifacts(root=root) for q in (p, store.sidecar_path(p))}
     stale = [p for p in root.rglob("*") if p.is_file() and store.owned(p, root) == "artifact" and p not in wanted]
     return sorted(stale + store.leftovers(root, locks=True))
 
@@ -225,16 +226,16 @@ def verify(root: Path | None = None) -> list[str]:
     configs are named as notes (see :func:`notes`), not problems."""
     root = root or store.root()
     problems = []
-    for name, label, path, key in experiments.expected_artifacts(root=root):
+    for name, label, path, key in registry.expected_artifacts(root=root):
         fix = f"python -m hnnbook reproduce {name}"
         why = store.problem(path, key)
         if why is None:
             try:
                 meta = store.read_json(store.sidecar_path(path))
                 if path.suffix == ".pt":
-                    training.check_sidecar(path, meta)
+                    trained.check_sidecar(path, meta)
                 else:
-                    experiments.check_result(path, meta)
+                    skeleton.check_result(path, meta)
             except store.StoreError as e:
                 why = e.reason
         if why is not None:
@@ -314,7 +315,7 @@ def _main(argv: list[str] | None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="regenerate the committed artifacts")
     rep.add_argument("experiments", nargs="*", metavar="EXPERIMENT",
-                     help=f"any of {', '.join(experiments.EXPERIMENTS)} (default: all)")
+                     help=f"any of {', '.join(registry.EXPERIMENTS)} (default: all)")
     rep.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel trainings (default: cores)")
     rep.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                      help="run the trainings on this Dask distributed scheduler (pip install 'dask[distributed]')")
@@ -339,10 +340,10 @@ def _main(argv: list[str] | None) -> int:
             parser.error(f"unknown chapter {bad[0]!r}: allowed {', '.join(sorted(known))}")
         notebooks(root, args.chapters)
     if args.command == "reproduce":
-        names = args.experiments or list(experiments.EXPERIMENTS)
-        bad = [n for n in names if n not in experiments.EXPERIMENTS]
+        names = args.experiments or list(registry.EXPERIMENTS)
+        bad = [n for n in names if n not in registry.EXPERIMENTS]
         if bad:
-            parser.error(f"unknown experiment {bad[0]!r}: allowed {', '.join(experiments.EXPERIMENTS)}")
+            parser.error(f"unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
         if args.jobs < 1:
             parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
         if args.device not in C.DEVICES:
@@ -367,7 +368,7 @@ def _main(argv: list[str] | None) -> int:
             print(line, file=sys.stderr)
         for line in notes():
             print(f"note: {line}", file=sys.stderr)
-        n = len(experiments.expected_artifacts())
+        n = len(registry.expected_artifacts())
         print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
         if args.retrain and not problems:
             from hnnbook import reproduction

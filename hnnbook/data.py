@@ -88,8 +88,8 @@ def generate(cfg: DataConfig) -> Dataset:
     """Sample initial conditions, integrate them with RK4 and split them (paper §3.1)."""
     system = systems.get(cfg.system)
     rng = np.random.default_rng(cfg.seed)
-    x0 = system.sample_initial_conditions(cfg.n_trajectories, rng, **cfg.ic_params())
-    traj = integrate(system, torch.from_numpy(x0), dt=cfg.dt, n_steps=cfg.n_steps, method=RK4_METHOD)
+    x0 = system.sample_initial_conditions(cfg.n_trajectories, rng, cfg.ic)
+    traj = integrate(system, torch.from_numpy(x0), dt=cfg.dt, n_steps=cfg.n_steps, method=RK4_METHOD).states
     traj = traj.transpose(0, 1).contiguous().numpy()
     perm = rng.permutation(cfg.n_trajectories)
     n_train, n_val, _ = cfg.split_counts

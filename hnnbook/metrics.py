@@ -132,3 +132,8 @@ def poincare_section(traj: np.ndarray) -> np.ndarray:
     w = (-x[i] / (x[i + 1] - x[i]))[:, None]
     pts = (1 - w) * traj[i] + w * traj[i + 1]
     return pts[:, [1, 3]]
+
+
+def terciles(h0: np.ndarray) -> list[np.ndarray]:
+    """Indices of the low, medium and high thirds of ``h0`` (sizes differ by at most one)."""
+    return [np.sort(a) for a in np.array_split(np.argsort(h0, kind="stable"), 3)]

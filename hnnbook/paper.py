@@ -56,3 +56,28 @@ KEPLER = {
 }
 #: §6: RK4 on the analytic field at T = 10.
 KEPLER_RK4 = {"drift": 7e-12, "dL": 1e-12}
+
+#: §4.4: learned vs true Hamiltonian on the 200 x 200 grid; ``share`` of the range of H (RMSE,
+#: L∞) or of the mean ‖∇H‖ (gradient error).
+LEARNED_H = {"rmse": (7.3e-5, 0.0001), "linf": (2.0e-4, 0.0002), "grad_err": (3.0e-4, 0.0004)}
+
+#: §4.5, Table 4 (T = 10): per H0 tercile, the H0 range and mean, then (mean, std) of A and B
+#: trajectory MSE and of A and B energy drift.
+STRATIFIED_HORIZON = 10.0
+STRATIFIED = {
+    "Low": {"h0_range": (0.041, 0.148), "h0_mean": 0.090, "mse_mlp": (1.24e-6, 1.16e-6), "mse_hnn": (4.56e-6, 2.65e-6),
+            "drift_mlp": (4.16e-4, 2.23e-4), "drift_hnn": (1.26e-4, 0.41e-4)},
+    "Medium": {"h0_range": (0.169, 0.266), "h0_mean": 0.218, "mse_mlp": (2.08e-6, 1.73e-6),
+               "mse_hnn": (1.38e-6, 1.06e-6), "drift_mlp": (7.58e-4, 5.60e-4), "drift_hnn": (2.11e-4, 0.89e-4)},
+    "High": {"h0_range": (0.340, 0.846), "h0_mean": 0.567, "mse_mlp": (5.07e-6, 5.38e-6),
+             "mse_hnn": (9.29e-7, 7.19e-7), "drift_mlp": (1.78e-3, 1.35e-3), "drift_hnn": (3.12e-4, 1.48e-4)},
+}
+#: §4.5 text: drift growth low -> high tercile, A and B.
+STRATIFIED_GROWTH = {"mlp": 4.3, "hnn": 2.5}
+
+#: §4.6, Table 5: test derivative MSE by training budget N_traj: (A (mean, std), B (mean, std), A/B).
+SAMPLE_EFFICIENCY = {8: ((3.31e-5, 0.38e-5), (6.59e-5, 1.72e-5), 0.50), 16: ((1.04e-5, 0.09e-5), (3.46e-6, 1.45e-6), 3.0),
+                     32: ((2.05e-6, 0.53e-6), (3.89e-7, 1.20e-7), 5.3), 64: ((2.53e-7, 0.73e-7), (9.25e-8, 3.99e-8), 2.7)}
+
+#: §4.7, Table 6: µs per step of the paper's four inference paths (one trajectory).
+COMPUTE_US = {"analytic_rk4": 85.0, "mlp_rk4": 801.0, "hnn_autograd_rk4": 2193.0, "hnn_autograd_verlet": 1370.0}

@@ -1,7 +1,7 @@
 """Figures: a result in, a ``matplotlib`` Figure out, drawn from the arrays it shows.
 
-Colours are fixed per rollout across the book: truth black, MLP orange, HNN green,
-HNN + Verlet purple (paper figures use the same roles).
+Colours and names are the book's (:mod:`hnnbook.names`); runs are read through
+:meth:`hnnbook.experiments.Result.rollout`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,11 @@ import functools
 import matplotlib.pyplot as plt
 import numpy as np
 
-from hnnbook.analysis import LABELS
+from hnnbook.metrics import nanmean, terciles
+from hnnbook.names import COLOR as COLORS
+from hnnbook.names import METHOD, MODEL
+from hnnbook.names import RUN as LABELS
+
 
 def _figure(fn):
     """Close the figure in pyplot before returning it, so the notebook shows it exactly once:
@@ -24,8 +28,6 @@ def _figure(fn):
     return wrapper
 
 
-COLORS = {"rk4_truth": "black", "mlp": "tab:orange", "hnn": "tab:green", "hnn_verlet": "tab:purple",
-          "separable_hnn": "tab:blue", "separable_hnn_verlet": "tab:cyan"}
 ROLLOUTS = ("mlp", "hnn", "hnn_verlet")
 
 
@@ -52,7 +54,7 @@ def drift_bar(res, horizon: float | None = None):
     fig, ax = plt.subplots(figsize=(5.5, 3.4))
     names = ("rk4_truth",) + ROLLOUTS
     for x, k in enumerate(names):
-        per_seed = res["ref_drift"][None, :, i].mean(1) if k == "rk4_truth" else res[f"drift_{k}"][:, :, i].mean(1)
+        per_seed = res["ref_drift"][None, :, i].mean(1) if k == "rk4_truth" else res.rollout(k).drift[:, :, i].mean(1)
         m = per_seed.mean()
         s = per_seed.std(ddof=1) if len(per_seed) > 1 else 0.0
         ax.bar(x, m, color=COLORS[k], alpha=0.75, yerr=s, capsize=4)
@@ -70,7 +72,7 @@ def drift_vs_time(res):
     t = res["t_fig"]
     fig, ax = plt.subplots(figsize=(6.5, 3.4))
     for k in ROLLOUTS:
-        e = res[f"energy_{k}"]  # (S, K, N)
+        e = res.rollout(k).energy_seeds  # (S, K, N)
         run = np.maximum.accumulate(np.abs(e - e[:, :1]), axis=1).mean(axis=2)  # (S, K)
         m, s = run.mean(0), run.std(0, ddof=1) if len(run) > 1 else np.zeros(run.shape[1])
         ax.plot(t[1:], m[1:], color=COLORS[k], label=LABELS[k])
@@ -89,7 +91,7 @@ def energy_vs_time(res, *, t_max: float = 10.0, seed_index: int = 0, trajectory:
     n = int(np.searchsorted(t, t_max, side="right"))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.2))
     for k in ROLLOUTS:
-        e = res[f"energy_{k}"][seed_index, :n, trajectory]
+        e = res.rollout(k).energy_seeds[seed_index, :n, trajectory]
         a1.plot(t[:n], e, color=COLORS[k], label=LABELS[k])
         a2.plot(t[1:n], np.abs(e[1:] - e[0]), color=COLORS[k])
     a1.axhline(res["h0"][trajectory], color="black", ls="--", lw=1, label="true H0")
@@ -108,8 +110,8 @@ def long_horizon_portrait(res, *, trajectory: int = 0):
     ref = res["states_ref"][:, trajectory]
     a1.plot(ref[:, 0], ref[:, 1], color="black", lw=2.5, alpha=0.4, label=LABELS["rk4_truth"])
     for k in ROLLOUTS:
-        x = res[f"states_{k}"][:, trajectory]
-        e = res[f"energy_{k}"][0, :, trajectory]
+        x = res.rollout(k).states[:, trajectory]
+        e = res.rollout(k).energy_seeds[0, :, trajectory]
         a1.plot(x[:, 0], x[:, 1], color=COLORS[k], lw=0.7, label=LABELS[k])
         a2.plot(t, e, color=COLORS[k], lw=0.8)
         a3.plot(t[1:], np.log10(np.abs(e[1:] - e[0]) + 1e-18), color=COLORS[k], lw=0.6)
@@ -127,7 +129,7 @@ def loss_curves(res, seed_index: int = 0):
     """Training and validation loss over the epochs, one panel per model (paper Fig. 4)."""
     kinds = [m.kind for m in res.config.models]
     fig, axes = plt.subplots(1, len(kinds), figsize=(8, 3.2), sharey=True)
-    for ax, k, hist in zip(np.atleast_1d(axes), kinds, res["history"][:, seed_index]):
+    for ax, k, hist in zip(np.atleast_1d(axes), kinds, res["history"][:, seed_index], strict=False):
         ep = np.arange(1, len(hist) + 1)
         ax.plot(ep, hist[:, 0], color=COLORS[k], label="train")
         ax.plot(ep, hist[:, 1], color="black", lw=0.8, label="validation")
@@ -146,10 +148,10 @@ def short_horizon(res, *, t_max: float = 2.0, trajectories=(0, 1, 2)):
     t = res["t_fig"]
     n = int(np.searchsorted(t, t_max, side="right"))
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.6), sharey=True)
-    for ax, k in zip(axes, ("mlp", "hnn")):
+    for ax, k in zip(axes, ("mlp", "hnn"), strict=False):
         for j in trajectories:
             ref = res["states_ref"][:n, j]
-            x = res[f"states_{k}"][:n, j]
+            x = res.rollout(k).states[:n, j]
             ax.plot(ref[:, 0], ref[:, 1], color="black", lw=3, alpha=0.3)
             ax.plot(x[:, 0], x[:, 1], color=COLORS[k], lw=1)
             ax.plot(ref[0, 0], ref[0, 1], "ko", ms=3)
@@ -198,13 +200,11 @@ def mixed_derivative(res):
 @_figure
 def stratified_drift(res, horizon: float = 10.0):
     """Mean drift per H0 tercile at ``horizon`` for both models, error bars over seeds (paper §4.5)."""
-    from hnnbook.analysis import terciles
-
     hs = list(res["horizons"])
     i = hs.index(horizon) if horizon in hs else len(hs) - 1
     fig, ax = plt.subplots(figsize=(5.5, 3.4))
     for off, k in ((-0.18, "mlp"), (0.18, "hnn")):
-        per = np.array([res[f"drift_{k}"][:, b, i].mean(1) for b in terciles(res["h0"])])  # (3, S)
+        per = np.array([res.rollout(k).drift[:, b, i].mean(1) for b in terciles(res["h0"])])  # (3, S)
         sd = per.std(1, ddof=1) if per.shape[1] > 1 else np.zeros(3)
         ax.bar(np.arange(3) + off, per.mean(1), width=0.36, yerr=sd, capsize=3, color=COLORS[k], label=LABELS[k])
     ax.set_xticks(range(3), ["low H0", "medium H0", "high H0"])
@@ -239,7 +239,7 @@ def kepler_orbit(res, trajectory: int = 0):
     ax = fig.add_subplot(projection="3d")
     ax.plot(*res["states_ref"][:, trajectory, :3].T, color="black", lw=2, alpha=0.5, label=LABELS["rk4_truth"])
     for k in ("mlp", "hnn"):
-        ax.plot(*res[f"states_{k}"][:, trajectory, :3].T, color=COLORS[k], lw=1, label=LABELS[k])
+        ax.plot(*res.rollout(k).states[:, trajectory, :3].T, color=COLORS[k], lw=1, label=LABELS[k])
     ax.scatter([0], [0], [0], color="gold", s=60, edgecolor="black", label="central mass")
     ax.set(xlabel="x", ylabel="y", zlabel="z", title=f"Orbit to T = {res['t_fig'][-1]:g}")
     ax.legend(fontsize=7, loc="upper left")
@@ -253,7 +253,10 @@ def kepler_conservation(res, trajectory: int = 0):
     t = res["t_fig"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.5, 3.2))
     for k in ("ref", "mlp", "hnn"):
-        e, L = res[f"energy_{k}"][:, trajectory], res[f"L_{k}"][:, trajectory]
+        if k == "ref":
+            e, L = res["energy_ref"][:, trajectory], res["L_ref"][:, trajectory]
+        else:
+            e, L = res.rollout(k).energy[:, trajectory], res.rollout(k).angular_momentum[:, trajectory]
         c, lab = (COLORS["rk4_truth"], LABELS["rk4_truth"]) if k == "ref" else (COLORS[k], LABELS[k])
         a1.plot(t[1:], np.abs(e[1:] - e[0]) + 1e-18, color=c, label=lab)
         a2.plot(t[1:], np.linalg.norm(L[1:] - L[0], axis=-1) + 1e-18, color=c)
@@ -269,16 +272,14 @@ def grid_curves(res):
     """Running mean drift vs time for every model x integrator cell (seed 0, mean over test
     trajectories); thick lines are symplectic maps of the model's Ĥ, medium ones Tao's
     (symplectic on the doubled phase space)."""
-    from hnnbook.analysis import COL_LABELS, ROW_LABELS
-
     t = res["t_fig"]
     fig, axes = plt.subplots(1, len(res["rows"]), figsize=(11, 3.4), sharey=True)
     styles = {"rk4": "-", "verlet": "--", "implicit_midpoint": ":", "tao": "-."}
-    for ax, (r, rk) in zip(axes, enumerate(res["rows"])):
+    for ax, (r, rk) in zip(axes, enumerate(res["rows"]), strict=False):
         for c, ck in enumerate(res["cols"]):
             lw = 2.2 if res["symplectic"][r, c] else 1.6 if res["extended"][r, c] else 1.0
-            ax.plot(t[1:], res["curve"][r, c, 1:], ls=styles[ck], lw=lw, label=COL_LABELS[ck])
-        ax.set(xscale="log", yscale="log", xlabel="t", title=ROW_LABELS[rk])
+            ax.plot(t[1:], res["curve"][r, c, 1:], ls=styles[ck], lw=lw, label=METHOD[ck])
+        ax.set(xscale="log", yscale="log", xlabel="t", title=MODEL[rk])
         ax.legend(fontsize=7)
     axes[0].set_ylabel("running max |H(t) − H(0)|")
     fig.tight_layout()
@@ -288,15 +289,15 @@ def grid_curves(res):
 @_figure
 def poincare_sections(res):
     """Poincaré sections x = 0, px > 0 of the first test trajectory: truth and each model (seed 0)."""
-    labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"section_{k}" in res.arrays]
+    labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if k in res.runs]
     names = {"mlp": "MLP + RK4", "hnn": "HNN + RK4", "separable_hnn": "separable + RK4",
-             "separable_hnn_verlet": "separable + Verlet"}
+             "separable_hnn_verlet": "separable + Verlet"}  # short: four panels side by side
     fig, axes = plt.subplots(1, len(labels) + 1, figsize=(2.6 * (len(labels) + 1), 2.9), sharex=True, sharey=True)
     ref = res["section_ref"]
     axes[0].plot(ref[:, 0], ref[:, 1], "k.", ms=3)
     axes[0].set(title="truth (RK4)", xlabel="y", ylabel="p_y")
-    for ax, k in zip(axes[1:], labels):
-        s = res[f"section_{k}"]
+    for ax, k in zip(axes[1:], labels, strict=False):
+        s = res.rollout(k).section
         ax.plot(ref[:, 0], ref[:, 1], ".", color="0.8", ms=3)
         ax.plot(s[:, 0], s[:, 1], ".", color=COLORS[k], ms=3)
         ax.set(title=names[k], xlabel="y")
@@ -307,13 +308,11 @@ def poincare_sections(res):
 @_figure
 def hh_drift(res):
     """Running max drift vs time on Hénon-Heiles, mean over test trajectories (seed 0)."""
-    from hnnbook.metrics import nanmean
-
-    labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if f"energy_{k}" in res.arrays]
+    labels = [k for k in ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet") if k in res.runs]
     t = res["t_fig"]
     fig, ax = plt.subplots(figsize=(6, 3.4))
     for k in labels:
-        ax.plot(t[1:], nanmean(res[f"energy_{k}"], 1)[1:], color=COLORS[k], label=k.replace("_", " "))
+        ax.plot(t[1:], nanmean(res.rollout(k).running_drift, 1)[1:], color=COLORS[k], label=k.replace("_", " "))
     ax.set(xscale="log", yscale="log", xlabel="t", ylabel="running max |H(t) − H(0)|",
            title="Hénon-Heiles: energy drift vs time (seed 0)")
     ax.legend(fontsize=7)

@@ -1,6 +1,7 @@
 """The plain reference implementation: what a straightforward PyTorch port of the paper does.
 
 ``nn.Sequential`` with ``nn.Tanh``, the HNN field by ``torch.autograd.grad(create_graph=True)``
+(the one autograd oracle, :func:`hnnbook.models.network.autograd_field`)
 and ``torch.optim.Adam``. It is the oracle the tests compare the fast path against and the
 baseline every benchmark ratio is measured against, in the same process. It is never used to
 produce the book's results.
@@ -13,10 +14,11 @@ import copy
 import torch
 from torch import nn
 
+from hnnbook.models.network import autograd_field, tanh_mlp
+
 
 def plain_network(sizes: tuple[int, ...], generator: torch.Generator) -> nn.Sequential:
     """The same network and initialisation as :func:`hnnbook.models.network.tanh_mlp`."""
-    from hnnbook.models.network import tanh_mlp
     return tanh_mlp(sizes, generator)
 
 
@@ -24,11 +26,7 @@ def plain_field(kind: str, net: nn.Sequential, x: torch.Tensor, *, create_graph:
     """The model's vector field the plain way (MLP: ``net(x)``; HNN: autograd J∇Ĥ)."""
     if kind == "mlp":
         return net(x)
-    d = x.shape[-1] // 2
-    with torch.enable_grad():
-        x = x.detach().requires_grad_(True)
-        (g,) = torch.autograd.grad(net(x).sum(), x, create_graph=create_graph)
-    return torch.cat([g[:, d:], -g[:, :d]], dim=1)
+    return autograd_field(net, x, x.shape[-1] // 2, create_graph=create_graph)
 
 
 def plain_train_step(kind: str, net: nn.Sequential, opt: torch.optim.Optimizer, x, y) -> float:

@@ -29,7 +29,9 @@ import numpy as np
 
 from hnnbook import config as C
 from hnnbook import host, store, training
-from hnnbook.experiments import experiment_jobs
+from hnnbook.data import generate
+from hnnbook.experiments import trained
+from hnnbook.experiments.trained import experiment_jobs
 
 #: Epochs whose losses the round-off promise compares, and the relative tolerance. Measured on one
 #: AMD EPYC between OpenBLAS's SkylakeX and Haswell kernels and between NumPy's AVX-512 and AVX2
@@ -76,7 +78,7 @@ def prediction_band(values, coverage: float = BAND_COVERAGE) -> tuple[float, flo
 
 def _retrain(job) -> tuple[dict, list, float]:
     """Retrain one job in a fresh process (the same path as ``reproduce``)."""
-    data = training.generate(job.data)
+    data = generate(job.data)
     t = training.train(data, job.model, job.train)
     return ({k: v.clone() for k, v in t.model.state_dict().items()}, t.history.tolist(),
             held_out_mse(t.model, job.data))
@@ -86,7 +88,7 @@ def held_out_mse(model, data_cfg: C.DataConfig) -> float:
     """The model's derivative MSE on the held-out test pairs (the paper's fit metric)."""
     import torch
 
-    x, y = training.generate(data_cfg).pairs("test")
+    x, y = generate(data_cfg).pairs("test")
     with torch.no_grad():
         return training.mse(model.vector_field(x), y)
 
@@ -96,7 +98,7 @@ def _committed(job, root):
     if store.lookup(path, key) is None:
         raise store.StoreError(path, f"no committed artifact for {job.label}; "
                                      "regenerate with `python -m hnnbook reproduce pendulum`")
-    return training.load(path)
+    return trained.load(path)
 
 
 def retrain_check(root=None, n_jobs: int = 2) -> list[ModelCheck]:
@@ -109,7 +111,7 @@ def retrain_check(root=None, n_jobs: int = 2) -> list[ModelCheck]:
         fresh = list(pool.map(_retrain, targets))
     here = host.describe()
     out = []
-    for job, (state, history, fresh_test) in zip(targets, fresh):
+    for job, (state, history, fresh_test) in zip(targets, fresh, strict=False):
         c = committed[job]
         peers = [committed[j] for j in jobs if j.model == job.model]
         out.append(judge(job.label, c, state, np.asarray(history), fresh_test,
@@ -171,7 +173,6 @@ def fingerprint(epochs: int = 2) -> dict:
     the raw loss histories (for round-off comparisons).
     """
     from hnnbook import exact, integrators, models
-    from hnnbook.data import generate
 
     def digest(*arrays) -> str:
         return hashlib.sha256(b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)).hexdigest()[:16]
@@ -183,7 +184,7 @@ def fingerprint(epochs: int = 2) -> dict:
         t = training.train(data, C.ModelConfig(kind=kind), C.TrainConfig(epochs=epochs, seed=42))
         out[f"weights_{kind}"] = digest(*(v.numpy() for v in t.model.state_dict().values()))
         out["histories"][kind] = t.history.tolist()
-    traj = integrators.integrate(models.fast(t.model), x0, dt=0.01, n_steps=200, method=integrators.RK4_METHOD)
+    traj = integrators.integrate(models.fast(t.model), x0, dt=0.01, n_steps=200, method=integrators.RK4_METHOD).states
     out["rollout_hnn"] = digest(traj.numpy(), data.system.hamiltonian(traj).numpy())
     out["exact"] = digest(exact.pendulum(x0.numpy(), np.linspace(0.0, 50.0, 501)))
     out["platform"] = host.describe()

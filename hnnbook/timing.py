@@ -13,11 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from hnnbook import integrators, reference
+from hnnbook import integrators, paper, reference
 
 
 @dataclass(frozen=True)
-class Path:
+class InferencePath:
     """One inference path: a stepper, a field, and what it costs in field evaluations."""
 
     name: str
@@ -32,33 +32,33 @@ PATHS = ("analytic_rk4", "mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet", "
          "hnn_fast_verlet", "mlp_compiled_rk4", "hnn_compiled_rk4")
 
 
-def paths(system, mlp, hnn) -> dict[str, Path]:
+def paths(system, mlp, hnn) -> dict[str, InferencePath]:
     """The paper's four paths, plus the book's NumPy closed-form inference fields
     (:func:`hnnbook.models.fast`) and the compiled field + RK4 step
     (:mod:`hnnbook.models.compiled`), keyed by :data:`PATHS`."""
     from hnnbook.models import fast
-    from hnnbook.models.compiled import FusedRK4, compiled
+    from hnnbook.models.compiled import compiled
 
-    rk4, vv = integrators.RK4_METHOD, integrators.VERLET_DIAGNOSTIC
+    rk4, vv, FusedRK4 = integrators.RK4_METHOD, integrators.VERLET_DIAGNOSTIC, integrators.FusedRK4
     plain = lambda x: reference.plain_field("hnn", hnn.net, x, create_graph=False)  # noqa: E731
     fm, fh = fast(mlp), fast(hnn)
     return {
-        "analytic_rk4": Path("RK4 with analytic ∇H", rk4, system.vector_field, rk4.evals_per_step, 85.0),
-        "mlp_rk4": Path("Model A forward + RK4", rk4, mlp.net, rk4.evals_per_step, 801.0),
-        "hnn_autograd_rk4": Path("Model B (HNN) + autograd + RK4", rk4, plain, rk4.evals_per_step, 2193.0),
-        "hnn_autograd_verlet": Path("Model B (HNN) + autograd + Verlet", vv, plain, vv.evals_per_step, 1370.0),
-        "mlp_fast_rk4": Path("Model A, NumPy field + RK4 (ours)", rk4, fm.vector_field, rk4.evals_per_step),
-        "hnn_fast_rk4": Path("Model B, closed-form NumPy J∇Ĥ + RK4 (ours)", rk4, fh.vector_field, rk4.evals_per_step),
-        "hnn_fast_verlet": Path("Model B, closed-form NumPy J∇Ĥ + Verlet (ours)", vv, fh.vector_field,
+        "analytic_rk4": InferencePath("RK4 with analytic ∇H", rk4, system.vector_field, rk4.evals_per_step, paper.COMPUTE_US["analytic_rk4"]),
+        "mlp_rk4": InferencePath("Model A forward + RK4", rk4, mlp.net, rk4.evals_per_step, paper.COMPUTE_US["mlp_rk4"]),
+        "hnn_autograd_rk4": InferencePath("Model B (HNN) + autograd + RK4", rk4, plain, rk4.evals_per_step, paper.COMPUTE_US["hnn_autograd_rk4"]),
+        "hnn_autograd_verlet": InferencePath("Model B (HNN) + autograd + Verlet", vv, plain, vv.evals_per_step, paper.COMPUTE_US["hnn_autograd_verlet"]),
+        "mlp_fast_rk4": InferencePath("Model A, NumPy field + RK4 (ours)", rk4, fm.vector_field, rk4.evals_per_step),
+        "hnn_fast_rk4": InferencePath("Model B, closed-form NumPy J∇Ĥ + RK4 (ours)", rk4, fh.vector_field, rk4.evals_per_step),
+        "hnn_fast_verlet": InferencePath("Model B, closed-form NumPy J∇Ĥ + Verlet (ours)", vv, fh.vector_field,
                                 vv.evals_per_step),
-        "mlp_compiled_rk4": Path("Model A, field + RK4 compiled together (ours)", FusedRK4(), compiled(mlp),
+        "mlp_compiled_rk4": InferencePath("Model A, field + RK4 compiled together (ours)", FusedRK4(), compiled(mlp),
                                  rk4.evals_per_step),
-        "hnn_compiled_rk4": Path("Model B, closed-form J∇Ĥ + RK4 compiled together (ours)", FusedRK4(), compiled(hnn),
+        "hnn_compiled_rk4": InferencePath("Model B, closed-form J∇Ĥ + RK4 compiled together (ours)", FusedRK4(), compiled(hnn),
                                  rk4.evals_per_step),
     }
 
 
-def per_step(path: Path, x0: torch.Tensor, *, dt: float = 1e-2, calls: int = 10_000, warmup: int = 1_000) -> np.ndarray:
+def per_step(path: InferencePath, x0: torch.Tensor, *, dt: float = 1e-2, calls: int = 10_000, warmup: int = 1_000) -> np.ndarray:
     """Seconds per step for ``calls`` timed steps after ``warmup`` untimed ones, rolling forward."""
     old = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -67,12 +67,12 @@ def per_step(path: Path, x0: torch.Tensor, *, dt: float = 1e-2, calls: int = 10_
         step, f = path.method.step, path.field
         with torch.no_grad():
             for _ in range(warmup):
-                x = step(f, x, dt)
+                x, _ = step(f, x, dt)
             x = x0
             out = np.empty(calls)
             for i in range(calls):
                 t = time.perf_counter()
-                x = step(f, x, dt)
+                x, _ = step(f, x, dt)
                 out[i] = time.perf_counter() - t
     finally:
         torch.set_num_threads(old)

@@ -3,8 +3,8 @@
 Contract: :func:`train` is a pure function of (data config, model config, train config):
 the seed comes from ``TrainConfig.seed`` through an explicit ``torch.Generator`` (weight
 initialisation first, then the batch order), the torch and BLAS thread counts are fixed for
-the duration, so the same configs give bit-identical weights. :func:`train_cached` adds the
-result store.
+the duration, so the same configs give bit-identical weights. Training knows nothing of files:
+:mod:`hnnbook.experiments.trained` wraps it in the store.
 
 The hot path uses the closed-form gradients on one flat parameter vector, by the engine
 ``TrainConfig.engine`` names: NumPy on OpenBLAS with Numba-fused passes
@@ -17,19 +17,18 @@ The hot path uses the closed-form gradients on one flat parameter vector, by the
 from __future__ import annotations
 
 import contextlib
-import json
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import torch
 from threadpoolctl import threadpool_limits
 
 from hnnbook import config as C
-from hnnbook import host, models, store, systems
-from hnnbook.data import Dataset, generate
+from hnnbook import host, models
+from hnnbook.data import Dataset
 from hnnbook.models import kernels, npkernels
+
 
 class TrainingDiverged(RuntimeError):
     """A non-finite training loss."""
@@ -162,12 +161,7 @@ class _TorchEngine:
     def step(self, idx: torch.Tensor, step: int) -> float:
         idx = idx.to(self._dev)
         loss, grad = self._step(self.theta, self.x[idx], self.y[idx])
-        lr, b1, b2, eps = self._adam
-        # torch.optim.Adam's update, on the flat vector
-        self.m.lerp_(grad, 1 - b1)
-        self.v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
-        denom = (self.v.sqrt() / ((1 - b2 ** step) ** 0.5)).add_(eps)
-        self.theta.addcdiv_(self.m, denom, value=-lr / (1 - b1 ** step))
+        kernels.adam_(self.theta, grad, self.m, self.v, step, *self._adam)
         return float(loss)
 
     def validate(self) -> float:
@@ -229,7 +223,7 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
             if progress is not None:
                 progress(epoch, train_cfg.epochs, total / n, val)
         with torch.no_grad():
-            for p, b in zip(model.parameters(), kernels.views(best, shapes)):
+            for p, b in zip(model.parameters(), kernels.views(best, shapes), strict=False):
                 p.copy_(b)
     model.eval()
     meta = {
@@ -243,134 +237,3 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
         "device": train_cfg.device, "engine": train_cfg.engine, "platform": host.describe(),
     }
     return TrainedModel(model=model, history=history, best_epoch=best_epoch, meta=meta)
-
-
-def model_key(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig) -> str:
-    cfg = {"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg), "train": C.to_dict(train_cfg)}
-    return store.make_key("trained-model", json.dumps(cfg, sort_keys=True))
-
-
-def model_path(data_cfg, model_cfg, train_cfg, key: str, root: Path | None = None) -> Path:
-    n = train_cfg.n_train_trajectories or data_cfg.split_counts[0]
-    name = f"{model_cfg.kind}-seed{train_cfg.seed}-n{n}-{key[:12]}.pt"
-    return (root or store.root()) / "models" / data_cfg.system / name
-
-
-#: Sidecar fields of a stored model and their JSON types.
-SIDECAR_FIELDS = {"system": str, "dim": int, "kind": str, "widths": (list, dict), "activation": str, "seed": int,
-                  "n_parameters": int, "best_epoch": int, "best_val": float, "history": dict, "config": dict,
-                  "key": str, "weights": str, "sha256": str}
-
-
-def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
-    """Check a stored model's sidecar as a whole and load its weights into the model it names.
-
-    Checked: every field of :data:`SIDECAR_FIELDS` present with its type; the config rebuilds and
-    its key is the sidecar's; kind, seed, dim, widths and history agree with the config and with
-    each other; the payload's checksum; the weights load (``weights_only``) into the rebuilt model.
-
-    Returns:
-        The model (eval mode) and the history ``(epochs, 2)``.
-
-    Raises:
-        store.StoreError: naming the file and the first thing that is wrong.
-    """
-    def bad(reason: str):
-        raise store.StoreError(path, reason)
-
-    for name, kind in SIDECAR_FIELDS.items():
-        if name not in meta:
-            bad(f"sidecar lacks {name!r}")
-        if not isinstance(meta[name], kind) or isinstance(meta[name], bool):
-            want = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
-            bad(f"sidecar field {name!r} is a {type(meta[name]).__name__}, not a {want}")
-    try:
-        cfg = {k: C.from_dict(meta["config"].get(k)) for k in ("data", "model", "train")}
-    except (ValueError, TypeError, AttributeError) as e:
-        bad(f"sidecar config does not rebuild ({e})")
-    if model_key(cfg["data"], cfg["model"], cfg["train"]) != meta["key"]:
-        bad("sidecar key is not the key of its own config")
-    hist = meta["history"]
-    if not (isinstance(hist.get("train"), list) and isinstance(hist.get("val"), list)
-            and len(hist["train"]) == len(hist["val"]) == cfg["train"].epochs):
-        bad(f"sidecar history is not {cfg['train'].epochs} epochs of train and validation losses")
-    history = np.array([hist["train"], hist["val"]], dtype=float).T
-    checks = {"system": cfg["data"].system, "kind": cfg["model"].kind, "seed": cfg["train"].seed,
-              "dim": systems.get(cfg["data"].system).dim, "weights": Path(path).name}
-    for name, want in checks.items():
-        if meta[name] != want:
-            bad(f"sidecar {name}={meta[name]!r} contradicts its config ({want!r})")
-    if not 1 <= meta["best_epoch"] <= len(history) or meta["best_val"] != history[meta["best_epoch"] - 1, 1]:
-        bad("sidecar best_epoch/best_val do not match its history")
-    if meta["sha256"] != store.sha256_file(path):
-        bad("checksum differs from its sidecar")
-    model = models.build(cfg["model"], meta["dim"])
-    if meta["widths"] != model.widths() or meta["n_parameters"] != models.count_parameters(model):
-        bad("sidecar widths/n_parameters do not match the model its config builds")
-    try:
-        model.load_state_dict(store.read_state_dict(path))
-    except Exception as e:  # any failure to load is a bad artifact, reported by file
-        bad(f"weights do not load into the model ({type(e).__name__}: {str(e).splitlines()[0]})")
-    model.eval()
-    return model, history
-
-
-def load(path: Path) -> TrainedModel:
-    """A stored model from its weights file and sidecar, both checked (:func:`check_sidecar`).
-
-    Raises:
-        store.StoreError: the artifact is missing or not what its sidecar says, naming the file.
-    """
-    side = store.sidecar_path(path)
-    if not Path(path).exists() or not side.exists():
-        raise store.StoreError(path, "missing (weights or sidecar)")
-    meta = store.read_json(side)
-    model, history = check_sidecar(path, meta)
-    return TrainedModel(model=model, history=history, best_epoch=meta["best_epoch"], meta=meta)
-
-
-def epoch_bar(label: str, epochs: int):
-    """A progress callback for :func:`train` drawing a ``tqdm.auto`` bar (a widget in a notebook,
-    text on a terminal) of epochs done, with the losses; call ``.close()`` when done."""
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=epochs, desc=f"training {label}", unit="epoch", leave=False)
-
-    def progress(epoch, total, train_loss, val_loss):
-        bar.update(epoch - bar.n)
-        bar.set_postfix_str(f"train {train_loss:.2e} val {val_loss:.2e}", refresh=False)
-
-    progress.close = bar.close
-    return progress
-
-
-def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *,
-                 root: Path | None = None, progress=None) -> TrainedModel:
-    """:func:`train` through the store (:func:`hnnbook.store.fetch`): a hit loads, a miss trains
-    under the artifact's lock and writes atomically; a bad artifact is reported before it is
-    retrained. ``progress``: a :func:`train` callback; None draws an :func:`epoch_bar`; False
-    shows nothing.
-
-    Raises:
-        store.StoreError: the store is not writable (checked before training), naming the folder.
-    """
-    key = model_key(data_cfg, model_cfg, train_cfg)
-    path = model_path(data_cfg, model_cfg, train_cfg, key, root)
-
-    def make() -> TrainedModel:
-        label = f"{data_cfg.system}/{model_cfg.kind}/seed{train_cfg.seed}"
-        bar = epoch_bar(label, train_cfg.epochs) if progress is None else None
-        callback = bar if bar is not None else (progress or None)  # False: no callback at all
-        try:
-            result = train(generate(data_cfg), model_cfg, train_cfg, progress=callback)
-        finally:
-            if bar is not None:
-                bar.close()
-        store.write_state_dict(path, result.model.state_dict())
-        meta = dict(result.meta, key=key, weights=path.name, sha256=store.sha256_file(path),
-                    config={"data": C.to_dict(data_cfg), "model": C.to_dict(model_cfg),
-                            "train": C.to_dict(train_cfg)})
-        store.write_json(store.sidecar_path(path), meta)
-        return TrainedModel(model=result.model, history=result.history, best_epoch=result.best_epoch, meta=meta)
-
-    return store.fetch(path, key, lambda: load(path), make, again="retraining it")

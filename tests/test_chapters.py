@@ -60,10 +60,37 @@ def test_chapter_is_thin(path):
                 assert node.module.split(".")[0] in ALLOWED_IMPORTS
 
 
-@pytest.mark.parametrize("path", [p for p in CHAPTERS if not p.stem.startswith("00")], ids=lambda p: p.stem)
+#: Chapters that go beyond the paper (it proposes these and reports no numbers): their claim checks
+#: still name what the paper says (a proposal, an open question), but no table has paper values.
+BEYOND = {"10_remedies", "11_exact_references", "12_henon_heiles"}
+
+
+@pytest.mark.parametrize("path", [p for p in CHAPTERS if p.stem in BEYOND], ids=lambda p: p.stem)
+def test_chapter_beyond_the_paper_says_what_the_paper_says(path):
+    nb = json.loads(path.with_suffix(".ipynb").read_text())
+    text = json.dumps([c.get("outputs", []) for c in nb["cells"]])
+    assert "Claim checks:" in text and "*paper:* " in text
+
+
+@pytest.mark.parametrize("path", [p for p in CHAPTERS if not p.stem.startswith("00") and p.stem not in BEYOND],
+                         ids=lambda p: p.stem)
 def test_chapter_shows_paper_beside_ours_and_claims(path):
-    """Each results chapter displays claim checks and at least one table with paper values."""
+    """Each results chapter displays claim checks and at least one table with a column of the
+    paper's values that is filled (a header naming the paper, and a row with a value under it)."""
     nb = json.loads(path.with_suffix(".ipynb").read_text())
     text = json.dumps([c.get("outputs", []) for c in nb["cells"]])
     assert "Claim checks:" in text
-    assert "paper" in text
+    markdown = ["".join(o["data"]["text/markdown"]) if isinstance(o["data"]["text/markdown"], list)
+                else o["data"]["text/markdown"] for c in nb["cells"] for o in c.get("outputs", [])
+                if "text/markdown" in o.get("data", {})]
+    filled = False
+    for md in markdown:
+        lines = [ln for ln in md.splitlines() if ln.startswith("|")]
+        if len(lines) < 3 or not set(lines[1]) <= set("|-"):
+            continue
+        head = [h.strip() for h in lines[0].strip("|").split("|")]
+        cols = [i for i, h in enumerate(head) if "paper" in h.lower() and "ours" not in h.lower()]
+        for row in lines[2:]:
+            cells = [c.strip() for c in row.strip("|").split("|")]
+            filled |= any(i < len(cells) and cells[i] not in ("", "—", "-") for i in cols)
+    assert filled, f"{path.name}: no table shows a paper value beside ours"

@@ -219,7 +219,6 @@ def test_an_artifact_from_a_worker_is_checked_against_what_was_asked(tmp_path, m
     """Defect 2: a worker's sidecar with another key, or weights that do not match it, stop the run
     with one line naming the worker."""
     import hashlib
-    import json
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
@@ -291,3 +290,30 @@ def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
     assert out.returncode == 0, out.stderr[-1000:]
     after = sorted(p.relative_to(clone) for p in (clone / "data").rglob("*") if p.is_file())
     assert after == before and (clone / "_store" / "quick" / "results").is_dir()
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["reproduce", "nope"], "unknown experiment 'nope'"),
+    (["reproduce", "--jobs", "0"], "--jobs=0"),
+    (["reproduce", "--jobs", "x"], "invalid int value"),
+    (["notebooks", "99_nothing"], "unknown chapter '99_nothing'"),
+    (["frobnicate"], "invalid choice"),
+    (["reproduce", "--device", "tpu"], "--device='tpu' is invalid"),
+])
+def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
+    """Bad CLI arguments exit with code 2 and a readable message, not a traceback."""
+    from hnnbook.cli import main
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert text in err and "Traceback" not in err
+
+
+@pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="checks the refusal on a machine without CUDA")
+def test_cuda_refused_cleanly_without_a_gpu(capsys):
+    """Asking for CUDA where there is none is a one-line usage error, not a torch traceback."""
+    from hnnbook.cli import main
+    with pytest.raises(SystemExit) as e:
+        main(["reproduce", "--device", "cuda"])
+    assert e.value.code == 2 and "no CUDA device" in capsys.readouterr().err

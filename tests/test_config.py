@@ -127,33 +127,6 @@ def test_full_profile_is_the_paper_protocol(monkeypatch):
         C.pendulum()
 
 
-@pytest.mark.parametrize("argv, text", [
-    (["reproduce", "nope"], "unknown experiment 'nope'"),
-    (["reproduce", "--jobs", "0"], "--jobs=0"),
-    (["reproduce", "--jobs", "x"], "invalid int value"),
-    (["notebooks", "99_nothing"], "unknown chapter '99_nothing'"),
-    (["frobnicate"], "invalid choice"),
-    (["reproduce", "--device", "tpu"], "--device='tpu' is invalid"),
-])
-def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
-    """Bad CLI arguments exit with code 2 and a readable message, not a traceback."""
-    from hnnbook.cli import main
-    with pytest.raises(SystemExit) as e:
-        main(argv)
-    assert e.value.code == 2
-    err = capsys.readouterr().err
-    assert text in err and "Traceback" not in err
-
-
-@pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="checks the refusal on a machine without CUDA")
-def test_cuda_refused_cleanly_without_a_gpu(capsys):
-    """Asking for CUDA where there is none is a one-line usage error, not a torch traceback."""
-    from hnnbook.cli import main
-    with pytest.raises(SystemExit) as e:
-        main(["reproduce", "--device", "cuda"])
-    assert e.value.code == 2 and "no CUDA device" in capsys.readouterr().err
-
-
 def test_henon_heiles_energies_validated():
     """Hénon-Heiles energies at or above the escape energy 1/6 are refused."""
     with pytest.raises(ValueError, match="DataConfig.e_max"):

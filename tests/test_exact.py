@@ -11,7 +11,7 @@ T = np.arange(0, 1001) * 0.01
 
 
 def _fine_rk4(system, x0):
-    traj = I.integrate(system, torch.from_numpy(x0), dt=1e-3, n_steps=10_000, method=I.RK4_METHOD)
+    traj = I.integrate(system, torch.from_numpy(x0), dt=1e-3, n_steps=10_000, method=I.RK4_METHOD).states
     return traj.numpy()[::10]
 
 

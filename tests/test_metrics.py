@@ -1,13 +1,11 @@
-"""hnnbook.metrics and the analysis helpers: definitions checked on cases with known answers."""
+"""hnnbook.metrics: definitions checked on cases with known answers."""
 
 import warnings
 
 import numpy as np
-import torch
+import torch  # noqa: F401
 
-from hnnbook import metrics, systems
-from hnnbook.analysis import bootstrap_ratio, terciles
-from hnnbook.experiments import _hamiltonian_grid
+from hnnbook import metrics
 
 
 def test_max_energy_drift_is_running_max():
@@ -40,27 +38,9 @@ def test_trajectory_mse_includes_t0_to_t():
 def test_terciles_partition_the_test_set():
     """The three energy buckets partition the indices, in increasing H0."""
     h0 = np.random.default_rng(0).uniform(0, 1, 15)
-    b = terciles(h0)
+    b = metrics.terciles(h0)
     assert sorted(np.concatenate(b).tolist()) == list(range(15)) and [len(x) for x in b] == [5, 5, 5]
     assert h0[b[0]].max() < h0[b[1]].min() and h0[b[1]].max() < h0[b[2]].min()
-
-
-class _TruePendulumAsModel:
-    """The true H in the learned-Hamiltonian interface, for the grid metrics."""
-
-    def hamiltonian(self, x):
-        return systems.Pendulum().hamiltonian(x)
-
-    def grad_hamiltonian(self, x):
-        return torch.cat([torch.sin(x[:, :1]), x[:, 1:]], 1)
-
-
-def test_grid_errors_of_true_h_against_itself_are_zero():
-    """Ĥ = H gives zero RMSE, L∞ and gradient error, and a zero mixed derivative."""
-    out = _hamiltonian_grid(systems.Pendulum(), [_TruePendulumAsModel()], 1.0)
-    for k in ("h_rmse", "h_linf", "grad_err_mean", "mixed_abs_mean"):
-        assert out[k][0] < 1e-14, k
-    assert abs(out["hpp_abs_mean"][0] - 1.0) < 1e-12
 
 
 def test_divergence_is_detected_and_masked():
@@ -86,40 +66,3 @@ def test_valid_time_and_poincare_section():
     assert len(metrics.poincare_section(traj)) == 1  # one upward crossing with px > 0 after t = 0
 
 
-def test_bootstrap_ratio_brackets_the_mean():
-    """The bootstrap interval contains the mean per-seed ratio and is a point for equal ratios."""
-    m, lo, hi = bootstrap_ratio(np.array([2.0, 4.0, 6.0]), np.array([1.0, 1.0, 1.0]))
-    assert lo <= m <= hi and m == 4.0
-    m, lo, hi = bootstrap_ratio(np.array([3.0, 6.0]), np.array([1.0, 2.0]))
-    assert m == lo == hi == 3.0
-
-
-class _BlowUp:
-    """A learned field gone wrong: ẋ = 5x leaves |x| < 10³ at t ≈ ln(10³/|x0|)/5, between T = 0.5 and 2."""
-
-    separable = False
-
-    @staticmethod
-    def vector_field(x):
-        return 5.0 * x
-
-
-def test_a_diverging_pendulum_rollout_is_reported_and_excluded():
-    """The pendulum evaluation (HeldOut.score) reports a divergence with its time, masks the
-    metrics from then on, and the tables count it instead of showing a silent NaN."""
-    from hnnbook import analysis, config, experiments
-
-    held = experiments.HeldOut.of(config.ExperimentConfig(horizons=(0.5, 2.0)))
-    r = held.score(_BlowUp())
-    n = len(held.x0)
-    assert np.isfinite(r.diverged).all() and ((r.diverged > 0.5) & (r.diverged < 2.0)).all()
-    assert np.isfinite(r.drift[:, 0]).all() and np.isnan(r.drift[:, 1]).all() and np.isnan(r.mse[:, 1]).all()
-    ok = held.score(systems.Pendulum())  # the truth never diverges
-    assert np.isinf(ok.diverged).all() and np.isfinite(ok.drift).all()
-    table = analysis.divergence_table({"diverged_x": r.diverged[None], "diverged_y": ok.diverged[None]},
-                                      {"x": "blow-up", "y": "truth"}, "test")
-    assert table.rows[0][2] == str(n) and table.rows[1][2] == "0" and table.rows[1][3] == "—"
-    # a seed's mean skips its diverged trajectories; only an all-diverged seed is NaN
-    m = np.stack([ok.drift, np.where(np.arange(n)[:, None] < 3, np.nan, ok.drift)])
-    per = analysis._per_seed({"m": m}, "m")
-    assert np.allclose(per[1], ok.drift[3:].mean(0)) and np.isnan(analysis._per_seed({"m": r.drift[None]}, "m")[0, 1])

@@ -147,7 +147,7 @@ def test_verlet_accepts_the_separable_model():
     m = _build("separable_hnn")
     x0 = torch.randn(4, 2, dtype=torch.float64)
     assert m.separable
-    assert I.integrate(m, x0, dt=0.01, n_steps=3, method=I.VERLET).shape == (4, 4, 2)
+    assert I.integrate(m, x0, dt=0.01, n_steps=3, method=I.VERLET).states.shape == (4, 4, 2)
 
 
 @pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("separable_hnn", 1), ("hnn", 3), ("mlp", 2)])
@@ -165,16 +165,17 @@ def test_numpy_inference_field_equals_model_field(kind, dim):
 def test_compiled_rk4_step_equals_rk4_on_the_model_field(kind, dim):
     """The compiled field + RK4 step (the compute-cost chapter's path) is RK4 on the model's own
     field, to round-off, at batch 1 and at a rollout batch."""
-    from hnnbook.models.compiled import FusedRK4, compiled
+    from hnnbook.integrators import FusedRK4
+    from hnnbook.models.compiled import compiled
 
     m = _build(kind, dim, seed=3)
     c = compiled(m)
     for batch in (1, 15):
         x = 0.5 * torch.randn(batch, 2 * dim, dtype=torch.float64)
         with torch.no_grad():
-            want = I.RK4_METHOD.step(m.vector_field, x, 0.01)
+            want, _ = I.RK4_METHOD.step(m.vector_field, x, 0.01)
             assert float((torch.from_numpy(c.field_numpy(x.numpy())) - m.vector_field(x)).abs().max()) < 1e-14
-        got = FusedRK4.step(c, x, 0.01)
+        got, _ = FusedRK4.step(c, x, 0.01)
         assert got.shape == (batch, 2 * dim) and float(np.abs(got - want.numpy()).max()) < 1e-14
 
 
@@ -183,3 +184,12 @@ def test_compiled_field_refuses_the_separable_model():
 
     with pytest.raises(ValueError, match="model.kind='separable_hnn'"):
         compiled(_build("separable_hnn", 1, seed=0))
+
+
+def test_calling_a_model_gives_its_vector_field_for_every_kind():
+    """``model(x)`` has one meaning: dx/dt (the HNNs' Ĥ is ``hamiltonian(x)``)."""
+    x = torch.randn(5, 2, dtype=torch.float64, generator=torch.Generator().manual_seed(0))
+    for kind, hidden in (("mlp", (64, 64, 64)), ("hnn", (64, 64, 64)), ("separable_hnn", (45, 45, 45))):
+        m = models.build(ModelConfig(kind=kind, hidden=hidden), 1)
+        with torch.no_grad():
+            assert torch.equal(m(x), m.vector_field(x)), kind

@@ -24,7 +24,6 @@ import torch
 from hnnbook import config as C
 from hnnbook import integrators, metrics, models, store, systems, training
 from hnnbook.data import generate
-from hnnbook.integrators.tao import integrate_lifted
 
 GOLDEN = Path(__file__).with_name("numerics_golden.json")
 RTOL, ATOL = 1e-9, 1e-13
@@ -53,13 +52,13 @@ def compute() -> dict:
     pend = systems.get("pendulum")
     x0 = torch.tensor([[0.5, 0.0], [1.0, 0.3], [-0.2, 0.9]], dtype=torch.float64)
     idx = metrics.horizon_indices((0.5, 1.0), 0.05)
-    ref = integrators.integrate(pend, x0, dt=0.05, n_steps=20, method=integrators.RK4_METHOD).numpy()
+    ref = integrators.integrate(pend, x0, dt=0.05, n_steps=20, method=integrators.RK4_METHOD).states.numpy()
     for method in integrators.METHODS:
         for name, dyn in (("true", pend), ("hnn", models.fast(trained["hnn"])),
                           ("separable_hnn", models.fast(trained["separable_hnn"]))):
             if method.needs_separable and not dyn.separable:
                 continue
-            traj = integrate_lifted(dyn, x0, dt=0.05, n_steps=20, method=method).numpy()
+            traj = integrators.integrate(dyn, x0, dt=0.05, n_steps=20, method=method).states.numpy()
             e = pend.hamiltonian(torch.from_numpy(traj)).numpy()
             out[f"rollout/{method.name}/{name}"] = traj[-1].ravel().tolist()
             out[f"metrics/{method.name}/{name}"] = np.concatenate(

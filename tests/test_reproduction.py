@@ -61,7 +61,7 @@ def test_fingerprint_identical_under_emulated_cpu_paths():
     assert base["platform"]["mkl_branch"] in ("COMPATIBLE", None)
     digests = [k for k in base if k not in ("histories", "platform")]
     outside = []
-    for name, fp in zip(EMULATED, variants):
+    for name, fp in zip(EMULATED, variants, strict=False):
         promised, why = host.bit_promise(base["platform"], fp["platform"])
         if promised:
             for k in digests:

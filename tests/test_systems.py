@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import torch
 
+from hnnbook import config as C
 from hnnbook import systems
 
 P = systems.Pendulum()
@@ -28,8 +29,8 @@ def test_split_into_kinetic_and_potential():
 
 def test_initial_conditions_are_librational_and_in_box():
     """Sampled ICs lie in the box and below the energy threshold; same seed, same ICs."""
-    a = P.sample_initial_conditions(500, np.random.default_rng(1), box=1.0, max_energy=0.5)
-    b = P.sample_initial_conditions(500, np.random.default_rng(1), box=1.0, max_energy=0.5)
+    a = P.sample_initial_conditions(500, np.random.default_rng(1), C.PendulumIC(box=1.0, max_energy=0.5))
+    b = P.sample_initial_conditions(500, np.random.default_rng(1), C.PendulumIC(box=1.0, max_energy=0.5))
     h = 0.5 * a[:, 1] ** 2 + 1 - np.cos(a[:, 0])
     assert a.shape == (500, 2) and np.all(np.abs(a) <= 1) and np.all(h < 0.5)
     np.testing.assert_array_equal(a, b)
@@ -57,7 +58,7 @@ def test_kepler_true_flow_conserves_angular_momentum_and_energy():
     exactly; the error is largest on the most eccentric sampled orbits, perihelion near r = 0.35)."""
     from hnnbook import integrators as I
     x0 = torch.from_numpy(K.sample_initial_conditions(10, np.random.default_rng(1)))
-    traj = I.integrate(K, x0, dt=1e-2, n_steps=1000, method=I.RK4_METHOD)
+    traj = I.integrate(K, x0, dt=1e-2, n_steps=1000, method=I.RK4_METHOD).states
     L = K.angular_momentum(traj)
     h = K.hamiltonian(traj)
     assert float((L - L[0]).norm(dim=-1).max()) < 1e-7
@@ -66,7 +67,8 @@ def test_kepler_true_flow_conserves_angular_momentum_and_energy():
 
 def test_kepler_initial_conditions_bound_and_perpendicular():
     """Sampled orbits have r0 in range, p0 ⟂ q0, speed within ±25 % of circular, and H < 0 (bound)."""
-    x = K.sample_initial_conditions(2000, np.random.default_rng(2), r_min=0.9, r_max=1.4, speed_perturbation=0.25)
+    x = K.sample_initial_conditions(2000, np.random.default_rng(2),
+                                  C.KeplerIC(r_min=0.9, r_max=1.4, speed_perturbation=0.25))
     q, p = x[:, :3], x[:, 3:]
     r, v = np.linalg.norm(q, axis=1), np.linalg.norm(p, axis=1)
     assert np.all((r >= 0.9) & (r <= 1.4))
@@ -76,13 +78,16 @@ def test_kepler_initial_conditions_bound_and_perpendicular():
 
 
 @pytest.mark.parametrize("kw, match", [
-    (dict(r_min=0.0), "r_min"), (dict(r_min=1.5, r_max=1.0), "r_min"),
+    (dict(r_min=0.0), "r_min"), (dict(r_min=1.5, r_max=1.0), "r_max"),
     (dict(speed_perturbation=0.5), "speed_perturbation"), (dict(speed_perturbation=-0.1), "speed_perturbation"),
 ])
-def test_kepler_sampler_refuses_bad_settings(kw, match):
-    """A non-positive radius, an empty range or a perturbation that can reach escape is refused."""
-    with pytest.raises(ValueError, match=match):
-        K.sample_initial_conditions(5, np.random.default_rng(0), **kw)
+def test_kepler_settings_refuse_bad_values(kw, match):
+    """A non-positive radius, an empty range or a perturbation that can reach escape is refused
+    by the settings (once, naming the DataConfig field), before any sampling."""
+    with pytest.raises(ValueError, match=f"DataConfig.{match}"):
+        C.KeplerIC(**kw)
+    with pytest.raises(ValueError, match=f"DataConfig.{match}"):
+        C.DataConfig(system="kepler", **kw)
 
 
 HH = systems.HenonHeiles()
@@ -90,7 +95,7 @@ HH = systems.HenonHeiles()
 
 def test_henon_heiles_field_and_bound_initial_conditions():
     """The Hénon-Heiles field is J∇H; sampled ICs have the requested energies inside the basin."""
-    x = torch.tensor(HH.sample_initial_conditions(200, np.random.default_rng(4), e_min=0.05, e_max=0.16),
+    x = torch.tensor(HH.sample_initial_conditions(200, np.random.default_rng(4), C.HenonHeilesIC(e_min=0.05, e_max=0.16)),
                      requires_grad=True)
     (g,) = torch.autograd.grad(HH.hamiltonian(x).sum(), x)
     assert torch.allclose(HH.vector_field(x.detach()), torch.cat([g[:, 2:], -g[:, :2]], 1), atol=1e-14)
@@ -98,4 +103,4 @@ def test_henon_heiles_field_and_bound_initial_conditions():
     assert np.all((h >= 0.05 - 1e-12) & (h <= 0.16 + 1e-12))
     assert np.all(np.linalg.norm(x.detach().numpy()[:, :2], axis=1) < 1)
     with pytest.raises(ValueError, match="1/6"):
-        HH.sample_initial_conditions(3, np.random.default_rng(0), e_max=0.2)
+        C.HenonHeilesIC(e_max=0.2)

@@ -9,6 +9,7 @@ import torch
 from hnnbook import config as C
 from hnnbook import reference, training
 from hnnbook.data import Dataset
+from hnnbook.experiments import trained
 
 QUICK = C.TrainConfig(epochs=3, batch_size=256)
 
@@ -37,7 +38,7 @@ def test_fast_loop_equals_plain_loop(small_data, kind):
     x, y = small_data.pairs("train")
     sizes = (2, 64, 64, 64, 2 if kind == "mlp" else 1)
     plain = reference.plain_train(kind, sizes, x, y, epochs=2, batch_size=cfg.batch_size, seed=cfg.seed)
-    diff = max(float((a - b).detach().abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters()))
+    diff = max(float((a - b).detach().abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters(), strict=False))
     assert diff < 1e-13
 
 
@@ -60,7 +61,7 @@ def test_best_checkpoint_equals_the_plain_protocol(small_data):
     x, y = small_data.pairs("train")
     plain = reference.plain_train("hnn", (2, 64, 64, 64, 1), x, y, epochs=cfg.epochs, batch_size=cfg.batch_size,
                                   seed=cfg.seed, lr=cfg.lr, val=small_data.pairs("val"))
-    diff = max(float((a - b).detach().abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters()))
+    diff = max(float((a - b).detach().abs().max()) for a, b in zip(fast.model.net.parameters(), plain.parameters(), strict=False))
     assert diff < 1e-10
 
 
@@ -94,9 +95,9 @@ def test_engines_train_the_same_model(small_data, kind):
         assert float((_weights(runs[0]) - _weights(r)).abs().max()) < 1e-13
         np.testing.assert_allclose(runs[0].history, r.history, rtol=1e-11)
     assert not torch.equal(_weights(runs[0]), _weights(runs[2]))  # other bits: other arithmetic
-    for c, r in zip(cfgs[:2], runs):
+    for c, r in zip(cfgs[:2], runs, strict=False):
         assert torch.equal(_weights(r), _weights(training.train(small_data, mc, c)))
-    assert len({training.model_key(small_data.config, mc, c) for c in cfgs}) == 3
+    assert len({trained.model_key(small_data.config, mc, c) for c in cfgs}) == 3
 
 
 def test_cuda_needs_the_torch_engine():

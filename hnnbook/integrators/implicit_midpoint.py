@@ -3,14 +3,16 @@
 Symplectic for *any* Hamiltonian H (separable or not) and second order: the integrator side of
 the paper's compatibility question (§7, future work (b)). The implicit equation is solved per
 step by fixed-point iteration from an explicit-Euler guess until the update is below ``tol``
-(max norm); it converges for ``dt · Lip(f) < 2``. Iteration counts are recorded in ``stats``.
+(max norm); it converges for ``dt · Lip(f) < 2``. Each step reports its field evaluations (one
+for the guess, one per iteration), which the :class:`~hnnbook.integrators.integrate.Solution` keeps.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass
 
-import torch
+from hnnbook.integrators.integrate import Method
 
 
 class NotConverged(RuntimeError):
@@ -18,7 +20,7 @@ class NotConverged(RuntimeError):
 
 
 @dataclass(frozen=True)
-class ImplicitMidpoint:
+class ImplicitMidpoint(Method):
     """Implicit midpoint by fixed-point iteration to ``tol`` (at most ``max_iter`` sweeps)."""
 
     tol: float = 1e-13
@@ -27,12 +29,8 @@ class ImplicitMidpoint:
     order: int = 2
     symplectic: bool = True
     needs_separable: bool = False
-    stats: list = field(default_factory=list, compare=False, repr=False)
-
-    @property
-    def evals_per_step(self) -> float:
-        """Mean field evaluations per step so far (one per iteration, one for the guess)."""
-        return 1.0 + sum(self.stats) / len(self.stats) if self.stats else float("nan")
+    #: not fixed: one evaluation for the guess and one per iteration (see the solution's statistics)
+    evals_per_step: float = math.nan
 
     def step(self, f, x, dt: float):
         y = x + dt * f(x)
@@ -41,7 +39,6 @@ class ImplicitMidpoint:
             delta = float((y_new - y).abs().max())
             y = y_new
             if delta <= self.tol * max(1.0, float(y.abs().max())):
-                self.stats.append(it)
-                return y
+                return y, 1 + it
         raise NotConverged(f"implicit midpoint did not converge to tol={self.tol} in {self.max_iter} iterations "
                            f"(last update {delta:.3g}); reduce dt")

@@ -2,10 +2,55 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import torch
 
 
-def integrate(dynamics, x0: torch.Tensor, *, dt: float, n_steps: int, method) -> torch.Tensor:
+class Method:
+    """What every method shares: it runs on the state it is given unless it says otherwise.
+
+    A method on an extended phase space (Tao's) overrides :meth:`lift` and :meth:`project`;
+    :func:`integrate` calls both, so one entry point serves every method. ``diagnostic`` marks
+    a method used outside its guarantee (velocity Verlet on a non-separable Ĥ), and
+    ``symplectic_extended`` one that is symplectic only for an augmented Hamiltonian.
+    """
+
+    diagnostic = False
+    symplectic_extended = False
+
+    @staticmethod
+    def lift(x0: torch.Tensor) -> torch.Tensor:
+        return x0
+
+    @staticmethod
+    def project(z: torch.Tensor) -> torch.Tensor:
+        return z
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """A rollout and its solver statistics.
+
+    Attributes:
+        states: ``(n_steps + 1, batch, 2*dim)`` (row 0 is ``x0``), on the phase space of the
+            dynamics whatever space the method stepped in.
+        evals: field evaluations of each step, ``(n_steps,)`` (fixed for explicit methods, the
+            iteration count plus one for implicit midpoint).
+        method: the method's name.
+    """
+
+    states: torch.Tensor
+    evals: list
+    method: str
+
+    @property
+    def evals_per_step(self) -> float:
+        """Mean field evaluations per step (NaN for a rollout of no steps)."""
+        return sum(self.evals) / len(self.evals) if self.evals else float("nan")
+
+
+def integrate(dynamics, x0: torch.Tensor, *, dt: float, n_steps: int, method) -> Solution:
     """Roll ``dynamics`` out from ``x0`` with a fixed step.
 
     Args:
@@ -13,10 +58,11 @@ def integrate(dynamics, x0: torch.Tensor, *, dt: float, n_steps: int, method) ->
         x0: initial states, shape ``(batch, 2*dim)``, float64.
         dt: step size (> 0).
         n_steps: number of steps (>= 0).
-        method: an integrator instance, e.g. ``hnnbook.integrators.RK4_METHOD``.
+        method: an integrator instance, e.g. ``hnnbook.integrators.RK4_METHOD``; its
+            ``step(f, z, dt)`` returns the next state and the field evaluations it took.
 
     Returns:
-        Trajectory of shape ``(n_steps + 1, batch, 2*dim)``; row 0 is ``x0``.
+        The :class:`Solution`.
 
     Raises:
         ValueError: on a bad step, or a separable-only method asked to integrate a
@@ -33,11 +79,13 @@ def integrate(dynamics, x0: torch.Tensor, *, dt: float, n_steps: int, method) ->
             f"{method.name} needs a separable Hamiltonian H = T(p) + V(q), and {type(dynamics).__name__} "
             "is not separable; for the paper's §5 diagnostic on a generic Ĥ use "
             "hnnbook.integrators.VERLET_DIAGNOSTIC")
-    out = torch.empty((n_steps + 1, *x0.shape), dtype=x0.dtype)
-    out[0] = x0
-    x = x0
+    z = method.lift(x0)
+    out = torch.empty((n_steps + 1, *z.shape), dtype=z.dtype)
+    out[0] = z
+    evals = []
     with torch.no_grad():
         for n in range(n_steps):
-            x = method.step(dynamics.vector_field, x, dt)
-            out[n + 1] = x
-    return out
+            z, k = method.step(dynamics.vector_field, z, dt)
+            out[n + 1] = z
+            evals.append(k)
+    return Solution(states=method.project(out), evals=evals, method=method.name)

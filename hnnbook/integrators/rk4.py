@@ -7,9 +7,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hnnbook.integrators.integrate import Method
+
 
 @dataclass(frozen=True)
-class RK4:
+class RK4(Method):
     """Classical RK4: order 4, four field evaluations per step, not symplectic."""
 
     name: str = "RK4"
@@ -20,9 +22,9 @@ class RK4:
 
     @staticmethod
     def step(f, x, dt: float):
-        """One step ``x_n -> x_{n+1}`` of ``dx/dt = f(x)``."""
+        """One step ``x_n -> x_{n+1}`` of ``dx/dt = f(x)``, and its 4 field evaluations."""
         k1 = f(x)
         k2 = f(x + (0.5 * dt) * k1)
         k3 = f(x + (0.5 * dt) * k2)
         k4 = f(x + dt * k3)
-        return x + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        return x + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4), 4

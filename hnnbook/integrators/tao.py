@@ -14,8 +14,8 @@ guidance is ``h ≪ ω^{-1/2}``; ω = 20 at h = 0.01 gives ``ωh² = 2e-3``).
 
 Written through the generic field contract ``f = (∂H/∂p, -∂H/∂q)``: ``φ_A`` needs ``f(q, y)``
 and ``φ_B`` needs ``f(x, p)``. The method works on the lifted state ``(batch, 4·dim)``:
-:meth:`Tao.lift` doubles an initial state, :meth:`Tao.project` keeps ``(q, p)``, and
-:func:`integrate_lifted` does both around :func:`hnnbook.integrators.integrate`.
+:meth:`Tao.lift` doubles an initial state and :meth:`Tao.project` keeps ``(q, p)``;
+:func:`hnnbook.integrators.integrate` calls both.
 """
 
 from __future__ import annotations
@@ -25,11 +25,11 @@ from dataclasses import dataclass
 
 import torch
 
-from hnnbook.integrators.integrate import integrate
+from hnnbook.integrators.integrate import Method
 
 
 @dataclass(frozen=True)
-class Tao:
+class Tao(Method):
     """Tao's second-order explicit method on the doubled phase space, binding ``omega``."""
 
     omega: float = 20.0
@@ -57,7 +57,7 @@ class Tao:
         return z[..., : z.shape[-1] // 2]
 
     def step(self, f, z, dt: float):
-        """One step of the lifted state ``z = (q, p, x, y)``."""
+        """One step of the lifted state ``z = (q, p, x, y)`` and its 4 field evaluations."""
         d = z.shape[-1] // 4
         q, p, x, y = z[..., :d], z[..., d:2 * d], z[..., 2 * d:3 * d], z[..., 3 * d:]
         h = 0.5 * dt
@@ -76,13 +76,5 @@ class Tao:
         q, y = q + h * g[..., :d], y + h * g[..., d:]
         g = f(torch.cat([q, y], dim=-1))
         p, x = p + h * g[..., d:], x + h * g[..., :d]
-        return torch.cat([q, p, x, y], dim=-1)
+        return torch.cat([q, p, x, y], dim=-1), 4
 
-
-def integrate_lifted(dynamics, x0: torch.Tensor, *, dt: float, n_steps: int, method) -> torch.Tensor:
-    """:func:`~hnnbook.integrators.integrate` for any method; one with ``lift``/``project``
-    (:class:`Tao`) runs on the lifted state and returns the ``(q, p)`` copy, shape
-    ``(n_steps + 1, batch, 2*dim)`` either way."""
-    if not hasattr(method, "lift"):
-        return integrate(dynamics, x0, dt=dt, n_steps=n_steps, method=method)
-    return method.project(integrate(dynamics, method.lift(x0), dt=dt, n_steps=n_steps, method=method))

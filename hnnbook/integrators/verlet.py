@@ -19,9 +19,11 @@ from dataclasses import dataclass
 
 import torch
 
+from hnnbook.integrators.integrate import Method
+
 
 @dataclass(frozen=True)
-class VelocityVerlet:
+class VelocityVerlet(Method):
     """Velocity Verlet; ``diagnostic=True`` lifts the separability requirement (paper §5)."""
 
     diagnostic: bool = False
@@ -43,11 +45,11 @@ class VelocityVerlet:
 
     @staticmethod
     def step(f, x, dt: float):
-        """One step ``x_n -> x_{n+1}``; ``x`` holds ``(q, p)`` halves on the last axis."""
+        """One step ``x_n -> x_{n+1}`` and its 3 field evaluations; ``x`` holds ``(q, p)`` halves on the last axis."""
         d = x.shape[-1] // 2
         q, p = x[..., :d], x[..., d:]
         p_half = p + (0.5 * dt) * f(x)[..., d:]
         q_new = q + dt * f(torch.cat([q, p_half], dim=-1))[..., :d]
         x_mid = torch.cat([q_new, p_half], dim=-1)
         p_new = p_half + (0.5 * dt) * f(x_mid)[..., d:]
-        return torch.cat([q_new, p_new], dim=-1)
+        return torch.cat([q_new, p_new], dim=-1), 3

@@ -1,6 +1,6 @@
 """The learned dynamics compared in the book.
 
-Contract: every model is a ``torch.nn.Module`` in float64 with ``vector_field(x) -> dx/dt``
+Contract: every model is a ``torch.nn.Module`` in float64 with ``vector_field(x) -> dx/dt`` (also ``model(x)``)
 on ``(batch, 2*dim)`` tensors (the one contract the integrators use), ``separable``,
 ``kernel()`` (its closed-form loss gradient and field on a flat parameter list, in torch) and
 ``numpy_kernel()`` (the same in NumPy: the CPU training path), ``widths()``, and a ``state_dict`` whose tensors are those of plain
@@ -19,8 +19,8 @@ from hnnbook.config import ModelConfig
 from hnnbook.models.hnn import HNN
 from hnnbook.models.inference import FastField, fast
 from hnnbook.models.mlp import MLP
-from hnnbook.models.separable import SeparableHNN, matched_width
 from hnnbook.models.network import count_parameters, widths
+from hnnbook.models.separable import SeparableHNN, matched_width
 
 __all__ = ["MLP", "HNN", "SeparableHNN", "FastField", "fast", "build", "count_parameters", "matched_width", "widths"]
 

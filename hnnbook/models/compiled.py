@@ -1,12 +1,13 @@
-"""Compiled inference (Numba): one RK4 step of a learned field as a single machine-code call.
+"""Compiled inference (Numba): a learned field as machine code, and its fused RK4 step.
 
 At the paper's compute-cost protocol (one trajectory, batch 1) a learned field is a few
 thousand multiply-adds, so what a step costs is the interpreter and the dispatch of each tensor
 or array operation around them: the plain PyTorch MLP + RK4 step is ~40 operations of a few
 microseconds each. Here the field (the same closed-form MLP forward / HNN reverse pass as
 :mod:`hnnbook.models.inference`) and the RK4 stages are compiled together, so a step is one call.
-The arithmetic is RK4's, unchanged (tests assert it equals :class:`hnnbook.integrators.RK4` on the
-model's field to round-off); it is used by the compute-cost chapter, not by the book's rollouts.
+The step is :func:`hnnbook.integrators.fused.rk4_of` (RK4's arithmetic, unchanged: tests assert
+it equals :class:`hnnbook.integrators.RK4` on the model's field to round-off); it is used by the
+compute-cost chapter, not by the book's rollouts.
 
 Numba compiles on first use: the fields are cached on disk next to this module, the two RK4
 steps (closures over their field) are compiled once per process (about a second).
@@ -14,11 +15,11 @@ steps (closures over their field) are compiled once per process (about a second)
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import torch
 from numba import njit
+
+from hnnbook.integrators.fused import rk4_of
 
 
 @njit(cache=True)
@@ -48,22 +49,7 @@ def _hnn_field(ws, bs, x, d):
     return out
 
 
-def _rk4_of(field):
-    """The RK4 step of ``field``, compiled with the field bound in (a field passed as an argument
-    instead costs ~5 µs of dispatch a call, more than the step's arithmetic at batch 1)."""
-
-    @njit
-    def step(ws, bs, x, dt, d):
-        k1 = field(ws, bs, x, d)
-        k2 = field(ws, bs, x + (0.5 * dt) * k1, d)
-        k3 = field(ws, bs, x + (0.5 * dt) * k2, d)
-        k4 = field(ws, bs, x + dt * k3, d)
-        return x + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-
-    return step
-
-
-_RK4 = {"mlp": _rk4_of(_mlp_field), "hnn": _rk4_of(_hnn_field)}
+_RK4 = {"mlp": rk4_of(_mlp_field), "hnn": rk4_of(_hnn_field)}
 
 
 class CompiledField:
@@ -86,23 +72,6 @@ class CompiledField:
     def rk4_step(self, x, dt: float) -> np.ndarray:
         """One classical RK4 step of the model's field (a torch tensor or array in, an array out)."""
         return self._rk4(self._ws, self._bs, np.ascontiguousarray(x, dtype=np.float64), float(dt), self.dim)
-
-
-@dataclass(frozen=True)
-class FusedRK4:
-    """The integrator shape around :meth:`CompiledField.rk4_step`: classical RK4, order 4, four
-    field evaluations a step, with the field compiled in (``step(f, x, dt)``, ``f`` a
-    :class:`CompiledField`)."""
-
-    name: str = "RK4 (compiled with the field)"
-    order: int = 4
-    symplectic: bool = False
-    needs_separable: bool = False
-    evals_per_step: int = 4
-
-    @staticmethod
-    def step(f: CompiledField, x, dt: float) -> np.ndarray:
-        return f.rk4_step(x, dt)
 
 
 def compiled(model) -> CompiledField:

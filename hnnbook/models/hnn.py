@@ -32,8 +32,6 @@ class HNN(nn.Module):
         """Ĥ(x), shape ``(batch,)``."""
         return kernels.mlp_forward(list(self.net.parameters()), x).squeeze(-1)
 
-    forward = hamiltonian
-
     def grad_hamiltonian(self, x: torch.Tensor) -> torch.Tensor:
         """∇Ĥ(x) = (∂Ĥ/∂q, ∂Ĥ/∂p), shape ``(batch, 2*dim)``, by the explicit reverse pass."""
         return kernels.hnn_input_grad(list(self.net.parameters()), x)
@@ -41,6 +39,10 @@ class HNN(nn.Module):
     def vector_field(self, x: torch.Tensor) -> torch.Tensor:
         """J∇Ĥ(x) = (∂Ĥ/∂p, -∂Ĥ/∂q)."""
         return kernels.hnn_forward(list(self.net.parameters()), x, self.dim)
+
+    #: ``model(x)`` is the vector field for every model (the one contract the integrators use); Ĥ is
+    #: :meth:`hamiltonian`.
+    forward = vector_field
 
     def vector_field_autograd(self, x: torch.Tensor, *, create_graph: bool = False) -> torch.Tensor:
         """J∇Ĥ(x) by ``torch.autograd.grad`` (the reference the paper describes)."""

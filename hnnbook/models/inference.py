@@ -4,8 +4,8 @@ At the batch sizes of a rollout (1 to a few dozen states) every torch operation 
 microseconds of dispatch, which dominates the arithmetic; the same formulas in NumPy cost about
 a microsecond each. :func:`fast` wraps any model in a dynamics with the same contract
 (``vector_field(x) -> dx/dt`` on float64 torch tensors, ``separable``) evaluating the closed-form
-field of :mod:`hnnbook.models.kernels` in NumPy. Tests assert it equals the model's own field to
-round-off.
+field of :mod:`hnnbook.models.npkernels` (its passes, with ``np.tanh``: workspaces of
+``tanh="numpy"``). Tests assert it equals the model's own field to round-off.
 """
 
 from __future__ import annotations
@@ -13,31 +13,16 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-
-def _layers(seq) -> list[tuple[np.ndarray, np.ndarray]]:
-    lins = [m for m in seq if isinstance(m, torch.nn.Linear)]
-    return [(m.weight.detach().numpy().copy(), m.bias.detach().numpy().copy()) for m in lins]
+from hnnbook.models import npkernels
 
 
-def _grad(layers, x: np.ndarray) -> np.ndarray:
-    """∇N(x) of a scalar tanh network by the explicit reverse pass."""
-    hs = []
-    h = x
-    for w, b in layers[:-1]:
-        h = np.tanh(h @ w.T + b)
-        hs.append(h)
-    a = layers[-1][0]
-    for (w, _), h in zip(reversed(layers[:-1]), reversed(hs)):
-        a = (a * (1.0 - h * h)) @ w
-    return a
+def _params(seq) -> list[np.ndarray]:
+    """The flat ``[W1, b1, W2, b2, ...]`` list of a ``Linear``/``Tanh`` stack, as NumPy copies."""
+    return [p.detach().numpy().copy() for p in seq.parameters()]
 
 
-def _forward(layers, x: np.ndarray) -> np.ndarray:
-    h = x
-    for w, b in layers[:-1]:
-        h = np.tanh(h @ w.T + b)
-    w, b = layers[-1]
-    return h @ w.T + b
+def _sizes(params) -> tuple[int, ...]:
+    return (params[0].shape[1], *(w.shape[0] for w in params[0::2]))
 
 
 class FastField:
@@ -45,19 +30,19 @@ class FastField:
 
     def __init__(self, model):
         self.kind, self.dim, self.separable = model.kind, model.dim, model.separable
-        if self.kind == "separable_hnn":
-            self._t, self._v = _layers(model.kinetic), _layers(model.potential)
-        else:
-            self._net = _layers(model.net)
+        nets = (model.kinetic, model.potential) if self.kind == "separable_hnn" else (model.net,)
+        self._params = [_params(n) for n in nets]
+        self._ws = [npkernels.Workspace(_sizes(p), tanh="numpy") for p in self._params]
 
     def field_numpy(self, x: np.ndarray) -> np.ndarray:
-        d = self.dim
+        """The field at ``x``, shape ``(batch, 2*dim)`` (a new array)."""
+        x = np.ascontiguousarray(x, dtype=np.float64)
         if self.kind == "mlp":
-            return _forward(self._net, x)
+            return npkernels.mlp_forward(self._params[0], x, self._ws[0]).copy()
         if self.kind == "hnn":
-            g = _grad(self._net, x)
-            return np.concatenate([g[:, d:], -g[:, :d]], axis=1)
-        return np.concatenate([_grad(self._t, x[:, d:]), -_grad(self._v, x[:, :d])], axis=1)
+            return npkernels.hnn_forward(self._params[0], x, self.dim, self._ws[0])
+        (pt, pv), (wt, wv) = self._params, self._ws
+        return npkernels.separable_forward(pt, pv, x, self.dim, wt, wv)
 
     def vector_field(self, x: torch.Tensor) -> torch.Tensor:
         return torch.from_numpy(self.field_numpy(x.numpy()))

@@ -33,7 +33,7 @@ def tanh(z: torch.Tensor) -> torch.Tensor:
 def shapes(sizes: tuple[int, ...]) -> list[tuple[int, ...]]:
     """Parameter shapes ``[(out, in), (out,), ...]`` of a network with layer sizes ``sizes``."""
     out: list[tuple[int, ...]] = []
-    for n_in, n_out in zip(sizes[:-1], sizes[1:]):
+    for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=False):
         out += [(n_out, n_in), (n_out,)]
     return out
 
@@ -74,10 +74,14 @@ def hnn_input_grad(params: list[torch.Tensor], x: torch.Tensor) -> torch.Tensor:
     return a
 
 
+def apply_j(g: torch.Tensor, dim: int) -> torch.Tensor:
+    """``J∇H = (∂H/∂p, -∂H/∂q)`` from ``∇H = (∂H/∂q, ∂H/∂p)`` on the last axis."""
+    return torch.cat([g[..., dim:], -g[..., :dim]], dim=-1)
+
+
 def hnn_forward(params: list[torch.Tensor], x: torch.Tensor, dim: int) -> torch.Tensor:
     """Model B's field ``J∇Ĥ(x) = (∂Ĥ/∂p, -∂Ĥ/∂q)``."""
-    g = hnn_input_grad(params, x)
-    return torch.cat([g[:, dim:], -g[:, :dim]], dim=1)
+    return apply_j(hnn_input_grad(params, x), dim)
 
 
 def mlp_loss_and_grad(params, grads, x, y) -> torch.Tensor:
@@ -138,7 +142,7 @@ def grad_backward(params, grads, tape, da) -> None:
 def hnn_loss_and_grad(params, grads, x, y, dim: int) -> torch.Tensor:
     """Loss of Model B on ``(x, y)`` (a 0-dim tensor); writes ``∂loss/∂θ`` into ``grads`` (same layout)."""
     g, tape = grad_pass(params, x)
-    r = torch.cat([g[:, dim:], -g[:, :dim]], dim=1).sub_(y)
+    r = apply_j(g, dim).sub_(y)
     loss = torch.einsum("ij,ij->", r, r) / x.shape[0]
     r.mul_(2.0 / x.shape[0])
     grad_backward(params, grads, tape, torch.cat([-r[:, dim:], r[:, :dim]], dim=1))
@@ -161,3 +165,12 @@ def separable_loss_and_grad(params_t, grads_t, params_v, grads_v, x, y, dim: int
     grad_backward(params_t, grads_t, tape_t, r_q.mul_(c))
     grad_backward(params_v, grads_v, tape_v, r_p.mul_(-c))
     return loss
+
+
+def adam_(theta, grad, m, v, step: int, lr: float, beta1: float, beta2: float, eps: float) -> None:
+    """One ``torch.optim.Adam`` update (no weight decay, no amsgrad) of the flat ``theta`` in
+    place, in torch's order of operations (the NumPy engine's twin is :func:`npkernels.adam`)."""
+    m.lerp_(grad, 1 - beta1)
+    v.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
+    denom = (v.sqrt() / ((1 - beta2 ** step) ** 0.5)).add_(eps)
+    theta.addcdiv_(m, denom, value=-lr / (1 - beta1 ** step))

@@ -12,6 +12,8 @@ import math
 import torch
 from torch import nn
 
+from hnnbook.models import kernels
+
 
 def tanh_mlp(sizes: tuple[int, ...], generator: torch.Generator) -> nn.Sequential:
     """``Linear -> Tanh -> ... -> Linear`` with layer sizes ``sizes``, float64.
@@ -24,7 +26,7 @@ def tanh_mlp(sizes: tuple[int, ...], generator: torch.Generator) -> nn.Sequentia
         generator: the initialisation generator.
     """
     layers: list[nn.Module] = []
-    for i, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
+    for i, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:], strict=False)):
         lin = nn.Linear(n_in, n_out, dtype=torch.float64)
         bound = 1.0 / math.sqrt(n_in)
         with torch.no_grad():
@@ -58,4 +60,4 @@ def autograd_field(hamiltonian, x: torch.Tensor, dim: int, *, create_graph: bool
     with torch.enable_grad():
         x = x.detach().requires_grad_(True)
         (g,) = torch.autograd.grad(hamiltonian(x).sum(), x, create_graph=create_graph)
-    return torch.cat([g[..., dim:], -g[..., :dim]], dim=-1)
+    return kernels.apply_j(g, dim)

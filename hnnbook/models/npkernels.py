@@ -190,12 +190,22 @@ def views(flat: np.ndarray, shape_list) -> list[np.ndarray]:
     return out
 
 
+#: How a workspace's hidden layers evaluate tanh: ``"exp"`` (``1 - 2 / (exp(2z) + 1)``, the
+#: training path) or ``"numpy"`` (``np.tanh``, the inference path of :mod:`hnnbook.models.inference`,
+#: whose arithmetic the committed rollouts were computed with).
+TANH = ("exp", "numpy")
+
+
 class Workspace:
     """Buffers for one network with layer sizes ``sizes = (in, hidden..., out)``, reused by every
-    call; ``rows(B)`` returns views for a batch of ``B`` rows (grown on demand)."""
+    call; ``rows(B)`` returns views for a batch of ``B`` rows (grown on demand). ``tanh`` is one of
+    :data:`TANH`."""
 
-    def __init__(self, sizes: tuple[int, ...]):
+    def __init__(self, sizes: tuple[int, ...], tanh: str = "exp"):
+        if tanh not in TANH:
+            raise ValueError(f"tanh={tanh!r} is invalid: allowed one of {TANH}")
         self.sizes = tuple(sizes)
+        self.tanh = tanh
         self._cap = 0
         self._views: dict[int, dict] = {}
 
@@ -208,11 +218,12 @@ class Workspace:
                 "h": [e(n) for n in hid], "d": [e(n) for n in hid], "s": [e(n) for n in hid],
                 "dsl": [e(n) for n in hid], "dh": [e(n) for n in hid], "da": [e(n) for n in hid],
                 "a": [e(n) for n in ins], "da0": e(self.sizes[0]), "out": e(self.sizes[-1]),
-                "w": [np.empty((o, i)) for i, o in zip(ins, hid)],
+                "w": [np.empty((o, i)) for i, o in zip(ins, hid, strict=False)],
             }
         if B not in self._views:
             self._views[B] = {k: (v[:B] if isinstance(v, np.ndarray) else
                                   [t if k == "w" else t[:B] for t in v]) for k, v in self._buf.items()}
+            self._views[B]["np_tanh"] = self.tanh == "numpy"
         return self._views[B]
 
 
@@ -221,9 +232,13 @@ def _hidden(P, x, w) -> list[np.ndarray]:
     hs = [x]
     for l, h in enumerate(w["h"]):
         np.dot(hs[-1], P[2 * l].T, out=h)
-        _add_row_double(h, P[2 * l + 1])
-        np.exp(h, out=h)  # NumPy's vectorised exp; with the division, ~40% cheaper than np.tanh
-        _tanh_from_exp(h)
+        if w["np_tanh"]:
+            _add_row(h, P[2 * l + 1])
+            np.tanh(h, out=h)
+        else:
+            _add_row_double(h, P[2 * l + 1])
+            np.exp(h, out=h)  # NumPy's vectorised exp; with the division, ~40% cheaper than np.tanh
+            _tanh_from_exp(h)
         hs.append(h)
     return hs
 
@@ -297,10 +312,14 @@ def grad_backward(P, G, x, w, da) -> None:
             dz = nz
 
 
+def apply_j(g: np.ndarray, dim: int) -> np.ndarray:
+    """``J∇H = (∂H/∂p, -∂H/∂q)`` from ``∇H = (∂H/∂q, ∂H/∂p)`` (a new array)."""
+    return np.concatenate([g[:, dim:], -g[:, :dim]], axis=1)
+
+
 def hnn_forward(P, x, dim: int, ws: Workspace) -> np.ndarray:
     """Model B's field ``J∇Ĥ(x)`` (a new array)."""
-    g = grad_pass(P, x, ws.rows(x.shape[0]))
-    return np.concatenate([g[:, dim:], -g[:, :dim]], axis=1)
+    return apply_j(grad_pass(P, x, ws.rows(x.shape[0])), dim)
 
 
 def hnn_loss_and_grad(P, G, x, y, dim: int, ws: Workspace) -> float:

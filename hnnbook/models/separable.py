@@ -51,8 +51,6 @@ class SeparableHNN(nn.Module):
         d = self.dim
         return (kernels.mlp_forward(pt, x[:, d:]) + kernels.mlp_forward(pv, x[:, :d])).squeeze(-1)
 
-    forward = hamiltonian
-
     def grad_kinetic(self, p: torch.Tensor) -> torch.Tensor:
         """∇T̂(p)."""
         return kernels.hnn_input_grad(list(self.kinetic.parameters()), p)
@@ -64,6 +62,10 @@ class SeparableHNN(nn.Module):
     def vector_field(self, x: torch.Tensor) -> torch.Tensor:
         pt, pv = self._split(list(self.parameters()))
         return kernels.separable_forward(pt, pv, x, self.dim)
+
+    #: ``model(x)`` is the vector field for every model (the one contract the integrators use); Ĥ is
+    #: :meth:`hamiltonian`.
+    forward = vector_field
 
     def vector_field_autograd(self, x: torch.Tensor, *, create_graph: bool = False) -> torch.Tensor:
         """J∇Ĥ(x) by ``torch.autograd.grad`` (the reference the paper describes)."""

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from hnnbook.config.data import ESCAPE_ENERGY, HenonHeilesIC  # noqa: F401 (re-exported)
 from hnnbook.systems.base import SeparableSystem
-
-ESCAPE_ENERGY = 1.0 / 6.0
 
 
 @dataclass(frozen=True)
@@ -34,19 +33,18 @@ class HenonHeiles(SeparableSystem):
         x, y = q[..., 0:1], q[..., 1:2]
         return torch.cat([x + 2.0 * x * y, y + x * x - y * y], dim=-1)
 
-    def sample_initial_conditions(self, n: int, rng: np.random.Generator, *, e_min: float = 0.05,
-                                  e_max: float = 0.16) -> np.ndarray:
+    def sample_initial_conditions(self, n: int, rng: np.random.Generator,
+                                  ic: HenonHeilesIC | None = None) -> np.ndarray:
         """Bound initial conditions with energy ``E ~ U[e_min, e_max]``.
 
         The position is uniform over the bounded basin {r < 1, V < E} (by rejection), the momentum
         has magnitude sqrt(2 (E - V)) in a uniformly random direction.
 
-        Raises:
-            ValueError: unless ``0 < e_min <= e_max < 1/6``.
+        ``ic`` (:class:`hnnbook.config.HenonHeilesIC`) is validated by the config: ``0 < e_min <=
+        e_max < 1/6``.
         """
-        if not 0 < e_min <= e_max < ESCAPE_ENERGY:
-            raise ValueError(f"e_min={e_min!r}, e_max={e_max!r} are invalid: allowed 0 < e_min <= e_max < 1/6 "
-                             "(the escape energy)")
+        ic = ic or HenonHeilesIC()
+        e_min, e_max = ic.e_min, ic.e_max
         energy = rng.uniform(e_min, e_max, size=n)
         q = np.empty((n, 2))
         for i, e in enumerate(energy):

@@ -7,16 +7,13 @@ Paper: §6 (equation 11, "Setup": near-circular initial conditions).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
+from hnnbook.config.data import MAX_SPEED_PERTURBATION, KeplerIC  # noqa: F401 (re-exported)
 from hnnbook.systems.base import SeparableSystem
-
-#: Escape happens at sqrt(2) times the circular speed: a perturbation must stay below sqrt(2) - 1.
-MAX_SPEED_PERTURBATION = math.sqrt(2.0) - 1.0
 
 
 @dataclass(frozen=True)
@@ -41,8 +38,7 @@ class Kepler(SeparableSystem):
         """L = q x p, shape ``(..., 3)``."""
         return torch.linalg.cross(x[..., :3], x[..., 3:], dim=-1)
 
-    def sample_initial_conditions(self, n: int, rng: np.random.Generator, *, r_min: float = 0.9,
-                                  r_max: float = 1.4, speed_perturbation: float = 0.25) -> np.ndarray:
+    def sample_initial_conditions(self, n: int, rng: np.random.Generator, ic: KeplerIC | None = None) -> np.ndarray:
         """Near-circular initial conditions (paper §6 "Setup").
 
         ``q0`` is uniform on the sphere of radius ``r0 ~ U[r_min, r_max]``; ``p0`` is perpendicular
@@ -52,15 +48,10 @@ class Kepler(SeparableSystem):
         Returns:
             Array of shape ``(n, 6)``, float64.
 
-        Raises:
-            ValueError: ``r_min <= 0``, ``r_max < r_min`` or a perturbation that can reach zero
-                speed or the escape speed.
+        ``ic`` (:class:`hnnbook.config.KeplerIC`) is validated by the config: bound orbits only.
         """
-        if not (r_min > 0 and r_max >= r_min):
-            raise ValueError(f"r_min={r_min!r}, r_max={r_max!r} are invalid: allowed 0 < r_min <= r_max")
-        if not 0 <= speed_perturbation < MAX_SPEED_PERTURBATION:
-            raise ValueError(f"speed_perturbation={speed_perturbation!r} is invalid: allowed 0 <= value < "
-                             f"{MAX_SPEED_PERTURBATION:.4f} (sqrt(2) - 1: beyond it an orbit can escape)")
+        ic = ic or KeplerIC()
+        r_min, r_max, speed_perturbation = ic.r_min, ic.r_max, ic.speed_perturbation
         r0 = rng.uniform(r_min, r_max, size=n)
         u = rng.normal(size=(n, 3))
         u /= np.linalg.norm(u, axis=1, keepdims=True)

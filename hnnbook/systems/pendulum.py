@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from hnnbook.config.data import PendulumIC
 from hnnbook.systems.base import SeparableSystem
 
 
@@ -30,19 +31,20 @@ class Pendulum(SeparableSystem):
         """∂V/∂q = sin q."""
         return torch.sin(q)
 
-    def sample_initial_conditions(self, n: int, rng: np.random.Generator, *, box: float = 1.0,
-                                  max_energy: float = 2.0) -> np.ndarray:
+    def sample_initial_conditions(self, n: int, rng: np.random.Generator, ic: PendulumIC | None = None) -> np.ndarray:
         """``n`` initial conditions from U([-box, box]²) with H0 < max_energy, by rejection.
 
         Args:
             n: number of initial conditions.
             rng: the data generator (seeded from ``DataConfig.seed``).
-            box: half-width of the sampling square.
-            max_energy: rejection threshold (2 is the separatrix).
+            ic: the half-width ``box`` of the sampling square and the rejection threshold
+                ``max_energy`` (2 is the separatrix), validated by the config.
 
         Returns:
             Array of shape ``(n, 2)``, float64.
         """
+        ic = ic or PendulumIC()
+        box, max_energy = ic.box, ic.max_energy
         out = np.empty((0, 2))
         while len(out) < n:
             x = rng.uniform(-box, box, size=(n, 2))

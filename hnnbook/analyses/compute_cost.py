@@ -1,0 +1,58 @@
+"""Chapter 07: per-step and per-rollout cost of the inference paths, paper beside ours (paper §4.7)."""
+
+from __future__ import annotations
+
+import platform
+
+import numpy as np
+
+from hnnbook import paper
+from hnnbook.book import Claim, Claims, Report, Table, times
+
+SLUG = "compute_cost"
+
+
+def report(res, *, rollout_steps: int = 10_000) -> Report:
+    """``res``: :func:`hnnbook.experiments.compute_cost.run`."""
+    names = list(res["names"])
+    single, batched = res["single_s"] * 1e6, res["batched_s"] * 1e6
+    rows = []
+    for i, n in enumerate(names):
+        m, s = single[i].mean(), single[i].std()
+        pu = res["paper_us"][i]
+        rows.append((n, str(res["evals"][i]), f"{m:,.0f} ± {s:,.0f}", f"{m * rollout_steps / 1e3:,.0f}",
+                     f"{batched[i].mean():,.0f}", "—" if np.isnan(pu) else f"{pu:,.0f}",
+                     "—" if np.isnan(pu) else f"{pu * rollout_steps / 1e3:,.0f}"))
+    cpu = platform.processor() or platform.machine()
+    table = Table(("path", "field evals / step", "µs / step (ours)", "T = 100 rollout, ms (ours)",
+                   f"µs / step, batch {int(res['batch'][0])} (ours)", "µs / step (paper)", "rollout ms (paper)"),
+                  tuple(rows), f"Per-step cost, one CPU thread, float64, on {cpu}; the paper's machine differs")
+    mean = {k: single[i].mean() for i, k in enumerate(res["keys"])}
+    analytic = mean["analytic_rk4"]
+    learned = [mean[k] for k in ("mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet")]  # the paper's paths
+    a_rk, h_rk, h_vv = mean["mlp_rk4"], mean["hnn_autograd_rk4"], mean["hnn_autograd_verlet"]
+    fast_rk, fast_vv = mean["hnn_fast_rk4"], mean["hnn_fast_verlet"]
+    P = paper.COMPUTE_US
+    p_learned = min(P[k] for k in ("mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet"))
+    claims = Claims((
+        Claim("RK4 with the analytic field is the fastest path", "each of the paper's learned paths ≥ 2× slower per step",
+              f"≥ {times(p_learned / P['analytic_rk4'])}", f"≥ {times(min(learned) / analytic)}",
+              bool(min(learned) >= 2 * analytic)),
+        Claim("the HNN + autograd path costs more than the MLP path under RK4", "HNN + autograd + RK4 > MLP + RK4",
+              times(P["hnn_autograd_rk4"] / P["mlp_rk4"]), times(h_rk / a_rk), bool(h_rk > a_rk)),
+        Claim("Verlet is cheaper than RK4 for the HNN (three field calls per step instead of four)",
+              "HNN + autograd + Verlet < HNN + autograd + RK4", times(P["hnn_autograd_verlet"] / P["hnn_autograd_rk4"]),
+              times(h_vv / h_rk), bool(h_vv < h_rk)),
+        Claim("(ours) the closed-form NumPy J∇Ĥ is several times faster than autograd at inference",
+              "closed-form + RK4 at least 2× faster than autograd + RK4, and the same for Verlet", "—",
+              f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster",
+              bool(2 * fast_rk < h_rk and 2 * fast_vv < h_vv)),
+        Claim("(ours) compiled with the field, an RK4 step of either learned model is ≥ 5× cheaper than the plain path",
+              "MLP: compiled vs forward + RK4, HNN: compiled vs autograd + RK4, both ≥ 5× faster per step", "—",
+              f"MLP {times(a_rk / mean['mlp_compiled_rk4'])}, HNN {times(h_rk / mean['hnn_compiled_rk4'])} faster",
+              bool(a_rk >= 5 * mean["mlp_compiled_rk4"] and h_rk >= 5 * mean["hnn_compiled_rk4"])),
+    ))
+    # timings vary run to run: only the claims with a wide margin are shown where nbval compares
+    robust = claims.items[:2]
+    verdicts = Table(("claim (robust to timing noise)", "verdict"), tuple((c.statement, c.verdict) for c in robust))
+    return Report(SLUG, tables={"cost": table, "verdicts": verdicts}, claims=claims)

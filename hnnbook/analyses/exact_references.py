@@ -1,0 +1,34 @@
+"""Chapter 11: how exact the RK4 references are, against the exact solutions."""
+
+from __future__ import annotations
+
+from hnnbook import paper
+from hnnbook.book import Claim, Claims, Report, Table, sci
+
+SLUG = "exact_references"
+
+
+def report(res) -> Report:
+    """``res``: :func:`hnnbook.experiments.exact_reference.run`."""
+    rows = []
+    for name in ("pendulum", "kepler"):
+        for h, e, dr, de in zip(res[f"{name}_horizons"], res[f"{name}_state_err"], res[f"{name}_drift"],
+                                res[f"{name}_exact_drift"], strict=False):
+            rows.append((name, f"{h:g}", sci(e), sci(dr), sci(de)))
+    table = Table(("system", "T", "max ‖x_RK4 − x_exact‖ (test set)", "max RK4 energy drift", "exact solution's drift"),
+                  tuple(rows), "RK4 at Δt = 10⁻² against the exact solutions")
+    pe, pd = res["pendulum_state_err"][-1], res["pendulum_drift"][-1]
+    ke, kd = res["kepler_state_err"][-1], res["kepler_drift"][-1]
+    claims = Claims((
+        Claim("the pendulum reference's energy drift is at the double-precision floor (~1e-11 over T = 100)",
+              "max RK4 drift at T = 100 below 1e-10", sci(paper.DRIFT["rk4_truth"][-1]), sci(pd), bool(pd < 1e-10)),
+        Claim("(ours) the pendulum reference is accurate far below the models' errors",
+              "max state error at T = 100 below 1e-6 (the HNN's trajectory MSE there is ~1e-4)", "not checked",
+              sci(pe), bool(pe < 1e-6)),
+        Claim("the Kepler reference conserves energy to ~7e-12 at T = 10", "max RK4 drift at T = 10 below 1e-10",
+              sci(paper.KEPLER_RK4["drift"]), sci(kd), bool(kd < 1e-10)),
+        Claim("(ours) the Kepler reference is accurate far below the models' errors",
+              "max state error at T = 10 below 1e-4", "not checked", sci(ke), bool(ke < 1e-4)),
+    ))
+    return Report(SLUG, tables={"reference": table}, claims=claims,
+                  values={"pendulum_err": float(pe), "kepler_err": float(ke), "kepler_drift": float(kd)})

@@ -1,0 +1,62 @@
+"""Chapter 02: derivative MSE (paper §4.1), short-horizon trajectory MSE (§4.2) and the floor set
+by the central-difference targets."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hnnbook import paper
+from hnnbook.analyses.tables import kind_index, per_seed
+from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
+from hnnbook.metrics import mean_std
+
+SLUG = "fit_quality"
+#: Spacings at which the chapter measures the error of the central-difference targets (it is O(dt²)).
+CD_STEPS = (0.04, 0.02, 0.01, 0.005)
+
+
+def report(res, cd) -> Report:
+    """``res``: the pendulum result; ``cd``: :func:`hnnbook.experiments.protocol.cd_floor` at
+    several spacings."""
+    cfg = res.config
+    ia, ib = kind_index(cfg, "mlp"), kind_index(cfg, "hnn")
+    rows = []
+    for split, arr in (("best validation", res["val_mse"]), ("test", res["test_mse"])):
+        a, b = mean_std(arr[ia]), mean_std(arr[ib])
+        key = "val" if split.startswith("best") else "test"
+        rows.append((split, pm(*a), pm(*b), times(a[0] / b[0]), pm(*paper.FIT[key]["mlp"]),
+                     pm(*paper.FIT[key]["hnn"]),
+                     times(paper.FIT[key]["mlp"][0] / paper.FIT[key]["hnn"][0])))
+    a, b = mean_std(res["test_mse_true"][ia]), mean_std(res["test_mse_true"][ib])
+    rows.append(("test, against the true field", pm(*a), pm(*b), times(a[0] / b[0]), "—", "—", "—"))
+    fit_table = Table(("derivative MSE", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)",
+                       "A/B (paper)"), tuple(rows), "Derivative MSE on the central-difference targets, mean ± std")
+    hs = [float(h) for h in res["horizons"]]
+    i2 = hs.index(2.0) if 2.0 in hs else 0
+    ma, mb = mean_std(per_seed(res.rollout("mlp").mse)[:, i2]), mean_std(per_seed(res.rollout("hnn").mse)[:, i2])
+    short = Table(("T", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)", "A/B (paper)"),
+                  ((f"{hs[i2]:g}", pm(*ma), pm(*mb), times(ma[0] / mb[0]), pm(*paper.TRAJ_MSE["mlp"][0]),
+                    pm(*paper.TRAJ_MSE["hnn"][0]), times(paper.TRAJ_MSE["ratio"][0])),),
+                  "Short-horizon trajectory MSE")
+    steps, err = cd["steps"], cd["mse"]
+    order = float(np.polyfit(np.log(steps), np.log(err), 1)[0])
+    cd_table = Table(("Δt", "MSE of CD targets vs true field"),
+                     tuple((f"{dt:g}", sci(e)) for dt, e in zip(steps, err, strict=False)),
+                     f"The target floor: error of central differences (observed order {order / 2:.2f} in Δt)")
+    floor = float(res["cd_target_mse"])
+    test_b = float(res["test_mse"][ib].mean())
+    test_a = float(res["test_mse"][ia].mean())
+    claims = Claims((
+        Claim("the HNN fits the supervised objective better: 1.8× lower test derivative MSE (ratio of means)",
+              "ratio of mean test MSE A/B > 1", times(paper.FIT["test_ratio"]), times(test_a / test_b),
+              bool(test_a > test_b)),
+        Claim("at T = 2 the HNN's trajectory MSE is lower (ratio 2.2×)", "ratio of means A/B at T = 2 > 1",
+              times(paper.TRAJ_MSE["ratio"][0]), times(ma[0] / mb[0]), bool(ma[0] > mb[0])),
+        Claim("(ours) both models fit above the floor set by the targets: the CD targets' own error is far "
+              "below the models' test MSE", "CD-target MSE < 1/10 of each model's test MSE", "not reported",
+              f"floor {sci(floor)}; A {sci(test_a)}, B {sci(test_b)}", bool(10 * floor < min(test_a, test_b))),
+        Claim("(ours) the central-difference targets are second order in Δt", "observed order in Δt within 0.1 of 2",
+              "O(Δt²) by construction", f"{order / 2:.2f}", bool(abs(order / 2 - 2) < 0.1)),
+    ))
+    values = {"test_ratio": test_a / test_b, "cd_floor": floor, "floor_share_hnn": 100 * floor / test_b}
+    return Report(SLUG, tables={"fit": fit_table, "short": short, "cd": cd_table}, claims=claims, values=values)

@@ -1,0 +1,38 @@
+"""Chapter 04: the learned Ĥ against the true H on the 200 x 200 grid (paper §4.4)."""
+
+from __future__ import annotations
+
+from hnnbook import paper
+from hnnbook.analyses.tables import per_seed
+from hnnbook.book import Claim, Claims, Report, Table, pm, sci
+from hnnbook.metrics import mean_std
+
+SLUG = "learned_hamiltonian"
+
+
+def report(res) -> Report:
+    """``res``: the pendulum result."""
+    rng = float(res["h_range"])
+    gnorm = float(res["grad_norm_mean"])
+    rm, li, ge = (mean_std(res[k]) for k in ("h_rmse", "h_linf", "grad_err_mean"))
+    p = paper.LEARNED_H
+    rows = (("RMSE of mean-centred Ĥ", pm(*rm), f"{rm[0] / rng:.3%}", sci(p["rmse"][0]), f"{p['rmse'][1]:.2%}"),
+            ("L∞ of mean-centred Ĥ", pm(*li), f"{li[0] / rng:.3%}", sci(p["linf"][0]), f"{p['linf'][1]:.2%}"),
+            ("mean ‖∇Ĥ − ∇H‖", pm(*ge), f"{ge[0] / gnorm:.3%}", sci(p["grad_err"][0]), f"{p['grad_err'][1]:.2%}"))
+    table = Table(("metric", "ours (mean ± std)", "ours, share", "paper", "paper, share"), rows,
+                  f"Learned vs true Hamiltonian on a {len(res['grid'])}² grid over [−1, 1]² "
+                  "(share: of the range of H, or of the mean ‖∇H‖)")
+    drift_b = float(per_seed(res.rollout("hnn").drift)[:, -1].mean())
+    p_drift = paper.DRIFT["hnn"][-1][0]
+    claims = Claims((
+        Claim("Ĥ matches H to RMSE 7.3e-5 (0.01% of the range)", "our mean RMSE within 10× of 7.3e-5",
+              sci(p["rmse"][0]), sci(rm[0]), bool(rm[0] <= 10 * p["rmse"][0])),
+        Claim("the gradient error is 3.0e-4 on average (0.04% of ‖∇H‖)", "our mean gradient error within 10× of 3.0e-4",
+              sci(p["grad_err"][0]), sci(ge[0]), bool(ge[0] <= 10 * p["grad_err"][0])),
+        Claim("the learned-H error is on the same order of magnitude as the saturated HNN drift",
+              "L∞ error and mean drift at the last horizon within 10× of each other",
+              f"{sci(p['linf'][0])} vs {sci(p_drift)}", f"{sci(li[0])} vs {sci(drift_b)}",
+              bool(0.1 <= li[0] / drift_b <= 10)),
+    ))
+    values = {"rmse": rm[0], "linf": li[0], "grad_err": ge[0], "drift": drift_b}
+    return Report(SLUG, tables={"grid": table}, claims=claims, values=values)

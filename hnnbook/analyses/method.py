@@ -1,0 +1,52 @@
+"""Chapter 01: the data and the two models (paper §3.1-§3.2, Table 1), with the protocol checks."""
+
+from __future__ import annotations
+
+from hnnbook import paper
+from hnnbook.analyses.tables import kind_index
+from hnnbook.book import Claim, Claims, Report, Table
+
+SLUG = "method"
+
+
+def report(res) -> Report:
+    """``res``: :func:`hnnbook.experiments.protocol.run`."""
+    cfg = res.config
+    splits = ("train", "val", "test")
+    counts = dict(zip(splits, map(int, res["pairs"]), strict=False))
+    n_traj = dict(zip(splits, map(int, res["trajectories"]), strict=False))
+    rows = tuple((s, str(n_traj[s]), f"{counts[s]:,}", f"{paper.PAIRS[s]:,}",
+                  f"[{res['h0_min'][i]:.3f}, {res['h0_max'][i]:.3f}]") for i, s in enumerate(splits))
+    data_table = Table(("split", "trajectories", "pairs (ours)", "pairs (paper)", "H0 range (ours)"), rows,
+                       "Central-difference pairs and initial energies per split")
+    ia, ib = kind_index(cfg, "mlp"), kind_index(cfg, "hnn")
+    n_par = {"mlp": int(res["n_parameters"][ia]), "hnn": int(res["n_parameters"][ib])}
+    t = cfg.train
+    proto = (
+        ("Input", "(q, p)", "(q, p)"),
+        ("Learned quantity", "vector field", "scalar Hamiltonian Ĥ"),
+        ("Vector field", "direct prediction", "J∇Ĥ (closed-form input gradient)"),
+        ("Loss target", "central differences", "central differences"),
+        ("Architecture", f"{res['widths'][ia]}, tanh", f"{res['widths'][ib]}, tanh"),
+        ("Trainable parameters (ours)", f"{n_par['mlp']:,}", f"{n_par['hnn']:,}"),
+        ("Trainable parameters (paper)", f"{paper.PARAMETERS['mlp']:,}", f"{paper.PARAMETERS['hnn']:,}"),
+        ("Optimiser", f"Adam, η = {t.lr:g}", f"Adam, η = {t.lr:g}"),
+        ("Batch / epochs", f"{t.batch_size} / {t.epochs}", f"{t.batch_size} / {t.epochs}"),
+        ("Seeds", ", ".join(map(str, cfg.seeds)), ", ".join(map(str, cfg.seeds))),
+        ("Inference integrator (main)", f"RK4, Δt = {cfg.data.dt:g}", f"RK4, Δt = {cfg.data.dt:g}"),
+        ("Diagnostic integrator", "—", "velocity Verlet"),
+    )
+    model_table = Table(("Aspect", "Model A (standard NN)", "Model B (HNN)"), proto, "Controlled comparison")
+    max_h0 = float(res["h0_max"].max())
+    claims = Claims((
+        Claim("70/15/15 split by trajectory gives 69,930 / 14,985 / 14,985 pairs",
+              "pair counts equal", " / ".join(f"{paper.PAIRS[s]:,}" for s in splits),
+              " / ".join(f"{counts[s]:,}" for s in splits), all(counts[s] == paper.PAIRS[s] for s in splits)),
+        Claim("Model A has 8,642 and Model B 8,577 trainable parameters", "counts equal",
+              f"{paper.PARAMETERS['mlp']:,} / {paper.PARAMETERS['hnn']:,}", f"{n_par['mlp']:,} / {n_par['hnn']:,}",
+              n_par == paper.PARAMETERS),
+        Claim("all initial conditions are librational (H0 < 2)", "max H0 < 2", "H0 < 2",
+              f"max H0 = {max_h0:.3f}", bool(max_h0 < 2)),
+    ))
+    return Report(SLUG, tables={"data": data_table, "models": model_table}, claims=claims,
+                  values={"n_train_pairs": counts["train"], "max_h0": max_h0})

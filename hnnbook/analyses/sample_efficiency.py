@@ -1,0 +1,40 @@
+"""Chapter 06: test derivative MSE vs training budget (paper §4.6, Table 5) and the crossover."""
+
+from __future__ import annotations
+
+from hnnbook import paper
+from hnnbook.analyses.tables import kind_index
+from hnnbook.book import Claim, Claims, Report, Table, pm, times
+from hnnbook.metrics import mean_std
+
+SLUG = "sample_efficiency"
+
+
+def report(res) -> Report:
+    """``res``: the sample-efficiency result."""
+    cfg = res.config.experiment
+    ia, ib = kind_index(cfg, "mlp"), kind_index(cfg, "hnn")
+    rows, ratios = [], []
+    for k, n in enumerate(res["budgets"]):
+        a, b = mean_std(res["test_mse"][k, ia]), mean_std(res["test_mse"][k, ib])
+        ratios.append(a[0] / b[0])
+        pp = paper.SAMPLE_EFFICIENCY.get(int(n))
+        rows.append((str(n), pm(*a), pm(*b), times(a[0] / b[0]),
+                     *((pm(*pp[0]), pm(*pp[1]), times(pp[2])) if pp else ("—",) * 3)))
+    table = Table(("N_traj", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)", "A/B (paper)"),
+                  tuple(rows), "Test derivative MSE by training budget, mean ± std over seeds")
+    budgets = list(map(int, res["budgets"]))
+    mlp_better = [n for n, r in zip(budgets, ratios, strict=False) if r < 1]
+    crossover = ("the MLP is better at N = " + ", ".join(map(str, mlp_better))) if mlp_better else \
+        "the HNN is better at every budget"
+    p = [v[2] for _, v in sorted(paper.SAMPLE_EFFICIENCY.items())]
+    claims = Claims((
+        Claim("a low-data crossover: at N_traj = 8 the MLP is ~2× better than the HNN",
+              "ratio A/B at the smallest budget < 1", times(p[0]), times(ratios[0]), bool(ratios[0] < 1)),
+        Claim("above that budget the HNN wins consistently", "ratio A/B > 1 at every larger budget",
+              ", ".join(times(r) for r in p[1:]), ", ".join(times(r) for r in ratios[1:]),
+              bool(all(r > 1 for r in ratios[1:]))),
+    ))
+    values = {"ratio_smallest": ratios[0]}
+    return Report(SLUG, tables={"sweep": table, "crossover": Table(("finding",), ((crossover,),))}, claims=claims,
+                  values=values)

@@ -1,0 +1,70 @@
+"""Helpers every chapter analysis shares: per-seed means, horizon lookup, the divergence table,
+paper columns and a bootstrap of per-seed ratios.
+
+Conventions: mean ± sample std (ddof = 1) over seeds of the per-seed mean over the test
+trajectories; ratios are ratios of means, as in the paper.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hnnbook.book import Table, pm
+from hnnbook.metrics import nanmean
+
+
+def per_seed(values: np.ndarray) -> np.ndarray:
+    """Per-seed mean over the test trajectories that had not diverged: ``(S, N, H) -> (S, H)``
+    (NaN only where every trajectory of a seed had; :func:`divergence_table` counts them)."""
+    return nanmean(values, 1)
+
+
+def horizon_index(horizons, t: float) -> int:
+    """Index of horizon ``t``.
+
+    Raises:
+        ValueError: ``t`` is not one of the horizons, naming them.
+    """
+    hs = [float(h) for h in horizons]
+    if float(t) not in hs:
+        raise ValueError(f"horizon {t:g} is not evaluated: allowed {', '.join(f'{h:g}' for h in hs)}")
+    return hs.index(float(t))
+
+
+def early_index(horizons, t: float = 5.0) -> int:
+    """The horizon a bounded-drift check compares the last one against: ``t`` (the paper's
+    T = 5) where it is evaluated and shorter than the last horizon, else the first."""
+    hs = [float(h) for h in horizons]
+    return hs.index(t) if t in hs and hs[-1] > t else 0
+
+
+def divergence_table(res, labels: dict[str, str], criterion: str) -> Table:
+    """Rollouts that diverged, per run: how many of all seeds x test trajectories, and the earliest time."""
+    rows = []
+    for k, label in labels.items():
+        t = res.rollout(k).diverged
+        hit = np.isfinite(t)
+        rows.append((label, str(t.size), str(int(hit.sum())), f"{np.min(t):g}" if hit.any() else "—"))
+    return Table(("rollout", "rollouts", "diverged by the last horizon", "earliest divergence time"), tuple(rows),
+                 f"Diverged rollouts ({criterion}), excluded from the means from that time on")
+
+
+def paper_at(table: dict, key: str, horizons, h: float, fmt=lambda v: pm(*v)) -> str:
+    """The paper's value of ``table[key]`` at horizon ``h`` (``—`` where the paper has none)."""
+    hs = [float(x) for x in horizons]
+    return fmt(table[key][hs.index(float(h))]) if float(h) in hs else "—"
+
+
+def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = 10_000, seed: int = 0, level: float = 0.95):
+    """Per-seed paired ratios ``a_s / b_s``: mean, and a percentile bootstrap CI of the mean
+    (resampling seeds with replacement, ``n`` resamples, generator seeded by ``seed``)."""
+    r = np.asarray(a) / np.asarray(b)
+    rng = np.random.default_rng(seed)
+    boots = r[rng.integers(0, len(r), size=(n, len(r)))].mean(1)
+    lo, hi = np.quantile(boots, [(1 - level) / 2, (1 + level) / 2])
+    return float(r.mean()), float(lo), float(hi)
+
+
+def kind_index(cfg, kind: str) -> int:
+    """Row of model ``kind`` in arrays ordered like ``cfg.models``."""
+    return [m.kind for m in cfg.models].index(kind)

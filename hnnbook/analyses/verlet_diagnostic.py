@@ -1,0 +1,47 @@
+"""Chapter 08: HNN + velocity Verlet vs HNN + RK4, and why Verlet cannot be symplectic here (paper §5)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hnnbook import paper
+from hnnbook.analyses.tables import paper_at, per_seed
+from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
+from hnnbook.metrics import mean_std
+
+SLUG = "verlet_diagnostic"
+
+
+def report(res) -> Report:
+    """``res``: the pendulum result."""
+    hs = [float(h) for h in res["horizons"]]
+    rk, vv = per_seed(res.rollout("hnn").drift), per_seed(res.rollout("hnn_verlet").drift)
+    rows = []
+    for i, h in enumerate(hs):
+        rows.append((f"{h:g}", sci(rk[0, i]), sci(vv[0, i]), times(vv[0, i] / rk[0, i]), pm(*mean_std(rk[:, i])),
+                     pm(*mean_std(vv[:, i])), times(vv[:, i].mean() / rk[:, i].mean()),
+                     paper_at(paper.DRIFT, "hnn_verlet_seed42", paper.HORIZONS, h, sci)))
+    drift = Table(("T", "B+RK4 s42", "B+Verlet s42", "Verlet/RK4 s42", "B+RK4 5 seeds", "B+Verlet 5 seeds",
+                   "Verlet/RK4 5 seeds", "B+Verlet s42 (paper)"), tuple(rows),
+                  "Energy drift of the trained HNN under RK4 and under velocity Verlet (diagnostic)")
+    mixed, mmax = mean_std(res["mixed_abs_mean"]), mean_std(res["mixed_abs_max"])
+    hqq, hpp = mean_std(res["hqq_abs_mean"]), mean_std(res["hpp_abs_mean"])
+    sep = Table(("quantity on the grid", "true H", "learned Ĥ (mean ± std over seeds)"),
+                (("mean |∂²H/∂q∂p|", "0 (exactly)", pm(*mixed)), ("max |∂²H/∂q∂p|", "0 (exactly)", pm(*mmax)),
+                 ("mean |∂²H/∂q²|", f"{np.mean(np.abs(np.cos(res['grid']))):.3f}", pm(*hqq)),
+                 ("mean |∂²H/∂p²|", "1", pm(*hpp))),
+                "Non-separability of the learned Ĥ: its mixed second derivative")
+    i = len(hs) - 1
+    r42 = vv[0, i] / rk[0, i]
+    p_vv, p_rk = paper.DRIFT["hnn_verlet_seed42"][-1], paper.HNN_RK4_SEED42_DRIFT_100
+    claims = Claims((
+        Claim("HNN + Verlet does not improve on HNN + RK4 at long horizon (seed 42: 7.71e-4 vs 2.89e-4, 2.7×)",
+              "seed-42 Verlet drift at the last horizon ≥ RK4 drift", times(p_vv / p_rk), times(r42), bool(r42 >= 1)),
+        Claim("(ours, 5 seeds) the same holds on average", "mean Verlet drift ≥ mean RK4 drift at the last horizon",
+              "seed 42 only", times(vv[:, i].mean() / rk[:, i].mean()), bool(vv[:, i].mean() >= rk[:, i].mean())),
+        Claim("the learned Ĥ is not separable, so Verlet's symplecticity guarantee does not apply",
+              "mean |∂²Ĥ/∂q∂p| > 1e-6 (it is exactly 0 for H = T(p) + V(q))", "argued, not measured",
+              sci(mixed[0]), bool(mixed[0] > 1e-6)),
+    ))
+    values = {"ratio_s42": r42, "mixed_mean": mixed[0], "mixed_share": mixed[0] / hpp[0] * 100}
+    return Report(SLUG, tables={"drift": drift, "separability": sep}, claims=claims, values=values)

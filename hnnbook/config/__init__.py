@@ -1,0 +1,48 @@
+"""Configuration values for every experiment in the book.
+
+Contract: every config is a frozen, keyword-only dataclass that validates itself on
+construction and raises a ``ValueError`` naming the field, the value given and what is
+allowed. Configs are values: change them with :func:`dataclasses.replace`, hash them with
+:func:`to_json`. The profile is read in one place (:func:`profile`) and applied in one
+(:func:`apply_profile`).
+
+Modules: :mod:`~hnnbook.config.data` (the data and each system's initial conditions),
+:mod:`~hnnbook.config.protocol` (models, training, experiments, sweeps),
+:mod:`~hnnbook.config.presets` (the book's experiments under the profile),
+:mod:`~hnnbook.config.serial` (JSON), :mod:`~hnnbook.config.validate`.
+
+Paper: §3 (data, models, training protocol, seeds), §4.3 (horizons).
+"""
+
+from hnnbook.config.data import IC, SYSTEMS, DataConfig, HenonHeilesIC, KeplerIC, PendulumIC
+from hnnbook.config.presets import (
+                                    PROFILES,
+                                    QUICK,
+                                    apply_profile,
+                                    henon_heiles,
+                                    integrator_grid,
+                                    kepler,
+                                    pendulum,
+                                    profile,
+                                    sample_efficiency,
+                                    separable,
+)
+from hnnbook.config.protocol import (
+                                    ACTIVATIONS,
+                                    DEVICES,
+                                    ENGINES,
+                                    MODEL_KINDS,
+                                    SEPARABLE,
+                                    ExperimentConfig,
+                                    GridConfig,
+                                    ModelConfig,
+                                    SweepConfig,
+                                    TrainConfig,
+)
+from hnnbook.config.serial import from_dict, to_dict, to_json
+from hnnbook.config.validate import SEED_LIMIT
+
+__all__ = ["ACTIVATIONS", "DEVICES", "ENGINES", "IC", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
+           "SYSTEMS", "DataConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
+           "PendulumIC", "SweepConfig", "TrainConfig", "apply_profile", "from_dict", "henon_heiles", "integrator_grid",
+           "kepler", "pendulum", "profile", "sample_efficiency", "separable", "to_dict", "to_json"]

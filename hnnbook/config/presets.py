@@ -1,0 +1,91 @@
+"""The book's experiments as configs, under the active profile.
+
+The profile (``full`` = the paper's protocol, the default; ``quick`` for tests) is read in
+exactly one place, :func:`profile`, and applied in exactly one, :func:`apply_profile`: it shrinks
+sizes (trajectories, epochs, seeds, horizons, budgets), never methods.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+
+from hnnbook.config.data import DataConfig
+from hnnbook.config.protocol import SEPARABLE, ExperimentConfig, GridConfig, ModelConfig, SweepConfig
+
+PROFILES = ("full", "quick")
+
+
+def profile() -> str:
+    """The active profile, from ``HNNBOOK_PROFILE`` (default ``full``: the paper's protocol)."""
+    name = os.environ.get("HNNBOOK_PROFILE", "full")
+    if name not in PROFILES:
+        raise ValueError(f"HNNBOOK_PROFILE={name!r} is invalid: allowed one of {PROFILES}")
+    return name
+
+
+#: What the quick profile keeps: 20 trajectories of T = 2, 3 epochs, 2 seeds, horizons up to
+#: ``QUICK["max_horizon"]`` (or the first), training budgets 4 and 8.
+QUICK = {"n_trajectories": 20, "t_end": 2.0, "epochs": 3, "seeds": 2, "max_horizon": 10.0, "budgets": (4, 8)}
+
+
+def apply_profile(cfg, *, max_horizon: float | None = None):
+    """``cfg`` under the active profile: unchanged for ``full``; for ``quick``, every experiment
+    in it shrunk by :data:`QUICK` (``max_horizon`` overrides its horizon cap)."""
+    if profile() == "full":
+        return cfg
+    if isinstance(cfg, SweepConfig):
+        return SweepConfig(experiment=apply_profile(cfg.experiment, max_horizon=max_horizon), budgets=QUICK["budgets"])
+    if isinstance(cfg, GridConfig):
+        return GridConfig(main=apply_profile(cfg.main, max_horizon=max_horizon),
+                          separable=apply_profile(cfg.separable, max_horizon=max_horizon))
+    cap = QUICK["max_horizon"] if max_horizon is None else max_horizon
+    return dataclasses.replace(
+        cfg,
+        data=dataclasses.replace(cfg.data, n_trajectories=QUICK["n_trajectories"], t_end=QUICK["t_end"]),
+        train=dataclasses.replace(cfg.train, epochs=QUICK["epochs"]),
+        seeds=cfg.seeds[:QUICK["seeds"]],
+        horizons=tuple(h for h in cfg.horizons if h <= cap) or cfg.horizons[:1],
+    )
+
+
+def pendulum() -> ExperimentConfig:
+    """The paper's main pendulum experiment (§3, §4.1-§4.5, §5): 5 seeds x {MLP, HNN}."""
+    return apply_profile(ExperimentConfig())
+
+
+def kepler() -> ExperimentConfig:
+    """The paper's §6 Kepler experiment: 60 near-circular orbits of T = 6, 6→128³→{6, 1} networks
+    (quick profile: horizons up to T = 2)."""
+    return apply_profile(ExperimentConfig(
+        name="kepler", data=DataConfig(system="kepler", n_trajectories=60, t_end=6.0),
+        models=(ModelConfig(kind="mlp", hidden=(128, 128, 128)), ModelConfig(kind="hnn", hidden=(128, 128, 128))),
+        horizons=(1.0, 2.0, 5.0, 10.0)), max_horizon=2.0)
+
+
+def separable() -> ExperimentConfig:
+    """The separable HNN on the pendulum protocol (future work (a)): 5 seeds, 45-wide twin networks
+    (8,552 parameters, 0.3 % below the generic HNN's 8,577)."""
+    return apply_profile(ExperimentConfig(name="separable", models=(SEPARABLE,)))
+
+
+def henon_heiles() -> ExperimentConfig:
+    """Hénon-Heiles under the pendulum protocol (future work (c)): MLP vs HNN vs separable HNN.
+
+    MLP 4→64³→4 (8,900 parameters), HNN 4→64³→1 (8,705), separable HNN 2 x (2→45³→1) (8,642,
+    0.7 % below the HNN: the 45-wide pair matched on the pendulum, kept for both systems).
+    """
+    return apply_profile(ExperimentConfig(
+        name="henon_heiles", data=DataConfig(system="henon_heiles"),
+        models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
+
+
+def integrator_grid() -> GridConfig:
+    """The model x integrator grid: the main experiment's models and the separable HNN's."""
+    return apply_profile(GridConfig(main=ExperimentConfig(),
+                                    separable=ExperimentConfig(name="separable", models=(SEPARABLE,))))
+
+
+def sample_efficiency() -> SweepConfig:
+    """The paper's sample-efficiency sweep: N_traj in {8, 16, 32, 64}, 5 seeds, both models."""
+    return apply_profile(SweepConfig())

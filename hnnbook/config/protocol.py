@@ -1,0 +1,191 @@
+"""The protocol: models, optimisation, experiments and the sweeps built from them (paper §3.2-§3.3,
+§4.3, §4.6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from hnnbook.config import validate as v
+from hnnbook.config.data import DataConfig
+
+MODEL_KINDS = ("mlp", "hnn", "separable_hnn")
+ACTIVATIONS = ("tanh",)
+DEVICES = ("cpu", "cuda")
+#: How a training step is computed (:attr:`TrainConfig.engine`).
+ENGINES = ("numpy", "torch_compiled", "torch")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelConfig:
+    """One architecture (paper §3.2).
+
+    Attributes:
+        kind: ``"mlp"`` (Model A: predicts the vector field), ``"hnn"`` (Model B: predicts Ĥ) or
+            ``"separable_hnn"`` (Ĥ = T̂(p) + V̂(q), two networks).
+        hidden: widths of the hidden layers.
+        activation: hidden-layer nonlinearity.
+    """
+
+    kind: str
+    hidden: tuple[int, ...] = (64, 64, 64)
+    activation: str = "tanh"
+
+    def __post_init__(self):
+        c = "ModelConfig"
+        if self.kind not in MODEL_KINDS:
+            v.fail(c, "kind", self.kind, f"one of {MODEL_KINDS}")
+        if (not isinstance(self.hidden, tuple) or not self.hidden
+                or any(isinstance(w, bool) or not isinstance(w, int) or w < 1 for w in self.hidden)):
+            v.fail(c, "hidden", self.hidden, "a non-empty tuple of integers >= 1")
+        if self.activation not in ACTIVATIONS:
+            v.fail(c, "activation", self.activation, f"one of {ACTIVATIONS}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrainConfig:
+    """The optimisation protocol (paper §3.3), identical for both models.
+
+    Attributes:
+        epochs: passes over the training pairs; the best-validation checkpoint is kept.
+        batch_size: mini-batch size.
+        lr, beta1, beta2, eps: Adam hyperparameters.
+        seed: training seed; seeds the weight initialisation and the batch order.
+        n_train_trajectories: use only the first N training trajectories (None: all of them).
+        threads: torch threads used while training; fixed so results are bit-reproducible.
+        device: ``"cpu"`` (the book's results) or ``"cuda"`` (optional; never required). A CUDA
+            result is a different result: the device is part of every stored model's key.
+        engine: how the closed-form loss gradient is computed: ``"numpy"`` (the book's path:
+            OpenBLAS products and Numba-fused elementwise passes, :mod:`hnnbook.models.npkernels`;
+            CPU only), ``"torch_compiled"`` (the torch kernels through ``torch.compile``; CPU only,
+            needs a C++ compiler) or ``"torch"`` (the torch kernels, eager; any device). All three
+            are the same arithmetic to round-off but not the same bits, so the engine is part of
+            every stored model's key.
+    """
+
+    epochs: int = 300
+    batch_size: int = 512
+    lr: float = 1e-3
+    beta1: float = 0.9
+    beta2: float = 0.999
+    eps: float = 1e-8
+    seed: int = 42
+    n_train_trajectories: int | None = None
+    threads: int = 1
+    device: str = "cpu"
+    engine: str = "numpy"
+
+    def __post_init__(self):
+        c = "TrainConfig"
+        v.positive_int(c, "epochs", self.epochs)
+        v.positive_int(c, "batch_size", self.batch_size)
+        v.positive_float(c, "lr", self.lr)
+        v.positive_float(c, "eps", self.eps)
+        for name in ("beta1", "beta2"):
+            beta = getattr(self, name)
+            if isinstance(beta, bool) or not isinstance(beta, (int, float)) or not 0 <= beta < 1:
+                v.fail(c, name, beta, "a number in [0, 1)")
+        v.seed(c, "seed", self.seed)
+        if self.n_train_trajectories is not None:
+            v.positive_int(c, "n_train_trajectories", self.n_train_trajectories)
+        v.positive_int(c, "threads", self.threads)
+        if self.device not in DEVICES:
+            v.fail(c, "device", self.device, f"one of {DEVICES}")
+        if self.engine not in ENGINES:
+            v.fail(c, "engine", self.engine, f"one of {ENGINES}")
+        if self.device != "cpu" and self.engine != "torch":
+            v.fail(c, "engine", self.engine, f"'torch' with device={self.device!r} (the other engines run on the CPU)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ExperimentConfig:
+    """The matched-integrator comparison: data, two models, one protocol, several seeds.
+
+    Attributes:
+        name: experiment name; names its folder in the result store.
+        data: how the data are generated.
+        models: the architectures compared, each trained on the same data and seeds.
+        train: the optimisation protocol (its ``seed`` is replaced by each of ``seeds``).
+        seeds: training seeds (paper: 42-46).
+        horizons: rollout horizons at which metrics are reported (paper: 2-100).
+    """
+
+    name: str = "pendulum"
+    data: DataConfig = field(default_factory=DataConfig)
+    models: tuple[ModelConfig, ...] = (ModelConfig(kind="mlp"), ModelConfig(kind="hnn"))
+    train: TrainConfig = field(default_factory=TrainConfig)
+    seeds: tuple[int, ...] = (42, 43, 44, 45, 46)
+    horizons: tuple[float, ...] = (2.0, 5.0, 10.0, 20.0, 50.0, 100.0)
+
+    def __post_init__(self):
+        c = "ExperimentConfig"
+        if not isinstance(self.name, str) or not self.name or not self.name.replace("_", "").isalnum():
+            v.fail(c, "name", self.name, "a non-empty name of letters, digits and '_'")
+        v.instance(c, "data", self.data, DataConfig)
+        v.instance(c, "train", self.train, TrainConfig)
+        v.tuple_of(c, "models", self.models, "ModelConfig")
+        if (not self.models or any(not isinstance(m, ModelConfig) for m in self.models)
+                or len({m.kind for m in self.models}) != len(self.models)):
+            v.fail(c, "models", self.models, "a non-empty tuple of ModelConfig with distinct kinds")
+        v.tuple_of(c, "seeds", self.seeds, "integers")
+        if not self.seeds or len(set(self.seeds)) != len(self.seeds) or any(
+                isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < v.SEED_LIMIT for s in self.seeds):
+            v.fail(c, "seeds", self.seeds, "a non-empty tuple of distinct integers in [0, 2**64)")
+        v.tuple_of(c, "horizons", self.horizons, "numbers")
+        if not self.horizons or any(not v.finite(h) or h <= 0 for h in self.horizons):
+            v.fail(c, "horizons", self.horizons, "a non-empty tuple of finite numbers > 0")
+        if list(self.horizons) != sorted(self.horizons):
+            v.fail(c, "horizons", self.horizons, "horizons in increasing order")
+        for h in self.horizons:
+            if abs(h / self.data.dt - round(h / self.data.dt)) > 1e-9:
+                v.fail(c, "horizons", self.horizons, f"multiples of the step dt={self.data.dt}")
+        n_train = self.data.split_counts[0]
+        k = self.train.n_train_trajectories
+        if k is not None and k > n_train:
+            v.fail(c, "train.n_train_trajectories", k, f"at most the {n_train} training trajectories")
+
+    @property
+    def t_max(self) -> float:
+        return max(self.horizons)
+
+
+#: The separable HNN: two 45-wide networks (8,552 parameters, 0.3 % below the generic HNN's 8,577).
+SEPARABLE = ModelConfig(kind="separable_hnn", hidden=(45, 45, 45))
+
+
+@dataclass(frozen=True, kw_only=True)
+class GridConfig:
+    """The model x integrator grid (issue 5 §3): the main experiment's models and the separable
+    HNN's, on the same data and seeds, each rolled out by every integrator."""
+
+    main: ExperimentConfig = field(default_factory=ExperimentConfig)
+    separable: ExperimentConfig = field(default_factory=lambda: ExperimentConfig(name="separable", models=(SEPARABLE,)))
+
+    def __post_init__(self):
+        v.instance("GridConfig", "main", self.main, ExperimentConfig)
+        v.instance("GridConfig", "separable", self.separable, ExperimentConfig)
+        if self.main.data != self.separable.data or self.main.seeds != self.separable.seeds:
+            v.fail("GridConfig", "separable", self.separable.name,
+                  "an experiment on the same data and seeds as GridConfig.main")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepConfig:
+    """The sample-efficiency sweep (paper §4.6): the main experiment at smaller training budgets.
+
+    Attributes:
+        experiment: the base experiment (data, models, protocol, seeds).
+        budgets: numbers of training trajectories; each uses the *first* N trajectories of the
+            fixed training split, so the subsets are nested.
+    """
+
+    experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
+    budgets: tuple[int, ...] = (8, 16, 32, 64)
+
+    def __post_init__(self):
+        v.instance("SweepConfig", "experiment", self.experiment, ExperimentConfig)
+        v.tuple_of("SweepConfig", "budgets", self.budgets, "integers")
+        n_train = self.experiment.data.split_counts[0]
+        if (not self.budgets or list(self.budgets) != sorted(set(self.budgets))
+                or any(isinstance(b, bool) or not isinstance(b, int) or not 1 <= b <= n_train for b in self.budgets)):
+            v.fail("SweepConfig", "budgets", self.budgets,
+                  f"increasing distinct integers in 1..{n_train} (the training trajectories)")

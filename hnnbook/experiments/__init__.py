@@ -1,0 +1,34 @@
+"""Experiments: train (through the store) and evaluate the matched-integrator comparison.
+
+One module per experiment, each a caller of the shared skeleton
+(:mod:`hnnbook.experiments.skeleton`): ``pendulum.run(cfg)`` returns a
+:class:`~hnnbook.experiments.skeleton.Result` of named arrays, cached in the store under a key of
+(config, trained-model keys, numerics version), and ``jobs(cfg)`` lists the trainings it needs, so
+``reproduce`` can run them in parallel before the (cheap) evaluation. :mod:`registry` lists the
+stored experiments; :mod:`trained` puts training behind the store.
+
+Paper: §4.1-§4.5 and §5 (pendulum), §4.6 (sample efficiency), §4.7 (compute cost), §6 (Kepler),
+§7 (separable HNN, integrator grid, Hénon-Heiles), and the exact references.
+"""
+
+from hnnbook.experiments import (
+                                 compute_cost,
+                                 exact_reference,
+                                 henon_heiles,
+                                 integrator_grid,
+                                 kepler,
+                                 pendulum,
+                                 protocol,
+                                 registry,
+                                 sample_efficiency,
+                                 separable,
+                                 skeleton,
+                                 trained,
+)
+from hnnbook.experiments.registry import EXPERIMENTS, expected_artifacts
+from hnnbook.experiments.skeleton import HeldOut, Result, Rollouts
+from hnnbook.experiments.trained import Job, experiment_jobs
+
+__all__ = ["EXPERIMENTS", "HeldOut", "Job", "Result", "Rollouts", "compute_cost", "exact_reference",
+           "expected_artifacts", "experiment_jobs", "henon_heiles", "integrator_grid", "kepler", "pendulum",
+           "protocol", "registry", "sample_efficiency", "separable", "skeleton", "trained"]

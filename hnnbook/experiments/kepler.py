@@ -1,0 +1,64 @@
+"""The paper's §6 Kepler experiment: 5 seeds x {MLP, HNN}, RK4 rollouts to T = 10 (Table 7, Figure 9)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from hnnbook import config as C
+from hnnbook import metrics
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, fit_mse, train_all
+from hnnbook.experiments.trained import Job, experiment_jobs
+
+WHAT = "kepler"
+preset = C.kepler
+#: ``energy_<run>`` holds the true H along the first seed's rollout, ``L_<run>`` its angular momentum.
+LAYOUT = {"energy": "energy", "angular_momentum": "L", "dL": "dL"}
+#: A Kepler rollout closer than this to the origin, or with a coordinate beyond 1e3, has diverged.
+R_MIN = 0.05
+
+
+def jobs(cfg: C.ExperimentConfig) -> list[Job]:
+    return experiment_jobs(cfg)
+
+
+def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+    """Both models under RK4 on the Kepler test orbits.
+
+    Returns arrays (S seeds, N test trajectories, H horizons): ``horizons``; ``ref_drift``,
+    ``ref_dL`` (N, H) for RK4 on the true field; per model ``k``: ``mse``, ``drift``, ``dL``
+    (S, N, H), NaN where that rollout had diverged by then, ``diverged`` (S, N), the time of
+    divergence (inf: never), ``states`` (K, N, 6) and ``energy``, ``L`` along the first seed's
+    rollout (read them with :meth:`Result.rollout`); ``test_mse`` (M, S); ``t_fig``,
+    ``states_ref``, ``energy_ref``, ``L_ref``.
+    """
+    cfg = cfg or preset()
+    trained = train_all(jobs(cfg), root, progress)
+    return evaluate(WHAT, cfg, trained, lambda: _compute(cfg, by_kind_seed(trained)), root, LAYOUT)
+
+
+def _compute(cfg: C.ExperimentConfig, by: dict) -> dict:
+    ts = HeldOut.of(cfg)
+    data, system, idx, ref, energy = ts.data, ts.system, ts.idx, ts.ref, ts.energy
+
+    def ang(s):
+        return system.angular_momentum(torch.from_numpy(s)).numpy()
+
+    out = {"horizons": np.array(cfg.horizons), "ref_drift": metrics.max_energy_drift(energy(ref), idx),
+           "ref_dL": metrics.max_vector_drift(ang(ref), idx), "t_fig": ts.t_fig,
+           "states_ref": ref[::STRIDE], "energy_ref": energy(ref)[::STRIDE], "L_ref": ang(ref)[::STRIDE]}
+    x_te, y_te = data.pairs("test")
+    for m in cfg.models:
+        k = m.kind
+        stacked, scored = ts.score_seeds([by[k, s].model for s in cfg.seeds], r_min=R_MIN)
+        with np.errstate(all="ignore"):
+            Ls = [ang(r.traj) for r in scored]
+            stacked["dL"] = np.stack([metrics.mask_diverged(metrics.max_vector_drift(L, idx), r.first, idx)
+                                      for L, r in zip(Ls, scored, strict=False)])
+        out |= {f"states_{k}": scored[0].traj[::STRIDE], f"energy_{k}": scored[0].energy[::STRIDE],
+                f"L_{k}": Ls[0][::STRIDE]}
+        out |= {f"{n}_{k}": v for n, v in stacked.items()}
+    out["test_mse"] = np.array([fit_mse([by[m.kind, s].model for s in cfg.seeds], x_te, y_te) for m in cfg.models])
+    return out

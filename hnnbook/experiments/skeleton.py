@@ -1,0 +1,258 @@
+"""The evaluation skeleton every experiment declares: train through the store, score every run
+on the held-out set, keep what the figures need, cache the arrays.
+
+An experiment is a function of its config that lists its trainings (:class:`~hnnbook.experiments.trained.Job`),
+gets them through the store, and hands :func:`evaluate` a ``compute()`` that scores them: the
+arrays are cached under a key of (what, config, trained-model keys, numerics version) and come
+back as a :class:`Result`. Scoring a run is :meth:`HeldOut.score`: a rollout from the test
+initial conditions, divergence detected and masked, energy drift and trajectory MSE at the
+config's horizons.
+
+Stored arrays are named ``<metric>_<run>`` (the storage schema of the committed results); code
+reads a run through :meth:`Result.rollout`, a typed :class:`Rollouts`.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+import torch
+from threadpoolctl import threadpool_limits
+
+from hnnbook import config as C
+from hnnbook import host, integrators, metrics, models, store
+from hnnbook.data import generate
+from hnnbook.experiments.trained import Job
+from hnnbook.training import TrainedModel, mse, torch_threads
+
+#: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
+STRIDE = 5
+
+
+@dataclass(frozen=True, eq=False)
+class Rollouts:
+    """Every seed's rollouts of one model under one integrator, scored on the held-out set.
+
+    Attributes:
+        drift, mse: ``(S, N, H)`` maximum energy drift and trajectory MSE at each horizon, NaN
+            from the horizon at which that rollout had diverged.
+        diverged: ``(S, N)`` time of divergence (inf: never).
+        states: ``(K, N, 2*dim)`` the first seed's states every :data:`STRIDE` steps.
+        energy: ``(K, N)`` true H along the first seed's rollout; ``energy_seeds`` ``(S, K, N)``
+            the same for every seed, where the experiment keeps it.
+        running_drift: ``(K, N)`` ``|H(t) - H(0)|`` along the first seed's rollout.
+        valid: ``(S, N)`` valid-prediction time; angular_momentum ``(K, N, 3)`` and
+            ``dL`` ``(S, N, H)`` its drift (Kepler); section: Poincaré points (Hénon-Heiles).
+    Fields an experiment does not keep are None.
+    """
+
+    drift: np.ndarray
+    mse: np.ndarray
+    diverged: np.ndarray
+    states: np.ndarray | None = None
+    energy: np.ndarray | None = None
+    energy_seeds: np.ndarray | None = None
+    running_drift: np.ndarray | None = None
+    valid: np.ndarray | None = None
+    angular_momentum: np.ndarray | None = None
+    dL: np.ndarray | None = None
+    section: np.ndarray | None = None
+
+
+#: Stored-array prefix of each :class:`Rollouts` field, the same in every experiment unless its
+#: layout says otherwise (``energy`` holds the true H in the pendulum and Kepler results and the
+#: running drift in the Hénon-Heiles one).
+DEFAULT_LAYOUT = {"drift": "drift", "mse": "mse", "diverged": "diverged", "states": "states"}
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """Arrays of one experiment, with the config that produced them.
+
+    ``layout`` maps :class:`Rollouts` fields to stored-array prefixes beyond
+    :data:`DEFAULT_LAYOUT`; :meth:`rollout` reads one run through it.
+    """
+
+    config: object
+    arrays: dict
+    layout: dict = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.arrays
+
+    @property
+    def runs(self) -> list[str]:
+        """The runs this result scored, in stored order."""
+        return [k[len("diverged_"):] for k in self.arrays if k.startswith("diverged_")]
+
+    def rollout(self, run: str) -> Rollouts:
+        """The typed scores of one run (``"mlp"``, ``"hnn_verlet"``, ...).
+
+        Raises:
+            KeyError: the run is not in this result, naming the runs that are.
+        """
+        if run not in self.runs:
+            raise KeyError(f"run={run!r} is not in this result: allowed {', '.join(map(repr, self.runs))}")
+        layout = DEFAULT_LAYOUT | self.layout
+        names = {f.name for f in fields(Rollouts)}
+        got = {k: self.arrays.get(f"{prefix}_{run}") for k, prefix in layout.items() if k in names}
+        return Rollouts(**got)
+
+
+def result_location(what: str, cfg_json: str, model_keys: list[str], root: Path | None = None) -> tuple[Path, str]:
+    """Path and key of an experiment's evaluated result."""
+    key = store.make_key(what, json.dumps({"config": cfg_json, "models": model_keys}))
+    return (root or store.root()) / "results" / f"{what}-{key[:12]}.npz", key
+
+
+def check_result(path: Path, meta: dict) -> dict:
+    """Check an evaluated result's sidecar as a whole and load its arrays.
+
+    Checked: ``key``, ``sha256``, ``what``, ``config`` (an object) and ``models`` (a list of keys)
+    present with their types; the key recomputed from the stored config and model keys; the
+    checksum; the arrays load without pickles.
+
+    Raises:
+        store.StoreError: naming the file and the first thing that is wrong.
+    """
+    for name, kind in (("key", str), ("sha256", str), ("what", str), ("config", dict), ("models", list)):
+        if not isinstance(meta.get(name), kind):
+            raise store.StoreError(path, f"sidecar lacks {name!r} or it is not a {kind.__name__}")
+    cfg_json = json.dumps(meta["config"], sort_keys=True, separators=(",", ":"))
+    if result_location(meta["what"], cfg_json, meta["models"], path.parent.parent)[1] != meta["key"]:
+        raise store.StoreError(path, "sidecar key is not the key of its own config and models")
+    if meta["sha256"] != store.sha256_file(path):
+        raise store.StoreError(path, "checksum differs from its sidecar")
+    try:
+        return store.read_arrays(path)
+    except Exception as e:  # any failure to load is a bad artifact, reported by file
+        raise store.StoreError(path, f"arrays do not load safely ({type(e).__name__}: {e})") from None
+
+
+def train_all(jobs: list[Job], root: Path | None, progress) -> dict[Job, TrainedModel]:
+    """Every job's trained model through the store, by job (never by position)."""
+    return {j: j.run(root, progress) for j in jobs}
+
+
+def by_kind_seed(trained: dict[Job, TrainedModel]) -> dict[tuple[str, int], TrainedModel]:
+    """The trained models of one budget by ``(kind, seed)``."""
+    return {(j.model.kind, j.train.seed): t for j, t in trained.items()}
+
+
+def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Path | None, layout=None) -> Result:
+    """The cached result of ``compute()`` (a dict of arrays) for ``cfg`` and its trained models.
+
+    A stored result is checked and loaded (:func:`hnnbook.store.fetch`); otherwise ``compute``
+    runs on one torch and one BLAS thread (so the arrays do not depend on the machine's core
+    count) and is written under the result's lock.
+    """
+    cfg_json = C.to_json(cfg)
+    model_keys = [t.meta["key"] for t in trained.values()]
+    path, key = result_location(what, cfg_json, model_keys, root)
+
+    def make() -> dict:
+        with torch_threads(1), threadpool_limits(1, user_api="blas"):
+            arrays = compute()
+        store.write_arrays(path, arrays)
+        store.write_json(store.sidecar_path(path), {"key": key, "sha256": store.sha256_file(path), "what": what,
+                                                    "config": json.loads(cfg_json), "models": model_keys,
+                                                    "platform": host.describe()})
+        return arrays
+
+    arrays = store.fetch(path, key, lambda: check_result(path, store.read_json(store.sidecar_path(path))), make,
+                         again="evaluating it again", stacklevel=3)
+    return Result(config=cfg, arrays=arrays, layout=layout or {})
+
+
+def rollout(dynamics, x0: torch.Tensor, t_max: float, dt: float, method=integrators.RK4_METHOD) -> np.ndarray:
+    """States of ``dynamics`` from ``x0`` to ``t_max``, shape ``(n_points, n_traj, 2*dim)``.
+
+    A learned model is rolled out through its NumPy inference field (:func:`hnnbook.models.fast`),
+    the same closed-form field to round-off, several times faster at rollout batch sizes.
+    """
+    if isinstance(dynamics, torch.nn.Module):
+        dynamics = models.fast(dynamics)
+    return integrators.integrate(dynamics, x0, dt=dt, n_steps=int(round(t_max / dt)), method=method).states.numpy()
+
+
+@dataclass(frozen=True, eq=False)
+class Scored:
+    """A rollout with its metrics; every metric is NaN from the horizon at which it had diverged.
+
+    Attributes:
+        traj: states ``(n_points, N, 2*dim)``; energy: true H along them ``(n_points, N)``.
+        drift, mse: ``(N, H)``, masked by :func:`hnnbook.metrics.mask_diverged`.
+        first: step index of divergence (``n_points``: never); diverged: its time (inf: never).
+        evals_per_step: field evaluations per step of this rollout (the solver's statistics).
+    """
+
+    traj: np.ndarray
+    energy: np.ndarray
+    first: np.ndarray
+    drift: np.ndarray
+    mse: np.ndarray
+    diverged: np.ndarray
+    evals_per_step: float
+
+
+@dataclass(frozen=True, eq=False)
+class HeldOut:
+    """What every evaluation starts from: the test initial conditions and their RK4 reference."""
+
+    data: object
+    system: object
+    dt: float
+    x0: torch.Tensor
+    idx: np.ndarray
+    ref: np.ndarray
+
+    @classmethod
+    def of(cls, cfg: C.ExperimentConfig) -> "HeldOut":
+        data = generate(cfg.data)
+        x0 = data.initial_conditions("test")
+        return cls(data=data, system=data.system, dt=cfg.data.dt, x0=x0,
+                   idx=metrics.horizon_indices(cfg.horizons, cfg.data.dt), ref=rollout(data.system, x0, cfg.t_max,
+                                                                                       cfg.data.dt))
+
+    def energy(self, states: np.ndarray) -> np.ndarray:
+        """True H along ``states`` (``(..., 2*dim)`` -> ``(...)``)."""
+        return self.system.hamiltonian(torch.from_numpy(states)).numpy()
+
+    @property
+    def t_fig(self) -> np.ndarray:
+        return np.arange(len(self.ref))[::STRIDE] * self.dt
+
+    def score(self, dynamics, method=integrators.RK4_METHOD, *, r_min: float | None = None) -> Scored:
+        """Roll ``dynamics`` out over the reference's span and score it, divergence detected
+        (:func:`hnnbook.metrics.divergence_index`) and masked, never a silent NaN or inf."""
+        if isinstance(dynamics, torch.nn.Module):
+            dynamics = models.fast(dynamics)
+        with np.errstate(all="ignore"):
+            sol = integrators.integrate(dynamics, self.x0, dt=self.dt, n_steps=len(self.ref) - 1, method=method)
+            traj = sol.states.numpy()
+            first = metrics.divergence_index(traj, r_min=r_min)
+            e = self.energy(traj)
+            drift = metrics.mask_diverged(metrics.max_energy_drift(e, self.idx), first, self.idx)
+            err = metrics.mask_diverged(metrics.trajectory_mse(traj, self.ref, self.idx), first, self.idx)
+        return Scored(traj=traj, energy=e, first=first, drift=drift, mse=err,
+                      diverged=np.where(first < len(traj), first * self.dt, np.inf), evals_per_step=sol.evals_per_step)
+
+    def score_seeds(self, models_by_seed, method=integrators.RK4_METHOD, *, r_min: float | None = None):
+        """:meth:`score` of one run over its seeds (in order): the stacked ``drift``, ``mse``,
+        ``diverged`` and the list of :class:`Scored` (for what a run keeps beyond them)."""
+        scored = [self.score(m, method, r_min=r_min) for m in models_by_seed]
+        stacked = {"drift": np.stack([s.drift for s in scored]), "mse": np.stack([s.mse for s in scored]),
+                   "diverged": np.stack([s.diverged for s in scored])}
+        return stacked, scored
+
+
+def fit_mse(model_list, x: torch.Tensor, y: torch.Tensor) -> list[float]:
+    """Derivative MSE of each model's field at ``x`` against ``y`` (paper §3.2 loss)."""
+    with torch.no_grad():
+        return [mse(m.vector_field(x), y) for m in model_list]

@@ -1,0 +1,42 @@
+"""The book's scorecard: every executable claim check in one table, driven by the chapter registry.
+
+It stands above the experiments and the analyses: :data:`CHAPTERS` names, for each chapter with
+claim checks, its title, its analysis and the stored results it reads. Timing claims are left
+out (they are measured live in the compute-cost chapter). Loading trains nothing that is stored.
+"""
+
+from __future__ import annotations
+
+from hnnbook import analyses as A
+from hnnbook import config as C
+from hnnbook import experiments as E
+from hnnbook.book import Table
+
+
+def _pendulum():
+    return E.pendulum.run(C.pendulum())
+
+
+#: ``(title, analysis module, inputs)``: ``inputs()`` returns the arguments of ``report``.
+CHAPTERS = (
+    ("Method", A.method, lambda: (E.protocol.run(C.pendulum()),)),
+    ("Fit quality", A.fit_quality, lambda: (_pendulum(), E.protocol.cd_floor(C.pendulum().data, A.fit_quality.CD_STEPS))),
+    ("Long horizon", A.long_horizon, lambda: (_pendulum(),)),
+    ("Learned Hamiltonian", A.learned_hamiltonian, lambda: (_pendulum(),)),
+    ("Energy-stratified", A.energy_stratified, lambda: (_pendulum(),)),
+    ("Sample efficiency", A.sample_efficiency, lambda: (E.sample_efficiency.run(C.sample_efficiency()),)),
+    ("Verlet diagnostic", A.verlet_diagnostic, lambda: (_pendulum(),)),
+    ("Kepler 3D", A.kepler, lambda: (E.kepler.run(C.kepler()),)),
+    ("Remedies (beyond)", A.remedies, lambda: (E.integrator_grid.run(C.integrator_grid()),)),
+    ("Exact references (beyond)", A.exact_references, lambda: (E.exact_reference.run(C.pendulum(), C.kepler()),)),
+    ("Hénon-Heiles (beyond)", A.henon_heiles, lambda: (E.henon_heiles.run(C.henon_heiles()),)),
+    ("Statistics (beyond)", A.statistics, lambda: (_pendulum(), E.kepler.run(C.kepler()))),
+)
+
+
+def scorecard() -> Table:
+    """Every claim check of :data:`CHAPTERS`: chapter, claim, paper, ours, verdict."""
+    rows = tuple((title, c.statement, c.paper, c.ours, ("✓ " if c.holds else "✗ ") + c.verdict)
+                 for title, analysis, inputs in CHAPTERS for c in analysis.report(*inputs()).claims)
+    n = sum(r[-1].startswith("✓") for r in rows)
+    return Table(("chapter", "claim", "paper", "ours", "verdict"), rows, f"Scorecard: {n} of {len(rows)} claim checks hold")

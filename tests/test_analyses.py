@@ -1,0 +1,63 @@
+"""hnnbook.analyses: the shared table helpers, and every chapter's report on its stored result."""
+
+import numpy as np
+import pytest
+
+from hnnbook.analyses.tables import bootstrap_ratio
+
+
+def test_bootstrap_ratio_brackets_the_mean():
+    """The bootstrap interval contains the mean per-seed ratio and is a point for equal ratios."""
+    m, lo, hi = bootstrap_ratio(np.array([2.0, 4.0, 6.0]), np.array([1.0, 1.0, 1.0]))
+    assert lo <= m <= hi and m == 4.0
+    m, lo, hi = bootstrap_ratio(np.array([3.0, 6.0]), np.array([1.0, 2.0]))
+    assert m == lo == hi == 3.0
+
+
+def test_horizon_lookup_names_the_allowed_horizons():
+    from hnnbook.analyses.tables import early_index, horizon_index
+
+    assert horizon_index(np.array([2.0, 5.0, 100.0]), 5) == 1
+    with pytest.raises(ValueError, match="horizon 7 is not evaluated: allowed 2, 5, 100"):
+        horizon_index([2.0, 5.0, 100.0], 7.0)
+    assert early_index([2.0, 5.0, 100.0]) == 1 and early_index([2.0, 5.0]) == 0 and early_index([1.0, 2.0]) == 0
+
+
+CHAPTER_SLUGS = {path.stem.split("_", 1)[1]: path for path in
+                 sorted(__import__("pathlib").Path(__file__).parents[1].joinpath("chapters").glob("[0-9]*.md"))}
+
+
+def test_every_chapter_analysis_is_named_like_its_chapter_and_glues_under_its_slug():
+    """One analysis module per results chapter, named like it; every value it glues is
+    ``<slug>.<key>``, and every glue reference in a chapter's prose names its own slug."""
+    import re
+
+    from hnnbook import analyses
+    from hnnbook.scorecard import CHAPTERS
+
+    for _, module, inputs in CHAPTERS:
+        assert module.SLUG in CHAPTER_SLUGS, module.__name__
+        assert module.__name__ == f"hnnbook.analyses.{module.SLUG}"
+        report = module.report(*inputs())
+        assert report.slug == module.SLUG and all(n.startswith(module.SLUG + ".") for n in report.glue_names)
+    for slug, path in CHAPTER_SLUGS.items():
+        refs = re.findall(r"\{glue:text\}`([\w.]+?)(?::[^`]*)?`", path.read_text())
+        assert all(r.startswith(slug + ".") for r in refs), (path.name, refs)
+        if refs:
+            glued = set(getattr(analyses, slug).report(*dict((m.SLUG, i) for _, m, i in CHAPTERS)[slug]()).glue_names)
+            assert set(refs) <= glued, (path.name, set(refs) - glued)
+
+
+def test_analyses_import_no_data_models_or_experiment_internals():
+    """An analysis is a function of results: it imports neither the data, the models, training,
+    the store nor any experiment module (an import-level check of the package's layering)."""
+    import ast
+    import pathlib
+
+    banned = ("hnnbook.data", "hnnbook.models", "hnnbook.experiments", "hnnbook.training", "hnnbook.store")
+    for path in pathlib.Path(__file__).parents[1].joinpath("hnnbook", "analyses").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            for n in names:
+                assert not n.startswith(banned), f"{path.name} imports {n}"

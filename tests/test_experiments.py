@@ -1,0 +1,60 @@
+"""hnnbook.experiments: each experiment's own computations, on cases with known answers, and the registry."""
+
+import torch
+
+from hnnbook import systems
+from hnnbook.experiments import pendulum, registry
+
+
+class _TruePendulumAsModel:
+    """The true H in the learned-Hamiltonian interface, for the grid metrics."""
+
+    def hamiltonian(self, x):
+        return systems.Pendulum().hamiltonian(x)
+
+    def grad_hamiltonian(self, x):
+        return torch.cat([torch.sin(x[:, :1]), x[:, 1:]], 1)
+
+
+def test_grid_errors_of_true_h_against_itself_are_zero():
+    """Ĥ = H gives zero RMSE, L∞ and gradient error, and a zero mixed derivative."""
+    out = pendulum.hamiltonian_grid(systems.Pendulum(), [_TruePendulumAsModel()], 1.0)
+    for k in ("h_rmse", "h_linf", "grad_err_mean", "mixed_abs_mean"):
+        assert out[k][0] < 1e-14, k
+    assert abs(out["hpp_abs_mean"][0] - 1.0) < 1e-12
+
+
+def test_the_registry_lists_every_stored_experiment_by_its_result_name():
+    """Each registered experiment declares WHAT, preset, jobs and run; the registry and verify read
+    these, not a hand-kept list; an unknown name is refused naming the allowed ones."""
+    import pytest
+
+    from hnnbook import experiments
+
+    assert list(registry.EXPERIMENTS) == ["pendulum", "sample_efficiency", "kepler", "separable", "henon_heiles",
+                                          "integrator_grid"]
+    for name, exp in registry.EXPERIMENTS.items():
+        assert exp.WHAT == name and callable(exp.run) and exp.jobs(exp.preset())
+    with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed pendulum, "):
+        registry.get("nope")
+    # every stored model and result is expected once: (models of all experiments, deduplicated) + one per result
+    arts = registry.expected_artifacts()
+    assert len({a[2] for a in arts}) == len(arts)
+    assert sum(a[1].endswith(" results") for a in arts) == len(registry.EXPERIMENTS)
+    assert experiments.pendulum is pendulum
+
+
+def test_grid_flags_come_from_the_methods_declarations():
+    """The integrator grid's symplectic / extended / diagnostic flags are what its methods declare:
+    Verlet is the diagnostic on a non-separable model and symplectic on a separable one."""
+    from hnnbook import integrators
+    from hnnbook.experiments import integrator_grid as G
+
+    class Model:
+        def __init__(self, separable):
+            self.separable = separable
+
+    assert G.method_for("verlet", Model(False)) is integrators.VERLET_DIAGNOSTIC
+    assert G.method_for("verlet", Model(True)) is integrators.VERLET and integrators.VERLET.symplectic
+    assert G.method_for("tao", Model(False)).symplectic_extended and not G.method_for("tao", Model(False)).symplectic
+    assert G.method_for("implicit_midpoint", Model(False)).symplectic

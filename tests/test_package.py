@@ -1,0 +1,54 @@
+"""The package's layout: who may import whom, and how large a module may grow (issue 14)."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).parents[1] / "hnnbook"
+MODULES = sorted(p for p in PKG.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def _imports(path: Path) -> set[str]:
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            out.add(node.module)
+            out |= {f"{node.module}.{a.name}" for a in node.names}
+    return out
+
+
+def _imports_any(path: Path, prefixes: tuple[str, ...]) -> list[str]:
+    return sorted(i for i in _imports(path) if any(i == p or i.startswith(p + ".") for p in prefixes))
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PKG)))
+def test_no_module_is_over_400_lines(path):
+    assert len(path.read_text().splitlines()) <= 400
+
+
+@pytest.mark.parametrize("module, banned", [
+    ("training.py", ("hnnbook.store", "hnnbook.experiments")),          # the store wraps training from outside
+    ("plotting.py", ("hnnbook.analyses", "hnnbook.experiments")),       # figures draw results, not analyses
+    ("integrators", ("hnnbook.models", "hnnbook.systems", "hnnbook.experiments")),
+    ("metrics.py", ("hnnbook",)),
+    ("experiments/skeleton.py", ("hnnbook.experiments.registry",)),     # the registry stands above the skeleton
+    ("names.py", ("hnnbook",)),
+])
+def test_layering(module, banned):
+    paths = [PKG / module] if module.endswith(".py") else sorted((PKG / module).glob("*.py"))
+    for path in paths:
+        assert not _imports_any(path, banned), f"{path.relative_to(PKG)} imports {_imports_any(path, banned)}"
+
+
+def test_no_experiment_module_imports_the_registry_or_another_experiment():
+    """Experiments import the skeleton and the store wrapper only: no experiment knows another,
+    and none imports the registry that lists them (that would close an import loop)."""
+    shared = {"skeleton", "trained", "registry", "__init__"}
+    exps = {p.stem for p in (PKG / "experiments").glob("*.py")} - shared
+    for name in exps:
+        got = _imports_any(PKG / "experiments" / f"{name}.py", ("hnnbook.experiments",))
+        others = [i for i in got if i.split(".")[2] not in {"skeleton", "trained"}]
+        assert not others, f"experiments/{name}.py imports {others}"
