@@ -84,56 +84,168 @@ class Table:
         return "\n".join(out + [fmt(self.headers), "  ".join("-" * n for n in w)] + [fmt(r) for r in self.rows])
 
 
+#: The verdicts a claim check can reach, in the order the scorecard counts them.
+TIERS = ("reproduced", "same direction, different magnitude", "not reproduced", "not testable here")
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Our value of a quantity with its 95 % interval (``lo == hi == value``: exact, no spread)."""
+
+    value: float
+    lo: float
+    hi: float
+
+    @classmethod
+    def exact(cls, value: float) -> "Estimate":
+        return cls(float(value), float(value), float(value))
+
+    def text(self, kind: str = "sci") -> str:
+        """``7.82× [3.92×, 23.3×]`` (the value alone where it is exact)."""
+        if self.lo == self.hi:
+            return _fmt(self.value, kind)
+        return f"{_fmt(self.value, kind)} [{_fmt(self.lo, kind)}, {_fmt(self.hi, kind)}]"
+
+
+def _fmt(x: float, kind: str) -> str:
+    if kind == "count":
+        return f"{x:,.0f}"
+    return times(x) if kind == "ratio" else sci(x) if kind == "sci" else f"{x:.3g}"
+
+
 @dataclass(frozen=True)
 class Claim:
-    """One executable check of a paper claim against our numbers.
+    """One claim of the paper, measured: its value, ours with an interval, and a verdict that can
+    come out either way.
 
     Attributes:
         statement: the claim, as the paper makes it.
-        test: the criterion we apply, stated so a reader can judge it.
-        paper: the paper's value(s), formatted.
-        ours: our value(s), formatted.
-        holds: whether the criterion is met by our numbers.
+        quantity: what is compared (``"ratio of mean drift A/B at T = 100"``).
+        paper: the paper's value (None: it gives none, so the claim is not testable here).
+        ours: our estimate (None: not measurable on this protocol).
+        spread: the paper's stated ± (its std over seeds), where it gives one.
+        null: where the claim's direction flips (1 for "A is worse than B" as a ratio A/B); None
+            for a claim of magnitude alone.
+        kind: ``"ratio"``, ``"sci"``, ``"count"`` or ``"plain"``: how the values are written.
+        note: what a reader should know to judge the check (a convention, a subset).
+
+    The verdict (:attr:`tier`): *reproduced* when the paper's value lies in our interval or our
+    value within the paper's ± ; else *same direction, different magnitude* when our interval lies
+    wholly on the paper's side of ``null``; else *not reproduced*; *not testable here* without a
+    paper value or an estimate.
     """
 
     statement: str
-    test: str
-    paper: str
-    ours: str
-    holds: bool
+    quantity: str
+    paper: float | None
+    ours: Estimate | None
+    spread: float | None = None
+    null: float | None = None
+    kind: str = "sci"
+    note: str = ""
+
+    @property
+    def tier(self) -> str:
+        if self.paper is None or self.ours is None or not math.isfinite(self.ours.value):
+            return TIERS[3]
+        p, e = self.paper, self.ours
+        if e.lo <= p <= e.hi or (self.spread is not None and abs(e.value - p) <= self.spread):
+            return TIERS[0]
+        if self.null is not None and p != self.null:
+            side = p > self.null
+            if (e.lo > self.null) if side else (e.hi < self.null):
+                return TIERS[1]
+        return TIERS[2]
+
+    @property
+    def holds(self) -> bool:
+        """Reproduced (the tier the scorecard's first column counts)."""
+        return self.tier == TIERS[0]
+
+    @property
+    def factor(self) -> float:
+        """Our value over the paper's."""
+        return self.ours.value / self.paper if self.paper and self.ours is not None else math.nan
 
     @property
     def verdict(self) -> str:
-        return "holds" if self.holds else "does not hold"
+        t = self.tier
+        return f"{t} ({times(self.factor)} the paper's)" if t == TIERS[1] else t
+
+    @property
+    def paper_text(self) -> str:
+        if self.paper is None:
+            return "not reported"
+        return _fmt(self.paper, self.kind) + (f" ± {_fmt(self.spread, self.kind)}" if self.spread is not None else "")
+
+    @property
+    def ours_text(self) -> str:
+        return "not measured" if self.ours is None else self.ours.text(self.kind)
 
     def _repr_markdown_(self) -> str:
-        mark = "✓" if self.holds else "✗"
+        mark = {TIERS[0]: "✓", TIERS[1]: "≈", TIERS[2]: "✗", TIERS[3]: "–"}[self.tier]
+        note = f"; *note:* {self.note}" if self.note else ""
         return (f"{mark} **{self.verdict}**: {self.statement}  \n"
-                f"*test:* {self.test}; *paper:* {self.paper}; *ours:* {self.ours}")
+                f"*{self.quantity}* — *paper:* {self.paper_text}; *ours (95% interval):* {self.ours_text}{note}")
 
     def __repr__(self) -> str:
-        return f"[{self.verdict}] {self.statement} | test: {self.test} | paper: {self.paper} | ours: {self.ours}"
+        note = f" | note: {self.note}" if self.note else ""
+        return (f"[{self.verdict}] {self.statement} | {self.quantity} | paper: {self.paper_text} | "
+                f"ours: {self.ours_text}{note}")
+
+
+@dataclass(frozen=True)
+class Sanity:
+    """A property the protocol guarantees or a check of our own, not a claim of the paper: shown
+    apart, never counted among the claims."""
+
+    statement: str
+    test: str
+    ours: str
+    holds: bool
+
+    def __repr__(self) -> str:
+        return f"[{'ok' if self.holds else 'FAILS'}] {self.statement} | test: {self.test} | ours: {self.ours}"
+
+    def _repr_markdown_(self) -> str:
+        return f"{'✓' if self.holds else '✗'} {self.statement}  \n*test:* {self.test}; *ours:* {self.ours}"
 
 
 @dataclass(frozen=True)
 class Claims:
-    """The claim checks of one chapter."""
+    """The claim checks of one chapter, and its sanity checks apart."""
 
     items: tuple[Claim, ...]
+    sanity: tuple[Sanity, ...] = ()
 
     def __iter__(self):
         return iter(self.items)
 
+    def count(self, tier: str) -> int:
+        return sum(c.tier == tier for c in self.items)
+
     @property
     def n_hold(self) -> int:
-        return sum(c.holds for c in self.items)
+        """Claims reproduced."""
+        return self.count(TIERS[0])
+
+    @property
+    def summary(self) -> str:
+        counts = ", ".join(f"{self.count(t)} {t}" for t in TIERS if self.count(t))
+        return f"Claim checks: {len(self.items)} ({counts or 'none'})"
 
     def _repr_markdown_(self) -> str:
-        head = f"**Claim checks: {self.n_hold} of {len(self.items)} hold.**\n\n"
-        return head + "\n\n".join(c._repr_markdown_() for c in self.items)
+        out = f"**{self.summary}.**\n\n" + "\n\n".join(c._repr_markdown_() for c in self.items)
+        if self.sanity:
+            out += "\n\n**Sanity checks (not claims of the paper; not counted):**\n\n"
+            out += "\n\n".join(s._repr_markdown_() for s in self.sanity)
+        return out
 
     def __repr__(self) -> str:
-        return "\n".join([f"Claim checks: {self.n_hold} of {len(self.items)} hold."] + [repr(c) for c in self.items])
+        lines = [self.summary + "."] + [repr(c) for c in self.items]
+        if self.sanity:
+            lines += ["Sanity checks (not counted):"] + [repr(s) for s in self.sanity]
+        return "\n".join(lines)
 
 
 @dataclass(frozen=True)

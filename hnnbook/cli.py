@@ -45,9 +45,9 @@ def _evaluate(name: str) -> tuple[str, float]:
     return name, time.perf_counter() - t0
 
 
-#: Experiments whose evaluation takes longest (the model x integrator grid, then Hénon-Heiles'
-#: long rollouts), started first so two workers finish together.
-_EVAL_FIRST = ("integrator_grid", "henon_heiles")
+#: Experiments whose evaluation takes longest (the data draws with their fresh sets, the model x
+#: integrator grid, then Hénon-Heiles' long rollouts), started first so two workers finish together.
+_EVAL_FIRST = ("data_draws", "integrator_grid", "henon_heiles")
 
 
 def _local(fn, items: list, n_jobs: int):
@@ -327,6 +327,9 @@ def _main(argv: list[str] | None) -> int:
     ver.add_argument("--retrain", action="store_true",
                      help="also retrain the seed-42 pendulum models (about 2 min on 2 cores) and check them "
                           "against the reproduction promise that applies on this machine")
+    ver.add_argument("--reevaluate", action="store_true",
+                     help="also evaluate every stored result again from its stored models, in a scratch store, "
+                          "and compare every array bit for bit (the check that a refactor kept the numbers)")
     nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter")
     nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
     args = parser.parse_args(argv)
@@ -370,6 +373,14 @@ def _main(argv: list[str] | None) -> int:
             print(f"note: {line}", file=sys.stderr)
         n = len(registry.expected_artifacts())
         print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
+        if args.reevaluate and not problems:
+            from hnnbook import reproduction
+
+            diffs = reproduction.reevaluate_check()
+            for line in diffs:
+                print(f"verify --reevaluate: {line}", file=sys.stderr)
+            if any(not line.endswith("bit-identical") for line in diffs):
+                return EXIT["problems"]
         if args.retrain and not problems:
             from hnnbook import reproduction
 

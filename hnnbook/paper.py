@@ -81,3 +81,6 @@ SAMPLE_EFFICIENCY = {8: ((3.31e-5, 0.38e-5), (6.59e-5, 1.72e-5), 0.50), 16: ((1.
 
 #: §4.7, Table 6: µs per step of the paper's four inference paths (one trajectory).
 COMPUTE_US = {"analytic_rk4": 85.0, "mlp_rk4": 801.0, "hnn_autograd_rk4": 2193.0, "hnn_autograd_verlet": 1370.0}
+
+#: §6 "Setup": trainable parameters of the 6 → 128³ → {6, 1} Kepler networks.
+KEPLER_PARAMETERS = {"mlp": 34_694, "hnn": 34_049}

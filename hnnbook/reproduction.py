@@ -189,3 +189,31 @@ def fingerprint(epochs: int = 2) -> dict:
     out["exact"] = digest(exact.pendulum(x0.numpy(), np.linspace(0.0, 50.0, 501)))
     out["platform"] = host.describe()
     return out
+
+
+def reevaluate_check(names=None) -> list[str]:
+    """Evaluate every stored experiment (default: all) again from its stored models into a scratch
+    store (the models copied there, no results) and compare every array with the stored result.
+
+    Returns one line per experiment: ``"<name>: <n> arrays bit-identical"`` or what differs.
+    """
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from hnnbook.experiments import registry
+
+    out = []
+    with tempfile.TemporaryDirectory() as d:
+        scratch = Path(d)
+        shutil.copytree(store.root() / "models", scratch / "models")
+        for name in names or registry.EXPERIMENTS:
+            exp = registry.get(name)
+            old = exp.run(exp.preset(), progress=False).arrays
+            new = exp.run(exp.preset(), root=scratch, progress=False).arrays
+            diffs = [k for k in sorted(set(old) | set(new))
+                     if k not in old or k not in new or old[k].shape != new[k].shape
+                     or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
+            out.append(f"{name}: {len(old)} arrays bit-identical" if not diffs else
+                       f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])})")
+    return out

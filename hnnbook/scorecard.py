@@ -10,7 +10,7 @@ from __future__ import annotations
 from hnnbook import analyses as A
 from hnnbook import config as C
 from hnnbook import experiments as E
-from hnnbook.book import Table
+from hnnbook.book import TIERS, Table
 
 
 def _pendulum():
@@ -21,22 +21,34 @@ def _pendulum():
 CHAPTERS = (
     ("Method", A.method, lambda: (E.protocol.run(C.pendulum()),)),
     ("Fit quality", A.fit_quality, lambda: (_pendulum(), E.protocol.cd_floor(C.pendulum().data, A.fit_quality.CD_STEPS))),
-    ("Long horizon", A.long_horizon, lambda: (_pendulum(),)),
+    ("Long horizon", A.long_horizon, lambda: (_pendulum(), E.protocol.run(C.pendulum()))),
     ("Learned Hamiltonian", A.learned_hamiltonian, lambda: (_pendulum(),)),
     ("Energy-stratified", A.energy_stratified, lambda: (_pendulum(),)),
     ("Sample efficiency", A.sample_efficiency, lambda: (E.sample_efficiency.run(C.sample_efficiency()),)),
     ("Verlet diagnostic", A.verlet_diagnostic, lambda: (_pendulum(),)),
-    ("Kepler 3D", A.kepler, lambda: (E.kepler.run(C.kepler()),)),
+    ("Kepler 3D", A.kepler, lambda: (E.kepler.run(C.kepler()), E.protocol.run(C.kepler()))),
     ("Remedies (beyond)", A.remedies, lambda: (E.integrator_grid.run(C.integrator_grid()),)),
     ("Exact references (beyond)", A.exact_references, lambda: (E.exact_reference.run(C.pendulum(), C.kepler()),)),
     ("Hénon-Heiles (beyond)", A.henon_heiles, lambda: (E.henon_heiles.run(C.henon_heiles()),)),
-    ("Statistics (beyond)", A.statistics, lambda: (_pendulum(), E.kepler.run(C.kepler()))),
+    ("Statistics (beyond)", A.statistics, lambda: (_pendulum(), E.kepler.run(C.kepler()),
+                                                   E.data_draws.run(C.data_draws()), E.roundoff.run(C.roundoff()))),
 )
 
 
 def scorecard() -> Table:
-    """Every claim check of :data:`CHAPTERS`: chapter, claim, paper, ours, verdict."""
-    rows = tuple((title, c.statement, c.paper, c.ours, ("✓ " if c.holds else "✗ ") + c.verdict)
-                 for title, analysis, inputs in CHAPTERS for c in analysis.report(*inputs()).claims)
-    n = sum(r[-1].startswith("✓") for r in rows)
-    return Table(("chapter", "claim", "paper", "ours", "verdict"), rows, f"Scorecard: {n} of {len(rows)} claim checks hold")
+    """Every claim check of :data:`CHAPTERS`: chapter, claim, what is compared, paper, ours (95 %
+    interval) and the verdict; the caption counts each tier."""
+    claims = [(title, c) for title, analysis, inputs in CHAPTERS for c in analysis.report(*inputs()).claims]
+    rows = tuple((title, c.statement, c.quantity, c.paper_text, c.ours_text, c.verdict) for title, c in claims)
+    counts = "; ".join(f"{sum(c.tier == t for _, c in claims)} {t}" for t in TIERS)
+    return Table(("chapter", "claim", "compared", "paper", "ours (95% interval)", "verdict"), rows,
+                 f"Scorecard of {len(rows)} claim checks: {counts}")
+
+
+def tiers() -> Table:
+    """The scorecard's tier counts per chapter."""
+    rows = []
+    for title, analysis, inputs in CHAPTERS:
+        cl = analysis.report(*inputs()).claims
+        rows.append((title, *(str(cl.count(t)) for t in TIERS), str(len(cl.sanity))))
+    return Table(("chapter", *TIERS, "sanity checks (not counted)"), tuple(rows), "Verdicts by chapter")

@@ -69,7 +69,9 @@ BEYOND = {"10_remedies", "11_exact_references", "12_henon_heiles"}
 def test_chapter_beyond_the_paper_says_what_the_paper_says(path):
     nb = json.loads(path.with_suffix(".ipynb").read_text())
     text = json.dumps([c.get("outputs", []) for c in nb["cells"]])
-    assert "Claim checks:" in text and "*paper:* " in text
+    assert "Claim checks:" in text
+    if path.stem != "11_exact_references":  # the paper proposes these and reports no number
+        assert "not testable here" in text and "paper: not reported" in text
 
 
 @pytest.mark.parametrize("path", [p for p in CHAPTERS if not p.stem.startswith("00") and p.stem not in BEYOND],

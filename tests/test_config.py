@@ -133,3 +133,23 @@ def test_henon_heiles_energies_validated():
         C.DataConfig(system="henon_heiles", e_max=0.2)
     with pytest.raises(ValueError, match="DataConfig.e_max"):
         C.DataConfig(system="henon_heiles", e_min=0.1, e_max=0.05)
+
+
+@pytest.mark.parametrize("cls, kw, text", [
+    (C.DrawsConfig, dict(fresh=0), "DrawsConfig.fresh=0"),
+    (C.DrawsConfig, dict(data_seeds=(1, 1)), "DrawsConfig.data_seeds"),
+    (C.DrawsConfig, dict(data_seeds=[0, 1]), "DrawsConfig.data_seeds"),
+    (C.DrawsConfig, dict(fresh_seed=-1), "DrawsConfig.fresh_seed"),
+    (C.RoundoffConfig, dict(engines=("nope",)), "RoundoffConfig.engines"),
+    (C.RoundoffConfig, dict(engines=()), "RoundoffConfig.engines"),
+])
+def test_ensemble_configs_refuse_bad_input_by_field(cls, kw, text):
+    with pytest.raises(ValueError, match=text):
+        cls(**kw)
+
+
+def test_quick_profile_shrinks_the_ensembles(monkeypatch):
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    d, r = C.data_draws(), C.roundoff()
+    assert d.data_seeds == (0, 1) and d.fresh == C.QUICK["fresh"] and d.experiment == C.pendulum()
+    assert r.engines == ("numpy", "torch") and r.experiment == C.pendulum()

@@ -32,7 +32,7 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
     from hnnbook import experiments
 
     assert list(registry.EXPERIMENTS) == ["pendulum", "sample_efficiency", "kepler", "separable", "henon_heiles",
-                                          "integrator_grid"]
+                                          "integrator_grid", "data_draws", "roundoff"]
     for name, exp in registry.EXPERIMENTS.items():
         assert exp.WHAT == name and callable(exp.run) and exp.jobs(exp.preset())
     with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed pendulum, "):
@@ -58,3 +58,21 @@ def test_grid_flags_come_from_the_methods_declarations():
     assert G.method_for("verlet", Model(True)) is integrators.VERLET and integrators.VERLET.symplectic
     assert G.method_for("tao", Model(False)).symplectic_extended and not G.method_for("tao", Model(False)).symplectic
     assert G.method_for("implicit_midpoint", Model(False)).symplectic
+
+
+def test_fresh_initial_conditions_lie_in_the_training_range_or_are_refused():
+    """The data-draw ensemble's fresh set holds only initial conditions within the draw's training
+    energies; a range too narrow for the pool is one error naming the field."""
+    import pytest
+
+    from hnnbook import config as C
+    from hnnbook.experiments import data_draws, ensemble
+
+    cfg = C.DrawsConfig(fresh=200)
+    x = ensemble.fresh_set(cfg, C.DataConfig(), (0.1, 0.5))
+    h = systems.Pendulum().hamiltonian(x).numpy()
+    assert x.shape == (200, 2) and h.min() >= 0.1 and h.max() <= 0.5
+    assert torch.equal(x, ensemble.fresh_set(cfg, C.DataConfig(), (0.1, 0.5)))  # seeded by the config
+    with pytest.raises(ValueError, match="DrawsConfig.fresh=200 is invalid here"):
+        ensemble.fresh_set(cfg, C.DataConfig(), (0.1, 0.1001))
+    assert [d.data.seed for d in map(lambda s: data_draws.draw(cfg, s), cfg.data_seeds)] == [0, 1, 2, 3, 4]

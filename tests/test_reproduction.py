@@ -122,3 +122,20 @@ def test_judge_gives_each_outcome_of_both_promises():
     far[5:, 1] = 1e-5  # best validation MSE 30x the seeds'
     assert not reproduction.judge("x", other, state, far, 1e-6, here=here, **PEERS).ok
     assert not reproduction.judge("x", other, state, h, 1e-4, here=here, **PEERS).ok
+
+
+def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_dir, monkeypatch):
+    """``verify --reevaluate``: a stored result evaluated again from its stored models is bit-identical;
+    after a change of the evaluation's arithmetic (one ulp on the energy drift) it names the arrays."""
+    from hnnbook import config as C
+    from hnnbook.experiments import separable
+    from hnnbook.reproduction import reevaluate_check
+
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    separable.run(C.separable(), progress=False)
+    assert reevaluate_check(["separable"]) == ["separable: 3 arrays bit-identical"]
+    import hnnbook.experiments.skeleton as sk
+    real = sk.fit_mse
+    monkeypatch.setattr(sk, "fit_mse", lambda *a: [v * (1 + 2 ** -50) for v in real(*a)])
+    monkeypatch.setattr(separable, "fit_mse", sk.fit_mse)
+    assert reevaluate_check(["separable"]) == ["separable: 1 of 3 arrays differ (test_mse)"]

@@ -7,7 +7,8 @@ import platform
 import numpy as np
 
 from hnnbook import paper
-from hnnbook.book import Claim, Claims, Report, Table, times
+from hnnbook.analyses.tables import boot
+from hnnbook.book import Claim, Claims, Report, Sanity, Table, times
 
 SLUG = "compute_cost"
 
@@ -29,30 +30,46 @@ def report(res, *, rollout_steps: int = 10_000) -> Report:
                   tuple(rows), f"Per-step cost, one CPU thread, float64, on {cpu}; the paper's machine differs")
     mean = {k: single[i].mean() for i, k in enumerate(res["keys"])}
     analytic = mean["analytic_rk4"]
-    learned = [mean[k] for k in ("mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet")]  # the paper's paths
     a_rk, h_rk, h_vv = mean["mlp_rk4"], mean["hnn_autograd_rk4"], mean["hnn_autograd_verlet"]
     fast_rk, fast_vv = mean["hnn_fast_rk4"], mean["hnn_fast_verlet"]
     P = paper.COMPUTE_US
     p_learned = min(P[k] for k in ("mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet"))
+    ts = {k: single[i] for i, k in enumerate(res["keys"])}
+
+    def ratio(num, den):  # ratio of mean µs per step, interval over blocks of calls
+        return boot(lambda a, b: a.mean() / b.mean(), _blocks(num), _blocks(den))
+
+    fastest = min(("mlp_rk4", "hnn_autograd_rk4", "hnn_autograd_verlet"), key=lambda k: mean[k])
     claims = Claims((
-        Claim("RK4 with the analytic field is the fastest path", "each of the paper's learned paths ≥ 2× slower per step",
-              f"≥ {times(p_learned / P['analytic_rk4'])}", f"≥ {times(min(learned) / analytic)}",
-              bool(min(learned) >= 2 * analytic)),
-        Claim("the HNN + autograd path costs more than the MLP path under RK4", "HNN + autograd + RK4 > MLP + RK4",
-              times(P["hnn_autograd_rk4"] / P["mlp_rk4"]), times(h_rk / a_rk), bool(h_rk > a_rk)),
+        Claim("RK4 with the analytic field is the fastest path", "cheapest of the paper's learned paths over analytic RK4, "
+              "µs per step", p_learned / P["analytic_rk4"], ratio(ts[fastest], ts["analytic_rk4"]), null=1.0,
+              kind="ratio"),
+        Claim("the HNN + autograd path costs more than the MLP path under RK4",
+              "HNN + autograd + RK4 over MLP + RK4, µs per step", P["hnn_autograd_rk4"] / P["mlp_rk4"],
+              ratio(ts["hnn_autograd_rk4"], ts["mlp_rk4"]), null=1.0, kind="ratio"),
         Claim("Verlet is cheaper than RK4 for the HNN (three field calls per step instead of four)",
-              "HNN + autograd + Verlet < HNN + autograd + RK4", times(P["hnn_autograd_verlet"] / P["hnn_autograd_rk4"]),
-              times(h_vv / h_rk), bool(h_vv < h_rk)),
-        Claim("(ours) the closed-form NumPy J∇Ĥ is several times faster than autograd at inference",
-              "closed-form + RK4 at least 2× faster than autograd + RK4, and the same for Verlet", "—",
-              f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster",
-              bool(2 * fast_rk < h_rk and 2 * fast_vv < h_vv)),
-        Claim("(ours) compiled with the field, an RK4 step of either learned model is ≥ 5× cheaper than the plain path",
-              "MLP: compiled vs forward + RK4, HNN: compiled vs autograd + RK4, both ≥ 5× faster per step", "—",
-              f"MLP {times(a_rk / mean['mlp_compiled_rk4'])}, HNN {times(h_rk / mean['hnn_compiled_rk4'])} faster",
-              bool(a_rk >= 5 * mean["mlp_compiled_rk4"] and h_rk >= 5 * mean["hnn_compiled_rk4"])),
+              "HNN + autograd: Verlet over RK4, µs per step", P["hnn_autograd_verlet"] / P["hnn_autograd_rk4"],
+              ratio(ts["hnn_autograd_verlet"], ts["hnn_autograd_rk4"]), null=1.0, kind="ratio",
+              note="3 against 4 field calls a step: the direction follows from the method"),
+        Claim("one RK4 step with the analytic field costs 85 µs", "µs per step, analytic RK4", P["analytic_rk4"], None,
+              note=f"not comparable: ours is {analytic:,.0f} µs on {cpu}, another machine than the paper's"),
+    ), sanity=(
+        Sanity("(ours) the closed-form NumPy J∇Ĥ is several times faster than autograd at inference",
+               "closed-form + RK4 at least 2× faster than autograd + RK4, and the same for Verlet",
+               f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster", bool(2 * fast_rk < h_rk and 2 * fast_vv < h_vv)),
+        Sanity("(ours) compiled with the field, an RK4 step of either learned model is ≥ 5× cheaper than the plain path",
+               "MLP: compiled vs forward + RK4, HNN: compiled vs autograd + RK4, both ≥ 5× faster per step",
+               f"MLP {times(a_rk / mean['mlp_compiled_rk4'])}, HNN {times(h_rk / mean['hnn_compiled_rk4'])} faster",
+               bool(a_rk >= 5 * mean["mlp_compiled_rk4"] and h_rk >= 5 * mean["hnn_compiled_rk4"])),
     ))
     # timings vary run to run: only the claims with a wide margin are shown where nbval compares
     robust = claims.items[:2]
-    verdicts = Table(("claim (robust to timing noise)", "verdict"), tuple((c.statement, c.verdict) for c in robust))
+    verdicts = Table(("claim (robust to timing noise)", "in the paper's direction"),
+                     tuple((c.statement, "yes" if (c.ours.value > 1) == (c.paper > 1) else "no") for c in robust),
+                     "The direction of the two claims with a wide margin (their tier moves with timing noise)")
     return Report(SLUG, tables={"cost": table, "verdicts": verdicts}, claims=claims)
+
+
+def _blocks(seconds: np.ndarray, n: int = 20) -> np.ndarray:
+    """Mean µs per step in ``n`` consecutive blocks of timed calls (what an interval resamples)."""
+    return np.array([b.mean() for b in np.array_split(seconds, n)])

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from hnnbook import paper
-from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
+from hnnbook.analyses.tables import boot, ratio_est
+from hnnbook.book import Claim, Claims, Report, Table, pm
 from hnnbook.metrics import mean_std, nanmean, terciles
 
 SLUG = "energy_stratified"
@@ -30,24 +31,30 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
     t_ours = Table(heads, tuple(rows), f"Ours: energy-stratified test analysis at T = {hs[i]:g}, mean ± std over seeds")
     t_paper = Table(tuple(f"{h} (paper)" if j else h for j, h in enumerate(heads)), tuple(paper_rows),
                     f"Paper, Table 4 (T = {paper.STRATIFIED_HORIZON:g})")
-    ga = ours["High"]["drift", "mlp"][0] / ours["Low"]["drift", "mlp"][0]
-    gb = ours["High"]["drift", "hnn"][0] / ours["Low"]["drift", "hnn"][0]
-    max_b = max(ours[n]["drift", "hnn"][0] for n in ours)
-    adv_low = ours["Low"]["drift", "mlp"][0] / ours["Low"]["drift", "hnn"][0]
-    adv_high = ours["High"]["drift", "mlp"][0] / ours["High"]["drift", "hnn"][0]
+    buckets = dict(zip(("Low", "Medium", "High"), terciles(h0), strict=True))
+
+    def bucket_drift(k, name):  # (S,) per-seed mean drift of model k in one bucket
+        return nanmean(runs[k].drift[:, buckets[name], i], 1)
+
+    lo_a, hi_a, lo_b, hi_b = (bucket_drift(k, n) for k in ("mlp", "hnn") for n in ("Low", "High"))
+    ga, gb = hi_a.mean() / lo_a.mean(), hi_b.mean() / lo_b.mean()
     P = paper.STRATIFIED
-    p_max_b = max(P[n]["drift_hnn"][0] for n in P)
-    p_adv = [P[n]["drift_mlp"][0] / P[n]["drift_hnn"][0] for n in ("Low", "High")]
-    g = paper.STRATIFIED_GROWTH
+    p_g = {k: P["High"][f"drift_{k}"][0] / P["Low"][f"drift_{k}"][0] for k in ("mlp", "hnn")}
+    per_bucket_b = [bucket_drift("hnn", n) for n in buckets]
     claims = Claims((
         Claim("the MLP's mean drift grows ~4.3× from the low- to the high-energy tercile",
-              "growth factor A (high/low) ≥ 2", times(g["mlp"]), times(ga), bool(ga >= 2)),
-        Claim("the HNN's drift grows less (2.5×) than the MLP's", "growth factor B < growth factor A",
-              f"{times(g['hnn'])} vs {times(g['mlp'])}", f"{times(gb)} vs {times(ga)}", bool(gb < ga)),
-        Claim("the HNN's bucket-mean drift never exceeds 3.2e-4", "max bucket-mean B drift ≤ 3.2e-4",
-              sci(p_max_b), sci(max_b), bool(max_b <= 3.2e-4)),
-        Claim("the architectural advantage widens with orbital energy", "drift ratio A/B higher in the high than the low bucket",
-              f"{times(p_adv[0])} → {times(p_adv[1])}", f"{times(adv_low)} → {times(adv_high)}", bool(adv_high > adv_low)),
+              "MLP drift, high over low tercile", p_g["mlp"], ratio_est(hi_a, lo_a), null=1.0, kind="ratio"),
+        Claim("the HNN's bucket-mean drift never exceeds 3.2e-4", "largest tercile-mean HNN drift",
+              max(P[n]["drift_hnn"][0] for n in P),
+              boot(lambda *b: max(x.mean() for x in b), *per_bucket_b)),
+        Claim("the architectural advantage widens with orbital energy (3.3× → 5.7×); equivalently, the HNN's "
+              "drift grows less (2.5×) than the MLP's (4.3×)",
+              "drift ratio A/B in the high tercile over that in the low", 
+              (P["High"]["drift_mlp"][0] / P["High"]["drift_hnn"][0]) / (P["Low"]["drift_mlp"][0] / P["Low"]["drift_hnn"][0]),
+              boot(lambda a1, b1, a0, b0: (a1.mean() / b1.mean()) / (a0.mean() / b0.mean()), hi_a, hi_b, lo_a, lo_b),
+              null=1.0, kind="ratio",
+              note="the two statements are one quantity, (A_high/A_low)/(B_high/B_low); "
+                   f"terciles of our test set's H0 (sorted, 5 orbits each); ours reach {h0.max():.3f}, the paper's 0.846"),
     ))
     values = {"growth_mlp": ga, "growth_hnn": gb}
     return Report(SLUG, tables={"ours": t_ours, "paper": t_paper}, claims=claims, values=values)

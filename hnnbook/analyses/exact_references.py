@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hnnbook import paper
-from hnnbook.book import Claim, Claims, Report, Table, sci
+from hnnbook.book import Claims, Report, Sanity, Table, sci
 
 SLUG = "exact_references"
 
@@ -19,16 +19,16 @@ def report(res) -> Report:
                   tuple(rows), "RK4 at Δt = 10⁻² against the exact solutions")
     pe, pd = res["pendulum_state_err"][-1], res["pendulum_drift"][-1]
     ke, kd = res["kepler_state_err"][-1], res["kepler_drift"][-1]
-    claims = Claims((
-        Claim("the pendulum reference's energy drift is at the double-precision floor (~1e-11 over T = 100)",
-              "max RK4 drift at T = 100 below 1e-10", sci(paper.DRIFT["rk4_truth"][-1]), sci(pd), bool(pd < 1e-10)),
-        Claim("(ours) the pendulum reference is accurate far below the models' errors",
-              "max state error at T = 100 below 1e-6 (the HNN's trajectory MSE there is ~1e-4)", "not checked",
-              sci(pe), bool(pe < 1e-6)),
-        Claim("the Kepler reference conserves energy to ~7e-12 at T = 10", "max RK4 drift at T = 10 below 1e-10",
-              sci(paper.KEPLER_RK4["drift"]), sci(kd), bool(kd < 1e-10)),
-        Claim("(ours) the Kepler reference is accurate far below the models' errors",
-              "max state error at T = 10 below 1e-4", "not checked", sci(ke), bool(ke < 1e-4)),
+    claims = Claims((), sanity=(
+        Sanity("the pendulum reference's energy drift is at the double-precision floor (~1e-11 over T = 100)",
+               f"max RK4 drift at T = 100 below 1e-10 (paper: {sci(paper.DRIFT['rk4_truth'][-1])})", sci(pd),
+               bool(pd < 1e-10)),
+        Sanity("(ours) the pendulum reference is accurate far below the models' errors",
+               "max state error at T = 100 below 1e-6 (the HNN's trajectory MSE there is ~1e-4)", sci(pe), bool(pe < 1e-6)),
+        Sanity("the Kepler reference conserves energy at T = 10 (the paper: ~7e-12, on its first orbit; chapter 9 "
+               "checks it there)", "max RK4 drift over the test orbits at T = 10 below 1e-8", sci(kd), bool(kd < 1e-8)),
+        Sanity("(ours) the Kepler reference is accurate far below the models' errors",
+               "max state error at T = 10 below 1e-4", sci(ke), bool(ke < 1e-4)),
     ))
     return Report(SLUG, tables={"reference": table}, claims=claims,
                   values={"pendulum_err": float(pe), "kepler_err": float(ke), "kepler_drift": float(kd)})

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import paper
-from hnnbook.analyses.tables import kind_index, per_seed
-from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
+from hnnbook.analyses.tables import kind_index, mean_est, per_seed, ratio_est
+from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci, times
 from hnnbook.metrics import mean_std
 
 SLUG = "fit_quality"
@@ -46,17 +46,31 @@ def report(res, cd) -> Report:
     floor = float(res["cd_target_mse"])
     test_b = float(res["test_mse"][ib].mean())
     test_a = float(res["test_mse"][ia].mean())
+    pa, pb = paper.FIT["test"]["mlp"], paper.FIT["test"]["hnn"]
+    va, vb = paper.FIT["val"]["mlp"], paper.FIT["val"]["hnn"]
+    mse_a, mse_b = per_seed(res.rollout("mlp").mse)[:, i2], per_seed(res.rollout("hnn").mse)[:, i2]
+    conv = ("derivative MSE sums the squared error over the 2 components and averages over pairs "
+            "(our reading: the paper does not say; averaging would halve every derivative MSE)")
     claims = Claims((
         Claim("the HNN fits the supervised objective better: 1.8× lower test derivative MSE (ratio of means)",
-              "ratio of mean test MSE A/B > 1", times(paper.FIT["test_ratio"]), times(test_a / test_b),
-              bool(test_a > test_b)),
-        Claim("at T = 2 the HNN's trajectory MSE is lower (ratio 2.2×)", "ratio of means A/B at T = 2 > 1",
-              times(paper.TRAJ_MSE["ratio"][0]), times(ma[0] / mb[0]), bool(ma[0] > mb[0])),
-        Claim("(ours) both models fit above the floor set by the targets: the CD targets' own error is far "
-              "below the models' test MSE", "CD-target MSE < 1/10 of each model's test MSE", "not reported",
-              f"floor {sci(floor)}; A {sci(test_a)}, B {sci(test_b)}", bool(10 * floor < min(test_a, test_b))),
-        Claim("(ours) the central-difference targets are second order in Δt", "observed order in Δt within 0.1 of 2",
-              "O(Δt²) by construction", f"{order / 2:.2f}", bool(abs(order / 2 - 2) < 0.1)),
+              "ratio of mean test derivative MSE A/B", pa[0] / pb[0], ratio_est(res["test_mse"][ia], res["test_mse"][ib]),
+              null=1.0, kind="ratio"),
+        Claim("Model A's test derivative MSE is 1.97e-7 ± 0.43e-7", "mean test derivative MSE of the MLP", pa[0],
+              mean_est(res["test_mse"][ia]), spread=pa[1], note=conv),
+        Claim("Model B's test derivative MSE is 1.09e-7 ± 0.35e-7", "mean test derivative MSE of the HNN", pb[0],
+              mean_est(res["test_mse"][ib]), spread=pb[1], note=conv),
+        Claim("Model A's best validation MSE is 1.35e-7 ± 0.43e-7", "mean best validation MSE of the MLP", va[0],
+              mean_est(res["val_mse"][ia]), spread=va[1]),
+        Claim("Model B's best validation MSE is 7.69e-8 ± 2.06e-8", "mean best validation MSE of the HNN", vb[0],
+              mean_est(res["val_mse"][ib]), spread=vb[1]),
+        Claim("at T = 2 the HNN's trajectory MSE is lower (ratio 2.2×)", f"ratio of mean trajectory MSE A/B at T = {hs[i2]:g}",
+              paper.TRAJ_MSE["ratio"][0], ratio_est(mse_a, mse_b), null=1.0, kind="ratio"),
+    ), sanity=(
+        Sanity("(ours) both models fit above the floor set by the targets: the CD targets' own error is far "
+               "below the models' test MSE", "CD-target MSE < 1/10 of each model's test MSE",
+               f"floor {sci(floor)}; A {sci(test_a)}, B {sci(test_b)}", bool(10 * floor < min(test_a, test_b))),
+        Sanity("(ours) the central-difference targets are second order in Δt", "observed order in Δt within 0.1 of 2",
+               f"{order / 2:.2f}", bool(abs(order / 2 - 2) < 0.1)),
     ))
     values = {"test_ratio": test_a / test_b, "cd_floor": floor, "floor_share_hnn": 100 * floor / test_b}
     return Report(SLUG, tables={"fit": fit_table, "short": short, "cd": cd_table}, claims=claims, values=values)

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from hnnbook import names
-from hnnbook.analyses.tables import divergence_table, early_index, per_seed
-from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
+from hnnbook.analyses.tables import divergence_table, early_index, per_seed, ratio_est
+from hnnbook.book import Claim, Claims, Report, Table, pm, sci
 from hnnbook.metrics import mean_std
 
 SLUG = "henon_heiles"
@@ -33,36 +33,40 @@ def report(res) -> Report:
                   f"Valid-prediction time: first t with ‖x̂(t) − x(t)‖ > 0.1 (horizon {hs[-1]:g})")
     i, i5 = len(hs) - 1, early_index(hs)
     d = {k: drift_s[k][:, i].mean() for k in labels}
-    d5 = {k: drift_s[k][:, i5].mean() for k in labels}
     v = {k: runs[k].valid.mean() for k in labels}
+    t_end = float(hs[-1])
+    separated = int((vt < t_end - 1e-9).sum())
+    oq = "open question (c) of the paper, which reports no number"
+    seeds = {k: drift_s[k][:, i] for k in labels}
     claims = [
-        Claim("the HNN's bounded-drift advantage persists on a chaotic system",
-              f"mean drift ratio MLP/HNN at T = {hs[i]:g} ≥ 10×", "open question (c)", times(d["mlp"] / d["hnn"]),
-              bool(d["mlp"] / d["hnn"] >= 10)),
-        Claim("the HNN's drift stays bounded on Hénon-Heiles",
-              f"HNN drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "open question (c)",
-              f"{sci(d5['hnn'])} → {sci(d['hnn'])}", bool(d["hnn"] <= 2 * d5["hnn"])),
+        Claim("the HNN's bounded-drift advantage persists on Hénon-Heiles", f"ratio of mean drift MLP/HNN at T = {t_end:g}",
+              None, ratio_est(seeds["mlp"], seeds["hnn"]), null=1.0, kind="ratio", note=oq),
+        Claim("the HNN's drift stays bounded on Hénon-Heiles", f"HNN mean drift at T = {t_end:g} over that at T = {hs[i5]:g}",
+              None, ratio_est(seeds["hnn"], drift_s["hnn"][:, i5]), null=2.0, kind="ratio", note=oq),
         Claim("structure buys predictability too: the HNN stays valid longer than the MLP",
-              "mean valid-prediction time HNN > MLP", "open question (c)", f"{v['hnn']:.2f} vs {v['mlp']:.2f}",
-              bool(v["hnn"] > v["mlp"])),
+              "mean valid-prediction time HNN over MLP", None,
+              ratio_est(runs["hnn"].valid.mean(1), runs["mlp"].valid.mean(1)), null=1.0, kind="ratio", note=oq),
     ]
-    values = {"ratio": float(d["mlp"] / d["hnn"]), "valid_true": float(vt.mean())}
+    values = {"ratio": float(d["mlp"] / d["hnn"]), "valid_true": float(vt.mean()), "n_separated": separated,
+              "n_orbits": int(vt.size)}
     if "separable_hnn_verlet" in labels:
-        sv, sv5 = d["separable_hnn_verlet"], d5["separable_hnn_verlet"]
+        sv = d["separable_hnn_verlet"]
         claims += [
-            Claim("(a) on a chaotic system the separable HNN under Verlet (symplectic for its Ĥ) stays bounded",
-                  f"separable HNN + Verlet drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "open questions (a), (c)",
-                  f"{sci(sv5)} → {sci(sv)}", bool(sv <= 2 * sv5)),
-            Claim("(a) the separable HNN + Verlet drifts no more than the generic HNN + RK4",
-                  f"mean drift at T = {hs[i]:g}: separable + Verlet ≤ HNN + RK4", "open questions (a), (c)",
-                  f"{sci(sv)} vs {sci(d['hnn'])}", bool(sv <= d["hnn"])),
-            Claim("(a) the separable HNN stays valid at least as long as the generic HNN",
-                  "mean valid-prediction time: separable + Verlet ≥ HNN + RK4", "open questions (a), (c)",
-                  f"{v['separable_hnn_verlet']:.2f} vs {v['hnn']:.2f}", bool(v["separable_hnn_verlet"] >= v["hnn"])),
+            Claim("(a) the separable HNN + Verlet (symplectic for its Ĥ) drifts less than the same model under RK4",
+                  f"separable HNN: Verlet over RK4 drift at T = {t_end:g}", None,
+                  ratio_est(seeds["separable_hnn_verlet"], seeds["separable_hnn"]), null=1.0, kind="ratio",
+                  note="the integrator's effect at a fixed model; " + oq),
+            Claim("(a) the separable model drifts less than the generic HNN (both under RK4)",
+                  f"separable HNN over HNN drift at T = {t_end:g}, RK4", None,
+                  ratio_est(seeds["separable_hnn"], seeds["hnn"]), null=1.0, kind="ratio",
+                  note="the model's effect at a fixed integrator; " + oq),
         ]
-        values |= {"sep_verlet_drift": float(sv), "hnn_drift": float(d["hnn"]),
-                   "valid_sep": float(v["separable_hnn_verlet"]), "valid_hnn": float(v["hnn"]),
-                   "valid_mlp": float(v["mlp"])}
+        values |= {"sep_verlet_drift": float(sv), "sep_rk4_drift": float(d["separable_hnn"]),
+                   "hnn_drift": float(d["hnn"]), "valid_sep": float(v["separable_hnn_verlet"]),
+                   "valid_hnn": float(v["hnn"]), "valid_mlp": float(v["mlp"])}
+    chaos = Table(("test orbits", "separate by 0.1 from a 1e-8 perturbed start within T = %g" % t_end, "do not"),
+                  ((str(vt.size), str(separated), str(vt.size - separated)),),
+                  "How chaotic the test set is: a regular orbit's perturbation grows slowly and stays below 0.1")
     div = divergence_table(res, name, "a non-finite state or |x| > 10³")
-    return Report(SLUG, tables={"drift": drift, "mse": mse, "valid": valid, "diverged": div},
+    return Report(SLUG, tables={"drift": drift, "mse": mse, "valid": valid, "diverged": div, "chaos": chaos},
                   claims=Claims(tuple(claims)), values=values)

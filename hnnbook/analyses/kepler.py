@@ -10,16 +10,21 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import names, paper
-from hnnbook.analyses.tables import divergence_table
-from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
+from hnnbook.analyses.tables import boot, divergence_table, mean_est
+from hnnbook.book import Claim, Claims, Estimate, Report, Sanity, Table, pm, sci, times
 from hnnbook.metrics import mean_std, nanmean
 
 SLUG = "kepler"
 METRICS = {"mse": "Traj MSE", "drift": "Energy drift", "dL": "Ang. mom. drift"}
+#: Readings of ours where the paper leaves a choice open, with the effect of the alternative.
+CONVENTION = {"mse": "our reading: ‖x̂ − x‖² summed over the 6 state components and averaged over the samples "
+                     "0..T; averaging over the components instead would divide it by 6 (ratios unchanged)",
+              "dL": "‖L(t) − L(0)‖, the Euclidean norm of the vector's change, maximised over t ≤ T (our reading)"}
 
 
-def report(res) -> Report:
-    """``res``: the Kepler result."""
+def report(res, proto=None) -> Report:
+    """``res``: the Kepler result; ``proto``: :func:`hnnbook.experiments.protocol.run` of its
+    config, for the parameter counts (optional)."""
     hs = [float(h) for h in res["horizons"]]
     runs = {k: res.rollout(k) for k in ("mlp", "hnn")}
     rows, per = [], {}
@@ -45,26 +50,31 @@ def report(res) -> Report:
                  ("‖L(t) − L(0)‖", sci(res["ref_dL"][:, i].max()), sci(paper.KEPLER_RK4["dL"]))),
                 "Sanity check: the reference conserves energy and angular momentum")
     ratio = {m: per[m, hs[-1]][2] for m in METRICS}
-    p_means = ", ".join(times(paper.KEPLER[m][-1][2][0]) for m in ("mse", "drift", "dL"))
-    pd = paper.KEPLER["drift"][-1][2]
-    claims = Claims((
-        Claim("the HNN has lower trajectory, energy and angular-momentum drift than the MLP at T = 10",
-              "per-seed ratio A/B > 1 at every seed, for all three metrics", f"{p_means} (means)",
-              ", ".join(f"min {ratio[m].min():.2f}" for m in ("mse", "drift", "dL")),
-              bool(all(len(ratio[m]) and ratio[m].min() > 1 for m in ratio))),
-        *(Claim(f"the HNN's {label} at T = 10 is {p:.1f}× smaller", "mean per-seed ratio within a factor 2 of the paper's",
-                f"{p:.1f} ± {ps:.1f}", f"{ratio[m].mean():.2f}", bool(p / 2 <= ratio[m].mean() <= 2 * p))
-          for m, label, (p, ps) in (("drift", "energy drift", paper.KEPLER["drift"][-1][2]),
-                                    ("dL", "angular-momentum drift", paper.KEPLER["dL"][-1][2]),
-                                    ("mse", "trajectory MSE", paper.KEPLER["mse"][-1][2]))),
-        Claim("the advantage is 'slightly smaller' than the pendulum's but well outside noise",
-              "mean per-seed energy-drift ratio at least 2 standard deviations above 1", f"{pd[0]:.1f} ± {pd[1]:.1f}",
-              f"{ratio['drift'].mean():.2f} ± {ratio['drift'].std(ddof=1) if len(ratio['drift']) > 1 else 0:.2f}",
-              bool(len(ratio["drift"]) > 1 and ratio["drift"].mean() - 2 * ratio["drift"].std(ddof=1) > 1)),
-        Claim("RK4 on the analytic field conserves energy (~7e-12) and L (~1e-12) at T = 10",
-              "both below 1e-10", f"{sci(paper.KEPLER_RK4['drift'])}, {sci(paper.KEPLER_RK4['dL'])}",
-              f"{sci(res['ref_drift'][:, i].max())}, {sci(res['ref_dL'][:, i].max())}",
-              bool(res["ref_drift"][:, i].max() < 1e-10 and res["ref_dL"][:, i].max() < 1e-10)),
+    t = f"T = {hs[-1]:g}"
+    first = (float(res["ref_drift"][0, i]), float(res["ref_dL"][0, i]))
+    items = []
+    for m, label in (("drift", "energy drift"), ("dL", "angular-momentum drift"), ("mse", "trajectory MSE")):
+        (pa, sa), (pb, sb), (pr, sr) = paper.KEPLER[m][-1]
+        a, b, _ = per[m, hs[-1]]
+        items += [
+            Claim(f"the HNN's {label} at T = 10 is {pr:.1f} ± {sr:.1f}× smaller than the MLP's",
+                  f"mean per-seed ratio A/B of {label} at {t}", pr, boot(np.mean, ratio[m]), spread=sr, null=1.0,
+                  kind="ratio", note="the paper does not say how its spread is computed; ours is over seeds"),
+            Claim(f"the MLP's {label} at T = 10 is {sci(pa)} ± {sci(sa)}", f"mean MLP {label} at {t}", pa,
+                  mean_est(a), spread=sa, note=CONVENTION.get(m, "")),
+            Claim(f"the HNN's {label} at T = 10 is {sci(pb)} ± {sci(sb)}", f"mean HNN {label} at {t}", pb,
+                  mean_est(b), spread=sb, note=CONVENTION.get(m, "")),
+        ]
+    if proto is not None:
+        counts = dict(zip(proto["kinds"], proto["n_parameters"], strict=True))
+        items += [Claim(f"the Kepler {names.MODEL[k]} has {paper.KEPLER_PARAMETERS[k]:,} trainable parameters",
+                        f"trainable parameters of the Kepler {names.MODEL[k]}", paper.KEPLER_PARAMETERS[k],
+                        Estimate.exact(int(counts[k])), kind="count") for k in ("mlp", "hnn")]
+    claims = Claims(tuple(items), sanity=(
+        Sanity("RK4 on the analytic field conserves energy (~7e-12) and L (~1e-12) at T = 10 on the first orbit",
+               "both below 1e-10 on the first test orbit (the paper's Figure 9 shows one orbit)",
+               f"{sci(first[0])}, {sci(first[1])} (max over the test orbits: {sci(res['ref_drift'][:, i].max())}, "
+               f"{sci(res['ref_dL'][:, i].max())})", bool(max(first) < 1e-10)),
     ))
     values = {"drift_ratio": float(ratio["drift"].mean()), "dL_ratio": float(ratio["dL"].mean()),
               "mse_ratio": float(ratio["mse"].mean())}

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hnnbook import paper
-from hnnbook.analyses.tables import per_seed
+from hnnbook.analyses.tables import boot, mean_est, per_seed
 from hnnbook.book import Claim, Claims, Report, Table, pm, sci
 from hnnbook.metrics import mean_std
 
@@ -22,17 +22,20 @@ def report(res) -> Report:
     table = Table(("metric", "ours (mean ± std)", "ours, share", "paper", "paper, share"), rows,
                   f"Learned vs true Hamiltonian on a {len(res['grid'])}² grid over [−1, 1]² "
                   "(share: of the range of H, or of the mean ‖∇H‖)")
-    drift_b = float(per_seed(res.rollout("hnn").drift)[:, -1].mean())
+    drift_s = per_seed(res.rollout("hnn").drift)[:, -1]
+    drift_b = float(drift_s.mean())
     p_drift = paper.DRIFT["hnn"][-1][0]
+    conv = "Ĥ and H are compared mean-centred (Ĥ is defined up to a constant)"
     claims = Claims((
-        Claim("Ĥ matches H to RMSE 7.3e-5 (0.01% of the range)", "our mean RMSE within 10× of 7.3e-5",
-              sci(p["rmse"][0]), sci(rm[0]), bool(rm[0] <= 10 * p["rmse"][0])),
-        Claim("the gradient error is 3.0e-4 on average (0.04% of ‖∇H‖)", "our mean gradient error within 10× of 3.0e-4",
-              sci(p["grad_err"][0]), sci(ge[0]), bool(ge[0] <= 10 * p["grad_err"][0])),
+        Claim("Ĥ matches H to RMSE 7.3e-5 (0.01% of the range)", "mean RMSE of Ĥ on the grid", p["rmse"][0],
+              mean_est(res["h_rmse"]), note=conv),
+        Claim("the L∞ error of Ĥ is 2.0e-4 (0.02% of the range)", "mean L∞ error of Ĥ on the grid", p["linf"][0],
+              mean_est(res["h_linf"]), note=conv),
+        Claim("the gradient error is 3.0e-4 on average (0.04% of ‖∇H‖)", "mean ‖∇Ĥ − ∇H‖ on the grid",
+              p["grad_err"][0], mean_est(res["grad_err_mean"])),
         Claim("the learned-H error is on the same order of magnitude as the saturated HNN drift",
-              "L∞ error and mean drift at the last horizon within 10× of each other",
-              f"{sci(p['linf'][0])} vs {sci(p_drift)}", f"{sci(li[0])} vs {sci(drift_b)}",
-              bool(0.1 <= li[0] / drift_b <= 10)),
+              "L∞ error of Ĥ over the HNN's mean drift at the last horizon", p["linf"][0] / p_drift,
+              boot(lambda a, b: a.mean() / b.mean(), res["h_linf"], drift_s), kind="ratio"),
     ))
     values = {"rmse": rm[0], "linf": li[0], "grad_err": ge[0], "drift": drift_b}
     return Report(SLUG, tables={"grid": table}, claims=claims, values=values)

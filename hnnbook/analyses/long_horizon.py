@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 from hnnbook import names, paper
-from hnnbook.analyses.tables import divergence_table, early_index, paper_at, per_seed
-from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
-from hnnbook.metrics import cv, mean_std, ratio_of_means
+from hnnbook.analyses.tables import boot, cv_est, divergence_table, early_index, mean_est, paper_at, per_seed, ratio_est
+from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci, times
+from hnnbook.metrics import cv, mean_std, nanmean, ratio_of_means
 
 SLUG = "long_horizon"
 
 
-def report(res) -> Report:
-    """``res``: the pendulum result."""
+def report(res, proto=None) -> Report:
+    """``res``: the pendulum result; ``proto``: :func:`hnnbook.experiments.protocol.run` of its
+    config, for the in-distribution tables (the test orbits within the training energy range)."""
     hs = [float(h) for h in res["horizons"]]
     mse = {k: per_seed(res.rollout(k).mse) for k in ("mlp", "hnn")}
     drift = {k: per_seed(res.rollout(k).drift) for k in ("mlp", "hnn", "hnn_verlet")}
@@ -42,40 +43,78 @@ def report(res) -> Report:
                          tuple(rows), "The HNN + Verlet column of the drift table (the §5 diagnostic)")
     # the paper's T = 5 and T = 100; the last horizon and the first stand in for a shorter profile
     i5, i100 = early_index(hs), len(hs) - 1
-    ma5, ma100 = drift["mlp"][:, i5].mean(), drift["mlp"][:, i100].mean()
-    mb5, mb100 = drift["hnn"][:, i5].mean(), drift["hnn"][:, i100].mean()
+    ma100, mb100 = drift["mlp"][:, i100].mean(), drift["hnn"][:, i100].mean()
     r_drift = ratio_of_means(drift["mlp"][:, i100], drift["hnn"][:, i100])
     r_mse = ratio_of_means(mse["mlp"][:, i100], mse["hnn"][:, i100])
     cv_a, cv_b = cv(drift["mlp"][:, i100]), cv(drift["hnn"][:, i100])
     p5, p100 = ph.index(5.0), ph.index(100.0)
-    pa5, pa100 = paper.DRIFT["mlp"][p5][0], paper.DRIFT["mlp"][p100][0]
+    PD, PM = paper.DRIFT, paper.TRAJ_MSE
+    t5, t100 = f"T = {hs[i5]:g}", f"T = {hs[i100]:g}"
+    conv = ("trajectory MSE is our reading (the paper does not define it): the time average of ‖x̂(t) − x(t)‖² "
+            "(summed over the 2 components; averaging them would halve it, ratios unchanged) over the samples "
+            "0..T, t = 0 included, then the mean over test orbits")
     claims = Claims((
         Claim("the HNN's energy drift is bounded: it saturates by T = 5 and stays there through T = 100",
-              "mean HNN drift at T = 100 within 2× of its T = 5 value",
-              f"{sci(paper.DRIFT['hnn'][p5][0])} → {sci(paper.DRIFT['hnn'][p100][0])}",
-              f"{sci(mb5)} → {sci(mb100)} ({times(mb100 / mb5)})", bool(mb100 <= 2 * mb5)),
-        Claim("the MLP's energy drift grows with the horizon",
-              "mean MLP drift at T = 100 at least 5× its T = 5 value", f"{sci(pa5)} → {sci(pa100)} ({times(pa100 / pa5)})",
-              f"{sci(ma5)} → {sci(ma100)} ({times(ma100 / ma5)})", bool(ma100 >= 5 * ma5)),
+              f"HNN mean drift at {t100} over that at {t5}", PD["hnn"][p100][0] / PD["hnn"][p5][0],
+              ratio_est(drift["hnn"][:, i100], drift["hnn"][:, i5]), null=2.0, kind="ratio",
+              note="its direction: below 2× (bounded) against growth"),
+        Claim("the MLP's energy drift grows with the horizon (5.61e-4 → 9.08e-3)",
+              f"MLP mean drift at {t100} over that at {t5}", PD["mlp"][p100][0] / PD["mlp"][p5][0],
+              ratio_est(drift["mlp"][:, i100], drift["mlp"][:, i5]), null=1.0, kind="ratio"),
         Claim("under matched RK4 the HNN reduces mean energy drift at T = 100 by 42×",
-              "ratio of mean drifts A/B at T = 100 ≥ 10×", times(paper.DRIFT["ratio_100"]), times(r_drift),
-              bool(r_drift >= 10)),
-        Claim("the HNN reduces mean trajectory MSE at T = 100 by 15.8×",
-              "ratio of mean trajectory MSE A/B at T = 100 ≥ 10×", times(paper.TRAJ_MSE["ratio"][-1]),
-              times(r_mse), bool(r_mse >= 10)),
+              f"ratio of mean drift A/B at {t100}", PD["ratio_100"],
+              ratio_est(drift["mlp"][:, i100], drift["hnn"][:, i100]), null=1.0, kind="ratio"),
+        Claim("the HNN reduces mean trajectory MSE at T = 100 by 15.8×", f"ratio of mean trajectory MSE A/B at {t100}",
+              PM["ratio"][p100], ratio_est(mse["mlp"][:, i100], mse["hnn"][:, i100]), null=1.0, kind="ratio",
+              note=conv),
+        Claim("the HNN's drift is 2.16e-4 ± 0.90e-4 at T = 100", f"mean HNN drift at {t100}", PD["hnn"][p100][0],
+              mean_est(drift["hnn"][:, i100]), spread=PD["hnn"][p100][1]),
+        Claim("the MLP's drift is 9.08e-3 ± 7.69e-3 at T = 100", f"mean MLP drift at {t100}", PD["mlp"][p100][0],
+              mean_est(drift["mlp"][:, i100]), spread=PD["mlp"][p100][1]),
+        Claim("the MLP's trajectory MSE is 3.49e-3 ± 5.23e-3 at T = 100", f"mean MLP trajectory MSE at {t100}",
+              PM["mlp"][p100][0], mean_est(mse["mlp"][:, i100]), spread=PM["mlp"][p100][1], note=conv),
+        Claim("the HNN's trajectory MSE is 2.21e-4 ± 1.27e-4 at T = 100", f"mean HNN trajectory MSE at {t100}",
+              PM["hnn"][p100][0], mean_est(mse["hnn"][:, i100]), spread=PM["hnn"][p100][1], note=conv),
         Claim("the HNN's drift is tighter across seeds (σ/μ 42% vs 85% at T = 100)",
-              "σ/μ of the HNN's drift at T = 100 below the MLP's",
-              f"{paper.DRIFT['cv_100']['hnn']:.0%} vs {paper.DRIFT['cv_100']['mlp']:.0%}",
-              f"{cv_b:.0%} vs {cv_a:.0%}", bool(cv_b < cv_a)),
-        Claim("the RK4 reference conserves energy at the double-precision floor (~1e-11 over T = 100)",
-              "RK4-truth drift at T = 100 below 1e-10", sci(paper.DRIFT["rk4_truth"][-1]), sci(truth[i100]),
-              bool(truth[i100] < 1e-10)),
+              f"σ/μ of the MLP's drift over the HNN's at {t100}", PD["cv_100"]["mlp"] / PD["cv_100"]["hnn"],
+              boot(lambda a, b: cv(a) / cv(b), drift["mlp"][:, i100], drift["hnn"][:, i100]), null=1.0, kind="ratio"),
+        Claim("seed-to-seed variability of Model A's trajectory error is very large (σ/μ > 100% at T = 100)",
+              f"σ/μ of the MLP's trajectory MSE at {t100}", PM["mlp"][p100][1] / PM["mlp"][p100][0],
+              cv_est(mse["mlp"][:, i100]), null=1.0, kind="plain"),
+    ), sanity=(
+        Sanity("the RK4 reference conserves energy at the double-precision floor (~1e-11 over T = 100)",
+               "RK4-truth drift at the last horizon below 1e-10 (paper: 5.00e-11)", sci(truth[i100]),
+               bool(truth[i100] < 1e-10)),
     ))
     values = {"drift_ratio_100": float(r_drift), "mse_ratio_100": float(r_mse),
               "hnn_drift_100": float(mb100), "mlp_drift_100": float(ma100),
               "cv_mlp_100": float(cv_a * 100), "cv_hnn_100": float(cv_b * 100),
               "n_hold": claims.n_hold, "n_claims": len(claims.items)}
+    tables = {}
+    if proto is not None:
+        tables["in_range"] = in_range_table(res, proto)
     div = divergence_table(res, {k: names.RUN[k] for k in ("mlp", "hnn", "hnn_verlet")},
                            "a non-finite state or |x| > 10³")
-    return Report(SLUG, tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table, "diverged": div},
-                  claims=claims, values=values)
+    return Report(SLUG, tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table, "diverged": div}
+                  | tables, claims=claims, values=values)
+
+
+def in_range_table(res, proto) -> Table:
+    """The headline ratios at every horizon on the paper's protocol (all test orbits) and on the
+    test orbits within the training energy range, with 95 % intervals over seeds."""
+    lo, hi = float(proto["h0_min"][0]), float(proto["h0_max"][0])
+    keep = (res["h0"] >= lo) & (res["h0"] <= hi)
+    a, b = res.rollout("mlp"), res.rollout("hnn")
+    rows = []
+    for i, h in enumerate(res["horizons"]):
+        cells = []
+        for m in ("drift", "mse"):
+            for sub in (slice(None), keep):
+                e = ratio_est(nanmean(getattr(a, m)[:, sub, i], 1), nanmean(getattr(b, m)[:, sub, i], 1))
+                cells.append(f"{times(e.value)} [{times(e.lo)}, {times(e.hi)}]")
+        rows.append((f"{h:g}", *cells))
+    n, k = len(keep), int(keep.sum())
+    return Table(("T", f"drift A/B, all {n} orbits", f"drift A/B, {k} in range", f"traj. MSE A/B, all {n} orbits",
+                  f"traj. MSE A/B, {k} in range"), tuple(rows),
+                 f"Ratios of means with 95% intervals: the paper's protocol (all test orbits) and the {k} test orbits "
+                 f"within the training energies [{lo:.3f}, {hi:.3f}]")

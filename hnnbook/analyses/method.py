@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hnnbook import paper
 from hnnbook.analyses.tables import kind_index
-from hnnbook.book import Claim, Claims, Report, Table
+from hnnbook.book import Claim, Claims, Estimate, Report, Sanity, Table
 
 SLUG = "method"
 
@@ -38,15 +38,30 @@ def report(res) -> Report:
     )
     model_table = Table(("Aspect", "Model A (standard NN)", "Model B (HNN)"), proto, "Controlled comparison")
     max_h0 = float(res["h0_max"].max())
+    lo, hi = float(res["h0_min"][0]), float(res["h0_max"][0])
+    outside = [(split, i, h) for split in ("val", "test") for i, h in enumerate(res[f"h0_{split}"])
+               if not lo <= h <= hi]
+    out_table = Table(("split", "orbit", "H0", "training range"),
+                      tuple((s_, str(i), f"{h:.3f}", f"[{lo:.3f}, {hi:.3f}]") for s_, i, h in outside)
+                      or (("—", "—", "none", f"[{lo:.3f}, {hi:.3f}]"),),
+                      "Held-out orbits outside the training energy range (the models extrapolate there)")
+    ex = Estimate.exact
     claims = Claims((
-        Claim("70/15/15 split by trajectory gives 69,930 / 14,985 / 14,985 pairs",
-              "pair counts equal", " / ".join(f"{paper.PAIRS[s]:,}" for s in splits),
-              " / ".join(f"{counts[s]:,}" for s in splits), all(counts[s] == paper.PAIRS[s] for s in splits)),
-        Claim("Model A has 8,642 and Model B 8,577 trainable parameters", "counts equal",
-              f"{paper.PARAMETERS['mlp']:,} / {paper.PARAMETERS['hnn']:,}", f"{n_par['mlp']:,} / {n_par['hnn']:,}",
-              n_par == paper.PARAMETERS),
-        Claim("all initial conditions are librational (H0 < 2)", "max H0 < 2", "H0 < 2",
-              f"max H0 = {max_h0:.3f}", bool(max_h0 < 2)),
+        Claim("70/15/15 split by trajectory gives 69,930 / 14,985 / 14,985 pairs", "training pairs",
+              paper.PAIRS["train"], ex(counts["train"]), kind="count",
+              note=" / ".join(f"{counts[s]:,}" for s in splits) + " (train / val / test)"),
+        Claim("Model A has 8,642 trainable parameters", "trainable parameters of the MLP", paper.PARAMETERS["mlp"],
+              ex(n_par["mlp"]), kind="count"),
+        Claim("Model B has 8,577 trainable parameters", "trainable parameters of the HNN", paper.PARAMETERS["hnn"],
+              ex(n_par["hnn"]), kind="count"),
+        Claim("the test orbits lie in H0 ∈ [0.041, 0.846] (Table 4), inside the energies the models are trained on",
+              "highest test H0", paper.STRATIFIED["High"]["h0_range"][1], ex(float(res["h0_test"].max())),
+              kind="plain", note=f"our training split reaches H0 = {hi:.3f}; {len(outside)} held-out orbit(s) lie "
+                                 "outside it (table above); the draw is ours (DataConfig.seed = 0)"),
+    ), sanity=(
+        Sanity("all initial conditions are librational (H0 < 2)", "max H0 over every split < 2 (the sampler rejects "
+               "H0 ≥ 2, so this cannot fail)", f"max H0 = {max_h0:.3f}", bool(max_h0 < 2)),
     ))
-    return Report(SLUG, tables={"data": data_table, "models": model_table}, claims=claims,
-                  values={"n_train_pairs": counts["train"], "max_h0": max_h0})
+    return Report(SLUG, tables={"data": data_table, "models": model_table, "outside": out_table}, claims=claims,
+                  values={"n_train_pairs": counts["train"], "max_h0": max_h0, "n_outside": len(outside),
+                          "train_h0_max": hi})

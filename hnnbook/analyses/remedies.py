@@ -8,8 +8,8 @@ import math
 import numpy as np
 
 from hnnbook import names
-from hnnbook.analyses.tables import early_index, kind_index
-from hnnbook.book import Claim, Claims, Report, Table, pm, sci
+from hnnbook.analyses.tables import kind_index, mean_est, ratio_est
+from hnnbook.book import Claim, Claims, Estimate, Report, Table, pm, sci
 from hnnbook.metrics import mean_std, nanmean
 
 SLUG = "remedies"
@@ -42,7 +42,7 @@ def report(res) -> Report:
     """``res``: the integrator-grid result."""
     rows_k, cols_k = list(res["rows"]), list(res["cols"])
     hs = [float(h) for h in res["horizons"]]
-    i, i5 = len(hs) - 1, early_index(hs)
+    i = len(hs) - 1
     per = {}
     for r, rk in enumerate(rows_k):
         for c, ck in enumerate(cols_k):
@@ -69,38 +69,72 @@ def report(res) -> Report:
                           "Diverged rollouts (a non-finite state or |x| > 10³) of all seeds × test trajectories, "
                           "excluded from the means from that time on")
     d = {k: v[0][:, i].mean() for k, v in per.items()}
-    d5 = {k: v[0][:, i5].mean() for k, v in per.items()}
+    seeds = {k: v[0][:, i] for k, v in per.items()}  # (S,) per-seed mean drift at the last horizon
     sep_v, hnn_rk, hnn_vd = d["separable_hnn", "verlet"], d["hnn", "rk4"], d["hnn", "verlet"]
     hnn_im, hnn_tao = d["hnn", "implicit_midpoint"], d["hnn", "tao"]
+    late = [k for k, h in enumerate(hs) if h >= LATE_FROM]
+    slopes = {k: late_slope(v[0], hs, late) for k, v in per.items()}
 
-    def bounded(statement, key, name):
-        return Claim(statement, f"{name} drift at T = {hs[i]:g} within 2× of T = {hs[i5]:g}", "proposed, not run",
-                     f"{sci(d5[key])} → {sci(d[key])}", bool(d[key] <= 2 * d5[key]))
+    def effect(a, b):
+        return ratio_est(seeds[a], seeds[b])
 
-    def beats_diagnostic(statement, key, name):
-        return Claim(statement, f"{name} drift < HNN + Verlet (diagnostic) drift", "proposed, not run",
-                     f"{sci(d[key])} vs {sci(hnn_vd)}", bool(d[key] < hnn_vd))
+    effects = (  # (label, numerator cell, denominator cell): integrator effects, then model effects
+        ("integrator, HNN: implicit midpoint / RK4", ("hnn", "implicit_midpoint"), ("hnn", "rk4")),
+        ("integrator, HNN: Tao / RK4", ("hnn", "tao"), ("hnn", "rk4")),
+        ("integrator, HNN: Verlet (diagnostic) / RK4", ("hnn", "verlet"), ("hnn", "rk4")),
+        ("integrator, separable HNN: Verlet / RK4", ("separable_hnn", "verlet"), ("separable_hnn", "rk4")),
+        ("model, under RK4: separable HNN / HNN", ("separable_hnn", "rk4"), ("hnn", "rk4")),
+        ("model, under RK4: HNN / MLP", ("hnn", "rk4"), ("mlp", "rk4")),
+    )
+    est = {label: effect(a, b) for label, a, b in effects}
+    two_way = Table(("effect at T = %g (ratio of mean drift, 95%% interval over seeds)" % hs[i], "ratio"),
+                    tuple((label, est[label].text("ratio")) for label, _, _ in effects),
+                    "Which factor moves the drift: the integrator at a fixed model, or the model at a fixed "
+                    "integrator (1×: no effect)")
+    slope_t = grid_table(lambda r, c: slopes[rows_k[r], cols_k[c]].text("plain"),
+                         f"Late-window slope of log(mean drift) against log T over T ≥ {LATE_FROM:g} (95% interval "
+                         f"over seeds): ≈ 0 bounded, ≈ 1 growing like T (our criterion)")
+    def proposal(statement, quantity, value, note="", kind="ratio"):
+        return Claim(statement, quantity, None, value, null=1.0, kind=kind, note=note)
 
     claims = Claims((
-        bounded("(a) a separable Ĥ makes Verlet symplectic: its drift stays bounded", ("separable_hnn", "verlet"),
-                "separable HNN + Verlet"),
-        Claim("(a) with a separable Ĥ, Verlet no longer loses to RK4 on the generic HNN",
-              "separable HNN + Verlet drift ≤ generic HNN + RK4 drift", "proposed, not run",
-              f"{sci(sep_v)} vs {sci(hnn_rk)}", bool(sep_v <= hnn_rk)),
-        beats_diagnostic("(b) a symplectic integrator for general H fixes the generic HNN's Verlet result",
-                         ("hnn", "implicit_midpoint"), "HNN + implicit midpoint"),
-        bounded("(b) implicit midpoint on the generic HNN is bounded", ("hnn", "implicit_midpoint"),
-                "HNN + implicit midpoint"),
-        beats_diagnostic("(b) an explicit method for non-separable Ĥ (Tao's) also fixes the Verlet result",
-                         ("hnn", "tao"), "HNN + Tao"),
-        bounded("(b) Tao's method on the generic HNN is bounded", ("hnn", "tao"), "HNN + Tao"),
+        proposal("(a) a separable Ĥ makes Verlet symplectic, so its drift stays bounded",
+                 "late-window slope of separable HNN + Verlet drift", slopes["separable_hnn", "verlet"],
+                 note="proposed, not run by the paper; compare the slope of the same model under RK4 in the table",
+                 kind="plain"),
+        proposal("(a) with a separable Ĥ, Verlet no longer loses to RK4", "separable HNN: Verlet / RK4 drift",
+                 est["integrator, separable HNN: Verlet / RK4"],
+                 note="proposed, not run by the paper; the model effect (separable / generic under RK4) is apart"),
+        proposal("(b) a symplectic integrator for general H (implicit midpoint) improves on RK4 for the generic HNN",
+                 "HNN: implicit midpoint / RK4 drift", est["integrator, HNN: implicit midpoint / RK4"],
+                 note="proposed, not run by the paper"),
+        proposal("(b) an explicit method for non-separable Ĥ (Tao's) improves on RK4 for the generic HNN",
+                 "HNN: Tao / RK4 drift", est["integrator, HNN: Tao / RK4"], note="proposed, not run by the paper"),
     ))
     best = {rk: min(cols_k, key=lambda ck: d[rk, ck]) for rk in rows_k}
     values = {"sep_verlet": float(sep_v), "hnn_rk4": float(hnn_rk), "hnn_verlet": float(hnn_vd),
-              "hnn_imr": float(hnn_im), "hnn_tao": float(hnn_tao),
-              "n_diverged": int(np.isfinite(res["diverged"]).sum())}
+              "hnn_imr": float(hnn_im), "hnn_tao": float(hnn_tao), "sep_rk4": float(d["separable_hnn", "rk4"]),
+              "n_diverged": int(np.isfinite(res["diverged"]).sum()),
+              "imr_over_rk4": est["integrator, HNN: implicit midpoint / RK4"].value,
+              "tao_over_rk4": est["integrator, HNN: Tao / RK4"].value,
+              "sep_verlet_over_rk4": est["integrator, separable HNN: Verlet / RK4"].value,
+              "sep_over_hnn": est["model, under RK4: separable HNN / HNN"].value,
+              "slope_hnn_rk4": slopes["hnn", "rk4"].value, "slope_mlp_rk4": slopes["mlp", "rk4"].value,
+              "slope_sep_verlet": slopes["separable_hnn", "verlet"].value}
     best_t = Table(("model", "lowest-drift integrator", "drift"),
                    tuple((names.MODEL[rk], names.METHOD[best[rk]], sci(d[rk, best[rk]])) for rk in rows_k),
                    "Best cell of each row")
-    return Report(SLUG, tables={"drift": drift, "mse": mse, "evals": evals, "best": best_t, "diverged": diverged},
-                  claims=claims, values=values)
+    return Report(SLUG, tables={"drift": drift, "mse": mse, "evals": evals, "best": best_t, "diverged": diverged,
+                                "two_way": two_way, "slopes": slope_t}, claims=claims, values=values)
+
+
+#: The late window of the boundedness criterion starts here (our choice: past the first period).
+LATE_FROM = 10.0
+
+
+def late_slope(per_seed_drift, horizons, late) -> Estimate:
+    """Least-squares slope of log(drift) against log(T) over the ``late`` horizons, per seed
+    (``(S, H)`` in), as a mean over seeds with its interval."""
+    x = np.log(np.asarray(horizons, dtype=float)[late])
+    slopes = np.array([np.polyfit(x, np.log(row[late]), 1)[0] for row in per_seed_drift])
+    return mean_est(slopes)

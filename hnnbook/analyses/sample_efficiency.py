@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hnnbook import paper
-from hnnbook.analyses.tables import kind_index
+from hnnbook.analyses.tables import kind_index, ratio_est
 from hnnbook.book import Claim, Claims, Report, Table, pm, times
 from hnnbook.metrics import mean_std
 
@@ -27,14 +27,17 @@ def report(res) -> Report:
     mlp_better = [n for n, r in zip(budgets, ratios, strict=False) if r < 1]
     crossover = ("the MLP is better at N = " + ", ".join(map(str, mlp_better))) if mlp_better else \
         "the HNN is better at every budget"
-    p = [v[2] for _, v in sorted(paper.SAMPLE_EFFICIENCY.items())]
-    claims = Claims((
-        Claim("a low-data crossover: at N_traj = 8 the MLP is ~2× better than the HNN",
-              "ratio A/B at the smallest budget < 1", times(p[0]), times(ratios[0]), bool(ratios[0] < 1)),
-        Claim("above that budget the HNN wins consistently", "ratio A/B > 1 at every larger budget",
-              ", ".join(times(r) for r in p[1:]), ", ".join(times(r) for r in ratios[1:]),
-              bool(all(r > 1 for r in ratios[1:]))),
-    ))
+    claims = []
+    for k, n in enumerate(budgets):
+        pp = paper.SAMPLE_EFFICIENCY.get(n)
+        est = ratio_est(res["test_mse"][k, ia], res["test_mse"][k, ib])
+        if k == 0:
+            text = f"a low-data crossover: at N_traj = {n} the MLP is ~2× better than the HNN"
+        else:
+            text = f"above the smallest budget the HNN wins: at N_traj = {n}"
+        claims.append(Claim(text, f"ratio of mean test derivative MSE A/B at N_traj = {n}",
+                            pp[2] if pp else None, est, null=1.0, kind="ratio"))
+    claims = Claims(tuple(claims))
     values = {"ratio_smallest": ratios[0]}
     return Report(SLUG, tables={"sweep": table, "crossover": Table(("finding",), ((crossover,),))}, claims=claims,
                   values=values)

@@ -3,16 +3,20 @@ paired ratios with a 95 % bootstrap CI, and σ/μ across seeds of each model."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from hnnbook import paper
-from hnnbook.analyses.tables import bootstrap_ratio, per_seed
+from hnnbook.analyses.tables import boot, bootstrap_ratio, per_seed, ratio_est
 from hnnbook.book import Claim, Claims, Report, Table, times
 from hnnbook.metrics import cv
 
 SLUG = "statistics"
 
 
-def report(pend, kep, *, seed: int = 0) -> Report:
-    """``pend``, ``kep``: the pendulum and Kepler results; ``seed``: the bootstrap generator's."""
+def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
+    """``pend``, ``kep``: the pendulum and Kepler results; ``draws``: the data-draw ensemble
+    (:mod:`hnnbook.experiments.data_draws`) and ``roundoff`` the round-off ensemble
+    (:mod:`hnnbook.experiments.roundoff`), optional; ``seed``: the bootstrap generator's."""
     rows = []
     ip, ik = len(pend["horizons"]) - 1, len(kep["horizons"]) - 1
     pa, pb = pend.rollout("mlp"), pend.rollout("hnn")
@@ -25,15 +29,75 @@ def report(pend, kep, *, seed: int = 0) -> Report:
         p = paper.KEPLER[m][-1][2]
         items.append(("Kepler", f"T = {kep['horizons'][ik]:g}", label, per_seed(getattr(ka, m))[:, ik],
                       per_seed(getattr(kb, m))[:, ik], f"{p[0]:.1f} ± {p[1]:.1f}"))
-    claims = []
     for sysname, t, label, a, b, paper_v in items:
         mean_r, lo, hi = bootstrap_ratio(a, b, seed=seed)
         rows.append((sysname, t, label, times(a.mean() / b.mean()), f"{mean_r:.3g}", f"[{lo:.3g}, {hi:.3g}]",
                      f"{cv(a):.0%}", f"{cv(b):.0%}", paper_v))
-        claims.append(Claim(f"{sysname}, {label} at {t}: the HNN is better than the MLP beyond seed noise",
-                            "95% bootstrap CI of the per-seed ratio A/B above 1", paper_v, f"[{lo:.3g}, {hi:.3g}]",
-                            bool(lo > 1)))
     table = Table(("system", "horizon", "metric", "ratio of means", "mean per-seed ratio", "95% bootstrap CI",
                    "σ/μ MLP", "σ/μ HNN", "paper"), tuple(rows),
                   "Headline ratios A/B with uncertainty over the 5 seeds")
-    return Report(SLUG, tables={"stats": table}, claims=Claims(tuple(claims)))
+    kd_a, kd_b = items[2][3], items[2][4]
+    pd_a, pd_b = items[0][3], items[0][4]
+    claims = Claims((
+        Claim("on Kepler the HNN's drift advantage is 'slightly smaller' than on the pendulum",
+              "Kepler's mean per-seed drift ratio over the pendulum's ratio of mean drift at the last horizons",
+              paper.KEPLER["drift"][-1][2][0] / paper.DRIFT["ratio_100"],
+              boot(lambda ka_, kb_, pa_, pb_: (ka_ / kb_).mean() / (pa_.mean() / pb_.mean()), kd_a, kd_b, pd_a, pd_b),
+              null=1.0, kind="ratio", note="the same training seeds 42-46 on both systems, resampled together"),
+    ))
+    tables = {"stats": table}
+    values = {}
+    if draws is not None:
+        tables["draws"], tables["spread"], values = draws_tables(draws)
+    if roundoff is not None:
+        tables["roundoff"], tables["roundoff_spread"], more = draws_tables(roundoff, member="engines")
+        values |= {f"roundoff_{k}": v for k, v in more.items()}
+    return Report(SLUG, tables=tables, claims=claims, values=values)
+
+
+#: The headline ratios the data-draw tables follow: (metric, horizon, the paper's value).
+HEADLINES = (("drift", 100.0, paper.DRIFT["ratio_100"]), ("mse", 100.0, paper.TRAJ_MSE["ratio"][-1]))
+
+
+def draws_tables(draws, member: str = "data_seeds"):
+    """Per member of an ensemble (a draw of the data, or an engine): the headline ratios on its 15
+    test orbits and on its fresh set, with intervals over training seeds; across members: their
+    spread against the spread over training seeds."""
+    kinds = list(draws["kinds"])
+    ia, ib = kinds.index("mlp"), kinds.index("hnn")
+    hs = [float(h) for h in draws["horizons"]]
+    rows, spread, values = [], [], {}
+    per = {}
+    for d, ds in enumerate(draws[member]):
+        cells = []
+        for metric, h, _ in HEADLINES:
+            j = hs.index(h) if h in hs else len(hs) - 1
+            test = draws[f"test_{metric}"][d, :, :, :, j]  # (M, S, N)
+            for where, a, b in (("test", np.nanmean(test[ia], 1), np.nanmean(test[ib], 1)),
+                                ("fresh", draws[f"fresh_{metric}"][d, ia, :, j], draws[f"fresh_{metric}"][d, ib, :, j])):
+                e = ratio_est(a, b)
+                per.setdefault((metric, where), []).append(e)
+                cells.append(e.text("ratio"))
+        n_out = int((~draws["in_range"][d]).sum())
+        rows.append((str(ds), f"{n_out} of {draws['in_range'].shape[1]}", *cells))
+    what = "data draw" if member == "data_seeds" else "engine"
+    heads = ("data seed" if member == "data_seeds" else "engine", "test orbits outside training H0")
+    heads += tuple(f"{'drift' if m == 'drift' else 'traj. MSE'} A/B, {w}" for m, _, _ in HEADLINES for w in ("test", "fresh"))
+    t_draws = Table(heads, tuple(rows), f"Headline ratios of means at T = {hs[-1]:g} per {what} (95% interval over "
+                    "training seeds): on the 15 test orbits and on a fresh set of initial conditions within the "
+                    "training energies")
+    for (metric, where), ests in per.items():
+        v = np.array([e.value for e in ests])
+        within = np.median([np.log10(e.hi / e.lo) for e in ests])
+        p = dict((m, pv) for m, _, pv in HEADLINES)[metric]
+        inside = sum(e.lo <= p <= e.hi for e in ests)
+        spread.append((f"{'drift' if metric == 'drift' else 'traj. MSE'} A/B, {where}", f"{v.min():.3g}× – {v.max():.3g}×",
+                       f"{np.log10(v.max() / v.min()):.2f}", f"{within:.2f}", times(p), f"{inside} of {len(ests)}"))
+        values[f"{metric}_{where}_min"], values[f"{metric}_{where}_max"] = float(v.min()), float(v.max())
+    t_spread = Table(("headline ratio", f"range over {what}s", f"decades spanned by the {what}s",
+                      f"median decades of one {what}'s seed interval", "paper",
+                      f"{what}s whose interval holds the paper's"),
+                     tuple(spread), f"What moves a headline ratio: the {what} against the training seed "
+                     f"({len(draws[member])} {what}s × {draws['fit_test_mse'].shape[2]} seeds)")
+    values["n_draws"] = len(draws[member])
+    return t_draws, t_spread, values

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hnnbook.book import Table, pm
+from hnnbook.book import Estimate, Table, pm
 from hnnbook.metrics import nanmean
 
 
@@ -68,3 +68,38 @@ def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = 10_000, seed: int 
 def kind_index(cfg, kind: str) -> int:
     """Row of model ``kind`` in arrays ordered like ``cfg.models``."""
     return [m.kind for m in cfg.models].index(kind)
+
+
+#: Bootstrap resamples of every interval, and the generator's seed (intervals are reproducible).
+BOOT_N, BOOT_SEED = 10_000, 0
+
+
+def boot(stat, *arrays, n: int = BOOT_N, seed: int = BOOT_SEED, level: float = 0.95) -> Estimate:
+    """``stat(*arrays)`` with a percentile bootstrap interval, resampling the first axis (the
+    seeds, or the orbits of one seed) of every array together, with replacement."""
+    arrays = [np.asarray(a, dtype=float) for a in arrays]
+    value = float(stat(*arrays))
+    k = len(arrays[0])
+    if k < 2:
+        return Estimate.exact(value)
+    idx = np.random.default_rng(seed).integers(0, k, size=(n, k))
+    with np.errstate(all="ignore"):
+        boots = np.array([stat(*(a[i] for a in arrays)) for i in idx], dtype=float)
+    lo, hi = np.nanquantile(boots, [(1 - level) / 2, (1 + level) / 2])
+    return Estimate(value, float(lo), float(hi))
+
+
+def mean_est(x) -> Estimate:
+    """The mean over seeds with its interval."""
+    return boot(np.mean, x)
+
+
+def ratio_est(a, b) -> Estimate:
+    """The ratio of means ``mean(a) / mean(b)`` (the paper's ratio) with its interval, seeds
+    resampled in pairs."""
+    return boot(lambda x, y: x.mean() / y.mean(), a, b)
+
+
+def cv_est(x) -> Estimate:
+    """σ/μ across seeds (ddof = 1) with its interval."""
+    return boot(lambda v: v.std(ddof=1) / v.mean(), x)

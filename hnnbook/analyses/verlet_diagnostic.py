@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import paper
-from hnnbook.analyses.tables import paper_at, per_seed
-from hnnbook.book import Claim, Claims, Report, Table, pm, sci, times
+from hnnbook.analyses.tables import boot, paper_at, per_seed, ratio_est
+from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci, times
 from hnnbook.metrics import mean_std
 
 SLUG = "verlet_diagnostic"
@@ -34,14 +34,23 @@ def report(res) -> Report:
     i = len(hs) - 1
     r42 = vv[0, i] / rk[0, i]
     p_vv, p_rk = paper.DRIFT["hnn_verlet_seed42"][-1], paper.HNN_RK4_SEED42_DRIFT_100
+    rk_o = res.rollout("hnn").drift[0, :, i]  # seed 42, per test orbit
+    vv_o = res.rollout("hnn_verlet").drift[0, :, i]
     claims = Claims((
         Claim("HNN + Verlet does not improve on HNN + RK4 at long horizon (seed 42: 7.71e-4 vs 2.89e-4, 2.7×)",
-              "seed-42 Verlet drift at the last horizon ≥ RK4 drift", times(p_vv / p_rk), times(r42), bool(r42 >= 1)),
-        Claim("(ours, 5 seeds) the same holds on average", "mean Verlet drift ≥ mean RK4 drift at the last horizon",
-              "seed 42 only", times(vv[:, i].mean() / rk[:, i].mean()), bool(vv[:, i].mean() >= rk[:, i].mean())),
-        Claim("the learned Ĥ is not separable, so Verlet's symplecticity guarantee does not apply",
-              "mean |∂²Ĥ/∂q∂p| > 1e-6 (it is exactly 0 for H = T(p) + V(q))", "argued, not measured",
-              sci(mixed[0]), bool(mixed[0] > 1e-6)),
+              f"seed-42 ratio of mean drift Verlet/RK4 at T = {hs[i]:g} (interval over its test orbits)",
+              p_vv / p_rk, boot(lambda v_, r_: np.nanmean(v_) / np.nanmean(r_), vv_o, rk_o), null=1.0, kind="ratio"),
+        Claim("HNN + Verlet drifts 7.71e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + Verlet at T = {hs[i]:g}",
+              p_vv, boot(np.nanmean, vv_o), note="interval over the 15 test orbits of the one seed"),
+        Claim("HNN + RK4 drifts 2.89e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + RK4 at T = {hs[i]:g}",
+              p_rk, boot(np.nanmean, rk_o), note="interval over the 15 test orbits of the one seed"),
+    ), sanity=(
+        Sanity("(ours, 5 seeds) Verlet does not improve on RK4 on average either",
+               "ratio of mean drift Verlet/RK4 over seeds at the last horizon ≥ 1 (paper: seed 42 only)",
+               ratio_est(vv[:, i], rk[:, i]).text("ratio"), bool(vv[:, i].mean() >= rk[:, i].mean())),
+        Sanity("the learned Ĥ is not separable, so Verlet's symplecticity guarantee does not apply",
+               "mean |∂²Ĥ/∂q∂p| > 1e-6 (exactly 0 only for H = T(p) + V(q); a trained network is never exactly "
+               "separable, so this cannot fail)", sci(mixed[0]), bool(mixed[0] > 1e-6)),
     ))
     values = {"ratio_s42": r42, "mixed_mean": mixed[0], "mixed_share": mixed[0] / hpp[0] * 100}
     return Report(SLUG, tables={"drift": drift, "separability": sep}, claims=claims, values=values)

@@ -16,33 +16,37 @@ Paper: §3 (data, models, training protocol, seeds), §4.3 (horizons).
 
 from hnnbook.config.data import IC, SYSTEMS, DataConfig, HenonHeilesIC, KeplerIC, PendulumIC
 from hnnbook.config.presets import (
-                                    PROFILES,
-                                    QUICK,
-                                    apply_profile,
-                                    henon_heiles,
-                                    integrator_grid,
-                                    kepler,
-                                    pendulum,
-                                    profile,
-                                    sample_efficiency,
-                                    separable,
+    PROFILES,
+    QUICK,
+    apply_profile,
+    data_draws,
+    henon_heiles,
+    integrator_grid,
+    kepler,
+    pendulum,
+    profile,
+    roundoff,
+    sample_efficiency,
+    separable,
 )
 from hnnbook.config.protocol import (
-                                    ACTIVATIONS,
-                                    DEVICES,
-                                    ENGINES,
-                                    MODEL_KINDS,
-                                    SEPARABLE,
-                                    ExperimentConfig,
-                                    GridConfig,
-                                    ModelConfig,
-                                    SweepConfig,
-                                    TrainConfig,
+    ACTIVATIONS,
+    DEVICES,
+    ENGINES,
+    MODEL_KINDS,
+    SEPARABLE,
+    DrawsConfig,
+    ExperimentConfig,
+    GridConfig,
+    ModelConfig,
+    RoundoffConfig,
+    SweepConfig,
+    TrainConfig,
 )
 from hnnbook.config.serial import from_dict, to_dict, to_json
 from hnnbook.config.validate import SEED_LIMIT
 
 __all__ = ["ACTIVATIONS", "DEVICES", "ENGINES", "IC", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
-           "SYSTEMS", "DataConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
-           "PendulumIC", "SweepConfig", "TrainConfig", "apply_profile", "from_dict", "henon_heiles", "integrator_grid",
-           "kepler", "pendulum", "profile", "sample_efficiency", "separable", "to_dict", "to_json"]
+           "SYSTEMS", "DataConfig", "DrawsConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
+           "PendulumIC", "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "from_dict", "henon_heiles", "integrator_grid",
+           "kepler", "pendulum", "profile", "roundoff", "sample_efficiency", "separable", "to_dict", "to_json"]

@@ -11,7 +11,15 @@ import dataclasses
 import os
 
 from hnnbook.config.data import DataConfig
-from hnnbook.config.protocol import SEPARABLE, ExperimentConfig, GridConfig, ModelConfig, SweepConfig
+from hnnbook.config.protocol import (
+    SEPARABLE,
+    DrawsConfig,
+    ExperimentConfig,
+    GridConfig,
+    ModelConfig,
+    RoundoffConfig,
+    SweepConfig,
+)
 
 PROFILES = ("full", "quick")
 
@@ -25,8 +33,10 @@ def profile() -> str:
 
 
 #: What the quick profile keeps: 20 trajectories of T = 2, 3 epochs, 2 seeds, horizons up to
-#: ``QUICK["max_horizon"]`` (or the first), training budgets 4 and 8.
-QUICK = {"n_trajectories": 20, "t_end": 2.0, "epochs": 3, "seeds": 2, "max_horizon": 10.0, "budgets": (4, 8)}
+#: ``QUICK["max_horizon"]`` (or the first), training budgets 4 and 8, 2 data draws with 50 fresh
+#: initial conditions.
+QUICK = {"n_trajectories": 20, "t_end": 2.0, "epochs": 3, "seeds": 2, "max_horizon": 10.0, "budgets": (4, 8),
+         "draws": 2, "fresh": 50}
 
 
 def apply_profile(cfg, *, max_horizon: float | None = None):
@@ -36,6 +46,12 @@ def apply_profile(cfg, *, max_horizon: float | None = None):
         return cfg
     if isinstance(cfg, SweepConfig):
         return SweepConfig(experiment=apply_profile(cfg.experiment, max_horizon=max_horizon), budgets=QUICK["budgets"])
+    if isinstance(cfg, DrawsConfig):
+        return DrawsConfig(experiment=apply_profile(cfg.experiment, max_horizon=max_horizon),
+                           data_seeds=cfg.data_seeds[:QUICK["draws"]], fresh=QUICK["fresh"], fresh_seed=cfg.fresh_seed)
+    if isinstance(cfg, RoundoffConfig):
+        return RoundoffConfig(experiment=apply_profile(cfg.experiment, max_horizon=max_horizon), engines=cfg.engines,
+                              fresh=QUICK["fresh"], fresh_seed=cfg.fresh_seed)
     if isinstance(cfg, GridConfig):
         return GridConfig(main=apply_profile(cfg.main, max_horizon=max_horizon),
                           separable=apply_profile(cfg.separable, max_horizon=max_horizon))
@@ -89,3 +105,14 @@ def integrator_grid() -> GridConfig:
 def sample_efficiency() -> SweepConfig:
     """The paper's sample-efficiency sweep: N_traj in {8, 16, 32, 64}, 5 seeds, both models."""
     return apply_profile(SweepConfig())
+
+
+def data_draws() -> DrawsConfig:
+    """The main pendulum experiment on 5 draws of the data (seeds 0-4), scored on its 15 test orbits
+    and on 1,000 fresh initial conditions within each draw's training energy range."""
+    return apply_profile(DrawsConfig())
+
+
+def roundoff() -> RoundoffConfig:
+    """The main pendulum experiment trained by the NumPy engine (the book's) and the torch engine."""
+    return apply_profile(RoundoffConfig())

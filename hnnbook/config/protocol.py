@@ -189,3 +189,56 @@ class SweepConfig:
                 or any(isinstance(b, bool) or not isinstance(b, int) or not 1 <= b <= n_train for b in self.budgets)):
             v.fail("SweepConfig", "budgets", self.budgets,
                   f"increasing distinct integers in 1..{n_train} (the training trajectories)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DrawsConfig:
+    """The data-draw ensemble: the main experiment repeated on other draws of the data (initial
+    conditions and split, ``DataConfig.seed``), every model also scored on a large fresh set of
+    initial conditions from the same distribution, within each draw's training energy range.
+
+    Attributes:
+        experiment: the base experiment (its data seed is replaced by each of ``data_seeds``).
+        data_seeds: the draws; the first is the committed main experiment's.
+        fresh: initial conditions in each draw's fresh evaluation set.
+        fresh_seed: the seed of the fresh initial conditions (the same pool for every draw).
+    """
+
+    experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
+    data_seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    fresh: int = 1000
+    fresh_seed: int = 20261214
+
+    def __post_init__(self):
+        c = "DrawsConfig"
+        v.instance(c, "experiment", self.experiment, ExperimentConfig)
+        v.tuple_of(c, "data_seeds", self.data_seeds, "integers")
+        if not self.data_seeds or len(set(self.data_seeds)) != len(self.data_seeds) or any(
+                isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < v.SEED_LIMIT for s in self.data_seeds):
+            v.fail(c, "data_seeds", self.data_seeds, "a non-empty tuple of distinct integers in [0, 2**64)")
+        v.fresh_set(c, self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RoundoffConfig:
+    """The round-off ensemble: the main experiment trained by each engine, the same protocol with
+    arithmetic that differs at round-off, scored like a data draw (on the test orbits and a fresh
+    set of ``fresh`` initial conditions, seed ``fresh_seed``).
+
+    Attributes:
+        experiment: the base experiment (its engine is replaced by each of ``engines``).
+        engines: members of the ensemble (:data:`ENGINES`); the first is the committed one's.
+    """
+
+    experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
+    engines: tuple[str, ...] = ("numpy", "torch")
+    fresh: int = 1000
+    fresh_seed: int = 20261214
+
+    def __post_init__(self):
+        c = "RoundoffConfig"
+        v.instance(c, "experiment", self.experiment, ExperimentConfig)
+        v.tuple_of(c, "engines", self.engines, "engine names")
+        if not self.engines or len(set(self.engines)) != len(self.engines) or any(e not in ENGINES for e in self.engines):
+            v.fail(c, "engines", self.engines, f"distinct names from {ENGINES}")
+        v.fresh_set(c, self)

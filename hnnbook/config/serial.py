@@ -6,9 +6,18 @@ import dataclasses
 import json
 
 from hnnbook.config.data import DataConfig
-from hnnbook.config.protocol import ExperimentConfig, GridConfig, ModelConfig, SweepConfig, TrainConfig
+from hnnbook.config.protocol import (
+    DrawsConfig,
+    ExperimentConfig,
+    GridConfig,
+    ModelConfig,
+    RoundoffConfig,
+    SweepConfig,
+    TrainConfig,
+)
 
-_TYPES = {c.__name__: c for c in (DataConfig, ModelConfig, TrainConfig, ExperimentConfig, GridConfig, SweepConfig)}
+_TYPES = {c.__name__: c for c in (DataConfig, ModelConfig, TrainConfig, ExperimentConfig, GridConfig, SweepConfig,
+                                   DrawsConfig, RoundoffConfig)}
 
 
 def to_json(cfg) -> str:

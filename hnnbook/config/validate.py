@@ -44,3 +44,9 @@ def instance(cls, name, value, kind):
     if not isinstance(value, kind):
         fail(cls, name, value, f"a {kind.__name__}")
 
+
+
+def fresh_set(cls, cfg) -> None:
+    """``cfg.fresh`` (a size >= 1) and ``cfg.fresh_seed`` of an ensemble's fresh evaluation set."""
+    positive_int(cls, "fresh", cfg.fresh)
+    seed(cls, "fresh_seed", cfg.fresh_seed)

@@ -12,23 +12,26 @@ Paper: §4.1-§4.5 and §5 (pendulum), §4.6 (sample efficiency), §4.7 (compute
 """
 
 from hnnbook.experiments import (
-                                 compute_cost,
-                                 exact_reference,
-                                 henon_heiles,
-                                 integrator_grid,
-                                 kepler,
-                                 pendulum,
-                                 protocol,
-                                 registry,
-                                 sample_efficiency,
-                                 separable,
-                                 skeleton,
-                                 trained,
+    compute_cost,
+    data_draws,
+    ensemble,
+    exact_reference,
+    henon_heiles,
+    integrator_grid,
+    kepler,
+    pendulum,
+    protocol,
+    registry,
+    roundoff,
+    sample_efficiency,
+    separable,
+    skeleton,
+    trained,
 )
 from hnnbook.experiments.registry import EXPERIMENTS, expected_artifacts
 from hnnbook.experiments.skeleton import HeldOut, Result, Rollouts
 from hnnbook.experiments.trained import Job, experiment_jobs
 
-__all__ = ["EXPERIMENTS", "HeldOut", "Job", "Result", "Rollouts", "compute_cost", "exact_reference",
+__all__ = ["EXPERIMENTS", "HeldOut", "Job", "Result", "Rollouts", "compute_cost", "data_draws", "ensemble", "exact_reference",
            "expected_artifacts", "experiment_jobs", "henon_heiles", "integrator_grid", "kepler", "pendulum",
-           "protocol", "registry", "sample_efficiency", "separable", "skeleton", "trained"]
+           "protocol", "registry", "roundoff", "sample_efficiency", "separable", "skeleton", "trained"]

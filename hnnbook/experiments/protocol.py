@@ -17,7 +17,8 @@ SPLITS = ("train", "val", "test")
 
 def run(cfg: C.ExperimentConfig | None = None) -> Result:
     """Returns arrays: ``pairs`` and ``trajectories`` (3,) per split (train, val, test);
-    ``h0_min``, ``h0_max`` (3,) the range of initial energies per split; ``kinds``, ``n_parameters``
+    ``h0_min``, ``h0_max`` (3,) the range of initial energies per split, ``h0_val`` and ``h0_test``
+    those of each validation and test orbit; ``kinds``, ``n_parameters``
     and ``widths`` (as text) of each model (single-network models: the MLP and the HNN)."""
     cfg = cfg or C.pendulum()
     data = generate(cfg.data)
@@ -27,6 +28,7 @@ def run(cfg: C.ExperimentConfig | None = None) -> Result:
         "pairs": np.array([data.pairs(s)[0].shape[0] for s in SPLITS]),
         "trajectories": np.array([len(data.split[s]) for s in SPLITS]),
         "h0_min": np.array([h.min() for h in h0]), "h0_max": np.array([h.max() for h in h0]),
+        "h0_test": h0[2], "h0_val": h0[1],
         "kinds": np.array([m.kind for m in cfg.models]),
         "n_parameters": np.array([models.count_parameters(m) for m in built]),
         "widths": np.array([" → ".join(map(str, models.widths(m.net))) for m in built])})

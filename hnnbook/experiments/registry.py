@@ -10,11 +10,21 @@ from __future__ import annotations
 from pathlib import Path
 
 from hnnbook import config as C
-from hnnbook.experiments import henon_heiles, integrator_grid, kepler, pendulum, sample_efficiency, separable
+from hnnbook.experiments import (
+    data_draws,
+    henon_heiles,
+    integrator_grid,
+    kepler,
+    pendulum,
+    roundoff,
+    sample_efficiency,
+    separable,
+)
 from hnnbook.experiments.skeleton import result_location
 
 #: Stored experiments in the order ``reproduce`` lists them.
-EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid)}
+EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid,
+                                   data_draws, roundoff)}
 
 
 def get(name: str):

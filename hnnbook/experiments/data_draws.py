@@ -1,0 +1,45 @@
+"""The data-draw ensemble: the main pendulum experiment on several draws of the data, each model
+scored on its draw's 15 test orbits and on a large fresh set of initial conditions.
+
+The paper reports one draw (its Table 4 puts the test energies in [0.041, 0.846]); ours
+(``DataConfig.seed = 0``) puts 2 of the 15 test orbits above the highest training energy. Here
+the draw is varied (initial conditions and split), and every model is also scored on
+``DrawsConfig.fresh`` initial conditions from the same distribution, within its draw's training
+energy range, so the noise of 15 test orbits is separated from the noise of training.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from hnnbook import config as C
+from hnnbook.experiments.ensemble import run_ensemble
+from hnnbook.experiments.skeleton import Result
+from hnnbook.experiments.trained import Job, experiment_jobs
+
+WHAT = "data_draws"
+preset = C.data_draws
+
+
+def draw(cfg: C.DrawsConfig, data_seed: int) -> C.ExperimentConfig:
+    """The base experiment on the draw ``data_seed``."""
+    exp = cfg.experiment
+    return dataclasses.replace(exp, data=dataclasses.replace(exp.data, seed=data_seed))
+
+
+def jobs(cfg: C.DrawsConfig) -> list[Job]:
+    return [j for d in cfg.data_seeds for j in experiment_jobs(draw(cfg, d))]
+
+
+def run(cfg: C.DrawsConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+    """Returns arrays (D draws, M models, S seeds, N test orbits, H horizons):
+    ``data_seeds (D,)``, ``horizons``, ``kinds (M,)``; ``h0_test (D, N)``, ``train_h0 (D, 2)``
+    (min, max over the training split), ``in_range (D, N)`` (test orbit within it);
+    ``test_drift``, ``test_mse`` (D, M, S, N, H) on the test orbits (RK4; NaN from divergence),
+    ``test_diverged (D, M, S, N)``; ``fresh_drift``, ``fresh_mse`` (D, M, S, H), the per-seed means
+    over the fresh set, ``fresh_diverged (D, M, S)`` how many of it diverged, ``fresh_h0 (D, 2)``
+    its energy range; ``val_mse``, ``fit_test_mse`` (D, M, S) derivative MSE.
+    """
+    cfg = cfg or preset()
+    return run_ensemble(WHAT, cfg, {d: draw(cfg, d) for d in cfg.data_seeds}, "data_seeds", root, progress)

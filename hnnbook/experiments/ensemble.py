@@ -1,0 +1,89 @@
+"""What an ensemble of experiments shares: every member (one draw of the data, or one engine)
+trained through the store and scored on its test orbits and on a large fresh set of initial
+conditions within its training energies (:func:`run_ensemble`). The ensembles themselves are
+:mod:`hnnbook.experiments.data_draws` and :mod:`hnnbook.experiments.roundoff`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from hnnbook import config as C
+from hnnbook import metrics
+from hnnbook.data import generate
+from hnnbook.experiments.skeleton import HeldOut, Result, by_kind_seed, evaluate, fit_mse, rollout, train_all
+from hnnbook.experiments.trained import experiment_jobs
+
+
+def fresh_set(cfg: C.DrawsConfig, data_cfg: C.DataConfig, train_range: tuple[float, float]) -> torch.Tensor:
+    """``cfg.fresh`` initial conditions from the draw's distribution (seed ``cfg.fresh_seed``), the
+    first of a larger pool whose H0 lies within ``train_range``.
+
+    Raises:
+        ValueError: the pool holds too few in range, naming how many it found.
+    """
+    system = generate(data_cfg).system
+    pool = system.sample_initial_conditions(4 * cfg.fresh, np.random.default_rng(cfg.fresh_seed), data_cfg.ic)
+    h0 = system.hamiltonian(torch.from_numpy(pool)).numpy()
+    keep = pool[(h0 >= train_range[0]) & (h0 <= train_range[1])]
+    if len(keep) < cfg.fresh:
+        raise ValueError(f"DrawsConfig.fresh={cfg.fresh} is invalid here: only {len(keep)} of {len(pool)} fresh "
+                         f"initial conditions lie in the training energy range {train_range}")
+    return torch.from_numpy(np.ascontiguousarray(keep[:cfg.fresh]))
+
+
+#: What :func:`score_member` returns per member, stacked by :func:`run` along the first axis.
+FIELDS = ("h0_test", "train_h0", "in_range", "test_drift", "test_mse", "test_diverged", "fresh_drift", "fresh_mse",
+          "fresh_diverged", "fresh_h0", "val_mse", "fit_test_mse")
+
+
+def score_member(exp: C.ExperimentConfig, by: dict, fresh_cfg: C.DrawsConfig) -> dict:
+    """Every model of one member of an ensemble (one draw of the data, one engine) scored on its
+    test orbits and on its fresh set (:func:`fresh_set`); ``by``: its trained models by (kind, seed)."""
+    ts = HeldOut.of(exp)
+    data = ts.data
+    h_train = data.system.hamiltonian(data.initial_conditions("train")).numpy()
+    lo, hi = float(h_train.min()), float(h_train.max())
+    h0 = ts.energy(ts.ref[0])
+    x_f = fresh_set(fresh_cfg, exp.data, (lo, hi))
+    fresh = HeldOut(data=data, system=data.system, dt=ts.dt, x0=x_f, idx=ts.idx,
+                    ref=rollout(data.system, x_f, exp.t_max, ts.dt))
+    x_te, y_te = data.pairs("test")
+    per = {n: [] for n in ("td", "tm", "tv", "fd", "fm", "fv", "val", "fit")}
+    for m in exp.models:
+        models = [by[m.kind, s].model for s in exp.seeds]
+        test, _ = ts.score_seeds(models)
+        per["td"].append(test["drift"])
+        per["tm"].append(test["mse"])
+        per["tv"].append(test["diverged"])
+        f, _ = fresh.score_seeds(models)
+        per["fd"].append(metrics.nanmean(f["drift"], 1))
+        per["fm"].append(metrics.nanmean(f["mse"], 1))
+        per["fv"].append(np.isfinite(f["diverged"]).sum(1))
+        per["val"].append([by[m.kind, s].best_val for s in exp.seeds])
+        per["fit"].append(fit_mse(models, x_te, y_te))
+    fh0 = fresh.energy(fresh.ref[0])
+    got = (h0, [lo, hi], (h0 >= lo) & (h0 <= hi), per["td"], per["tm"], per["tv"], per["fd"], per["fm"], per["fv"],
+           [fh0.min(), fh0.max()], per["val"], per["fit"])
+    return {k: np.asarray(v) for k, v in zip(FIELDS, got, strict=True)}
+
+
+def run_ensemble(what: str, cfg, members: dict, label: str, root: Path | None, progress) -> Result:
+    """An ensemble of experiments (``members``: label -> experiment config), each member trained
+    through the store and scored by :func:`score_member` on its test orbits and a fresh set
+    (``cfg.fresh``, ``cfg.fresh_seed``); arrays stacked over members, their labels under ``label``."""
+    member_jobs = {k: experiment_jobs(e) for k, e in members.items()}
+    trained = train_all([j for js in member_jobs.values() for j in js], root, progress)
+
+    def compute():
+        scored = [score_member(e, by_kind_seed({j: trained[j] for j in member_jobs[k]}), cfg)
+                  for k, e in members.items()]
+        exp = next(iter(members.values()))
+        arrays = {k: np.stack([m[k] for m in scored]) for k in FIELDS}
+        return arrays | {label: np.array(list(members)), "horizons": np.array(exp.horizons),
+                         "kinds": np.array([m.kind for m in exp.models])}
+
+    return evaluate(what, cfg, trained, compute, root)
