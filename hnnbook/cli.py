@@ -329,7 +329,8 @@ def _main(argv: list[str] | None) -> int:
                           "against the reproduction promise that applies on this machine")
     ver.add_argument("--reevaluate", action="store_true",
                      help="also evaluate every stored result again from its stored models, in a scratch store, "
-                          "and compare every array bit for bit (the check that a refactor kept the numbers)")
+                          "and compare every array bit for bit (the check that a refactor kept the numbers; "
+                          "about 75 min on 2 cores)")
     nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter")
     nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
     args = parser.parse_args(argv)
