@@ -70,8 +70,11 @@ class Table:
                 raise ValueError(f"row {r!r} has {len(r)} cells, the header has {len(self.headers)}")
 
     def _repr_markdown_(self) -> str:
-        lines = ["| " + " | ".join(self.headers) + " |", "|" + "---|" * len(self.headers)]
-        lines += ["| " + " | ".join(r) + " |" for r in self.rows]
+        def row(cells):  # a cell's own "|" (as in |∂²H/∂q∂p|) must not end the cell
+            return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+        lines = [row(self.headers), "|" + "---|" * len(self.headers)]
+        lines += [row(r) for r in self.rows]
         if self.caption:
             lines = [f"**{self.caption}**", ""] + lines
         return "\n".join(lines)

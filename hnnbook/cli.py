@@ -28,6 +28,7 @@ from tqdm import tqdm
 from hnnbook import config as C
 from hnnbook import store, training
 from hnnbook.experiments import registry, skeleton, trained
+from hnnbook.notebooks import chapters, notebooks
 
 
 def _run(job) -> tuple[str, float]:
@@ -105,7 +106,6 @@ def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
     Raises:
         store.StoreError: one line naming the worker and what differs.
     """
-    import hashlib
     import json
 
     path, key = job.location()
@@ -255,34 +255,13 @@ def notes(root: Path | None = None) -> list[str]:
     return out
 
 
-def chapters(root: Path) -> list[Path]:
-    """The chapters listed in ``_toc.yml``, in book order."""
-    import re
-    toc = (root / "_toc.yml").read_text()
-    return [root / f"{m}.md" for m in re.findall(r"(?:root|file):\s*(\S+)", toc)]
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
 
-
-def notebooks(root: Path, names: list[str]) -> None:
-    """Write each chapter's paired ``.ipynb`` from its ``.md`` and execute it in place.
-
-    Cell ids are derived from position and source and execution timestamps are dropped, so
-    executing an unchanged chapter again writes the same bytes (timing cells aside)."""
-    import jupytext
-    import nbclient
-
-    paths = [p for p in chapters(root) if not names or p.stem in names]
-    # The kernels import the hnnbook this command runs, not whichever checkout an editable install
-    # points at (that mismatch once stored another checkout's outputs).
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [str(Path(__file__).resolve().parent.parent), *filter(None, [os.environ.get("PYTHONPATH")])]))
-    for path in tqdm(paths, desc="executing", unit="chapter", file=sys.stderr):
-        nb = jupytext.read(path)
-        nbclient.NotebookClient(nb, timeout=3600, kernel_name="python3",
-                                resources={"metadata": {"path": str(path.parent)}}).execute(env=env)
-        for i, cell in enumerate(nb.cells):  # same inputs and outputs, same bytes: no random ids, no clock
-            cell.id = hashlib.sha1(f"{i}\n{cell.source}".encode()).hexdigest()[:12]
-            cell.metadata.pop("execution", None)
-        jupytext.write(nb, path.with_suffix(".ipynb"), fmt="ipynb")
+    try:
+        return version("hnnbook")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
 
 
 #: Exit codes of ``python -m hnnbook`` (also in the README).
@@ -311,8 +290,11 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m hnnbook", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m hnnbook",
+                                     description="Regenerate, check and execute the matched-integrator HNN book.")
+    parser.add_argument("--version", action="version", version=f"hnnbook {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="list the stored experiments and what each trains")
     rep = sub.add_parser("reproduce", help="regenerate the committed artifacts")
     rep.add_argument("experiments", nargs="*", metavar="EXPERIMENT",
                      help=f"any of {', '.join(registry.EXPERIMENTS)} (default: all)")
@@ -336,13 +318,21 @@ def _main(argv: list[str] | None) -> int:
     args = parser.parse_args(argv)
     C.profile()  # a bad HNNBOOK_PROFILE is one line, before any work
     store.root()  # so is a store the profile may not use
+    if args.command == "list":
+        for name, exp in registry.EXPERIMENTS.items():
+            js = exp.jobs(exp.preset())
+            done = sum(j.done() for j in js)
+            print(f"{name:18s} {len(js):3d} trainings ({done} stored)  {(exp.__doc__ or '').strip().splitlines()[0]}")
     if args.command == "notebooks":
         root = Path(__file__).resolve().parent.parent
         known = {p.stem for p in chapters(root)}
         bad = [n for n in args.chapters if n not in known]
         if bad:
             parser.error(f"unknown chapter {bad[0]!r}: allowed {', '.join(sorted(known))}")
-        notebooks(root, args.chapters)
+        try:
+            notebooks(root, args.chapters)
+        except ValueError as e:
+            parser.error(str(e))
     if args.command == "reproduce":
         names = args.experiments or list(registry.EXPERIMENTS)
         bad = [n for n in names if n not in registry.EXPERIMENTS]

@@ -90,9 +90,12 @@ def test_chapter_shows_paper_beside_ours_and_claims(path):
         lines = [ln for ln in md.splitlines() if ln.startswith("|")]
         if len(lines) < 3 or not set(lines[1]) <= set("|-"):
             continue
-        head = [h.strip() for h in lines[0].strip("|").split("|")]
+        def cells_of(line):  # split on the cell borders, not on an escaped "\|" inside a cell
+            return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
+
+        head = cells_of(lines[0])
         cols = [i for i, h in enumerate(head) if "paper" in h.lower() and "ours" not in h.lower()]
         for row in lines[2:]:
-            cells = [c.strip() for c in row.strip("|").split("|")]
+            cells = cells_of(row)
             filled |= any(i < len(cells) and cells[i] not in ("", "—", "-") for i in cols)
     assert filled, f"{path.name}: no table shows a paper value beside ours"

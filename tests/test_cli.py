@@ -317,3 +317,24 @@ def test_cuda_refused_cleanly_without_a_gpu(capsys):
     with pytest.raises(SystemExit) as e:
         main(["reproduce", "--device", "cuda"])
     assert e.value.code == 2 and "no CUDA device" in capsys.readouterr().err
+
+
+def test_version_list_and_a_profile_that_may_not_write_the_committed_notebooks(capsys, monkeypatch):
+    """``--version`` names the package version; ``list`` names every stored experiment with its
+    trainings; ``notebooks`` under a non-full profile is a usage error, before anything runs."""
+    from importlib.metadata import version
+
+    from hnnbook.cli import main
+    from hnnbook.experiments import registry
+
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.strip() == f"hnnbook {version('hnnbook')}"
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in out] == list(registry.EXPERIMENTS)
+    assert all("trainings" in line for line in out)
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    with pytest.raises(SystemExit) as e:
+        main(["notebooks", "03_long_horizon"])
+    assert e.value.code == 2 and "HNNBOOK_PROFILE='quick' is invalid for `notebooks`" in capsys.readouterr().err

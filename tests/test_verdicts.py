@@ -56,3 +56,15 @@ def test_bootstrap_intervals_contain_the_estimate_and_shrink_with_agreement():
     assert same.value == same.lo == same.hi == 2.0
     assert boot(np.mean, [3.0]) == Estimate.exact(3.0)  # one seed: no spread to resample
     assert ratio_est(a, b) == ratio_est(a, b)  # seeded: the same interval every time
+
+
+def test_a_table_cell_holding_a_bar_keeps_its_columns_in_markdown():
+    """Issue 16: a label such as ``mean |∂²H/∂q∂p|`` must not split its row (the value beside it
+    rendered empty in chapter 8)."""
+    import re
+
+    from hnnbook.book import Table
+
+    md = Table(("quantity", "true H", "learned"), (("mean |∂²H/∂q∂p|", "0", "1.04e-3"),))._repr_markdown_()
+    row = md.splitlines()[-1].strip().strip("|")
+    assert [c.strip() for c in re.split(r"(?<!\\)\|", row)] == ["mean \\|∂²H/∂q∂p\\|", "0", "1.04e-3"]
