@@ -1,7 +1,6 @@
 """hnnbook.analyses: the shared table helpers, and every chapter's report on its stored result."""
 
 import numpy as np
-import pytest
 
 from hnnbook.analyses.tables import bootstrap_ratio
 
@@ -14,12 +13,9 @@ def test_bootstrap_ratio_brackets_the_mean():
     assert m == lo == hi == 3.0
 
 
-def test_horizon_lookup_names_the_allowed_horizons():
-    from hnnbook.analyses.tables import early_index, horizon_index
+def test_the_early_horizon_is_the_papers_t5_where_evaluated():
+    from hnnbook.analyses.tables import early_index
 
-    assert horizon_index(np.array([2.0, 5.0, 100.0]), 5) == 1
-    with pytest.raises(ValueError, match="horizon 7 is not evaluated: allowed 2, 5, 100"):
-        horizon_index([2.0, 5.0, 100.0], 7.0)
     assert early_index([2.0, 5.0, 100.0]) == 1 and early_index([2.0, 5.0]) == 0 and early_index([1.0, 2.0]) == 0
 
 

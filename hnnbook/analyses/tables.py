@@ -19,18 +19,6 @@ def per_seed(values: np.ndarray) -> np.ndarray:
     return nanmean(values, 1)
 
 
-def horizon_index(horizons, t: float) -> int:
-    """Index of horizon ``t``.
-
-    Raises:
-        ValueError: ``t`` is not one of the horizons, naming them.
-    """
-    hs = [float(h) for h in horizons]
-    if float(t) not in hs:
-        raise ValueError(f"horizon {t:g} is not evaluated: allowed {', '.join(f'{h:g}' for h in hs)}")
-    return hs.index(float(t))
-
-
 def early_index(horizons, t: float = 5.0) -> int:
     """The horizon a bounded-drift check compares the last one against: ``t`` (the paper's
     T = 5) where it is evaluated and shorter than the last horizon, else the first."""
@@ -53,16 +41,6 @@ def paper_at(table: dict, key: str, horizons, h: float, fmt=lambda v: pm(*v)) ->
     """The paper's value of ``table[key]`` at horizon ``h`` (``—`` where the paper has none)."""
     hs = [float(x) for x in horizons]
     return fmt(table[key][hs.index(float(h))]) if float(h) in hs else "—"
-
-
-def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = 10_000, seed: int = 0, level: float = 0.95):
-    """Per-seed paired ratios ``a_s / b_s``: mean, and a percentile bootstrap CI of the mean
-    (resampling seeds with replacement, ``n`` resamples, generator seeded by ``seed``)."""
-    r = np.asarray(a) / np.asarray(b)
-    rng = np.random.default_rng(seed)
-    boots = r[rng.integers(0, len(r), size=(n, len(r)))].mean(1)
-    lo, hi = np.quantile(boots, [(1 - level) / 2, (1 + level) / 2])
-    return float(r.mean()), float(lo), float(hi)
 
 
 def kind_index(cfg, kind: str) -> int:
@@ -103,3 +81,10 @@ def ratio_est(a, b) -> Estimate:
 def cv_est(x) -> Estimate:
     """σ/μ across seeds (ddof = 1) with its interval."""
     return boot(lambda v: v.std(ddof=1) / v.mean(), x)
+
+
+def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = BOOT_N, seed: int = BOOT_SEED, level: float = 0.95):
+    """Per-seed paired ratios ``a_s / b_s``: mean, and a percentile bootstrap CI of the mean
+    (:func:`boot`, seeds resampled in pairs), as ``(mean, lo, hi)``."""
+    e = boot(lambda x, y: (x / y).mean(), a, b, n=n, seed=seed, level=level)
+    return e.value, e.lo, e.hi
