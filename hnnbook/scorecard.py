@@ -10,7 +10,7 @@ from __future__ import annotations
 from hnnbook import analyses as A
 from hnnbook import config as C
 from hnnbook import experiments as E
-from hnnbook.book import TIERS, Table
+from hnnbook.book import TIERS, Claims, Table
 
 
 def _pendulum():
@@ -35,20 +35,22 @@ CHAPTERS = (
 )
 
 
-def scorecard() -> Table:
-    """Every claim check of :data:`CHAPTERS`: chapter, claim, what is compared, paper, ours (95 %
-    interval) and the verdict; the caption counts each tier."""
-    claims = [(title, c) for title, analysis, inputs in CHAPTERS for c in analysis.report(*inputs()).claims]
+def collect() -> list[tuple[str, Claims]]:
+    """Each chapter's title and claim checks (every analysis of :data:`CHAPTERS` run once)."""
+    return [(title, analysis.report(*inputs()).claims) for title, analysis, inputs in CHAPTERS]
+
+
+def scorecard(collected: list[tuple[str, Claims]] | None = None) -> Table:
+    """Every claim check of :data:`CHAPTERS` (or of ``collected``, from :func:`collect`): chapter,
+    claim, what is compared, paper, ours (95 % interval) and the verdict; the caption counts each tier."""
+    claims = [(title, c) for title, cl in (collected or collect()) for c in cl]
     rows = tuple((title, c.statement, c.quantity, c.paper_text, c.ours_text, c.verdict) for title, c in claims)
     counts = "; ".join(f"{sum(c.tier == t for _, c in claims)} {t}" for t in TIERS)
     return Table(("chapter", "claim", "compared", "paper", "ours (95% interval)", "verdict"), rows,
                  f"Scorecard of {len(rows)} claim checks: {counts}")
 
 
-def tiers() -> Table:
-    """The scorecard's tier counts per chapter."""
-    rows = []
-    for title, analysis, inputs in CHAPTERS:
-        cl = analysis.report(*inputs()).claims
-        rows.append((title, *(str(cl.count(t)) for t in TIERS), str(len(cl.sanity))))
-    return Table(("chapter", *TIERS, "sanity checks (not counted)"), tuple(rows), "Verdicts by chapter")
+def tiers(collected: list[tuple[str, Claims]] | None = None) -> Table:
+    """The scorecard's tier counts per chapter (of ``collected``, from :func:`collect`, if given)."""
+    rows = tuple((title, *(str(cl.count(t)) for t in TIERS), str(len(cl.sanity))) for title, cl in (collected or collect()))
+    return Table(("chapter", *TIERS, "sanity checks (not counted)"), rows, "Verdicts by chapter")
