@@ -2,6 +2,7 @@ format: jb-book
 root: chapters/00_intro
 parts:
   - caption: The paper, reproduced
+    numbered: true
     chapters:
       - file: chapters/01_method
       - file: chapters/02_fit_quality
@@ -13,8 +14,12 @@ parts:
       - file: chapters/08_verlet_diagnostic
       - file: chapters/09_kepler
   - caption: Beyond the paper
+    numbered: true
     chapters:
       - file: chapters/10_remedies
       - file: chapters/11_exact_references
       - file: chapters/12_henon_heiles
       - file: chapters/13_statistics
+  - caption: Apparatus
+    chapters:
+      - file: chapters/references

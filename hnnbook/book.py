@@ -1,73 +1,95 @@
-"""What a chapter displays: number formatting, tables, claim checks, glue, notebook setup.
+"""What a chapter displays: tables, a chapter's report and glue, the banner, notebook setup.
 
-Contract: nothing here computes a result. Tables and claims are plain values with a Markdown
-rendering (``_repr_markdown_``, which Jupyter Book renders) and an aligned text rendering
-(``__repr__``, which nbval compares), so a stored notebook output changes exactly when a
-number does. Nothing prints: objects are displayed by the notebook.
+Contract: nothing here computes a result. Tables, claims and banners are plain values with an
+HTML rendering (``_repr_html_``, which Jupyter Book and Jupyter show), a Markdown one and an
+aligned text rendering (``__repr__``, which nbval compares), so a stored notebook output
+changes exactly when a number does. Nothing prints: objects are displayed by the notebook.
+Number formatting is :mod:`hnnbook.numbers`, claim checks :mod:`hnnbook.verdicts`; both are
+re-exported here, where the analyses import them.
 """
 
 from __future__ import annotations
 
-import math
+import dataclasses
+import html
 from dataclasses import dataclass, field
 
 import torch
 
-_SUP = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+from hnnbook.numbers import pm, reported, sci, times  # noqa: F401  (the chapters' analyses format with these)
+from hnnbook.verdicts import MARK, TIERS, Claim, Claims, Estimate, Sanity, badge, nowrap  # noqa: F401
 
 
 def setup() -> None:
-    """Notebook setup: one torch thread (results are bit-reproducible) and small figures."""
+    """Notebook setup: one torch thread (results are bit-reproducible) and the book's figure style:
+    figures drawn at twice the screen's resolution (``retina``: a PNG of 2× the pixels shown at
+    the page's width), 10-point text, a grid."""
     import matplotlib
 
     torch.set_num_threads(1)
-    matplotlib.rcParams.update({"figure.dpi": 80, "savefig.dpi": 80, "figure.figsize": (7.5, 3.6),
-                                "axes.grid": True, "grid.alpha": 0.3, "font.size": 9})
+    matplotlib.rcParams.update({"figure.dpi": 96, "savefig.dpi": 192, "figure.figsize": (7.2, 3.4),
+                                "axes.grid": True, "grid.alpha": 0.3, "font.size": 10, "legend.fontsize": 9,
+                                "axes.titlesize": 10, "savefig.bbox": "tight"})
+    try:
+        from matplotlib_inline.backend_inline import set_matplotlib_formats
+    except ImportError:  # no IPython here: nothing to configure
+        return
+    set_matplotlib_formats("retina")
 
 
-def _exp(x: float) -> int:
-    return int(math.floor(math.log10(abs(x)))) if x != 0 and math.isfinite(x) else 0
+
+#: A cell this short that holds a digit is a number: it never wraps (the others may).
+_NUMBER_CELL = 40
 
 
-def sci(x: float, digits: int = 3) -> str:
-    """``2.75 × 10⁻⁴`` with ``digits`` significant digits."""
-    if not math.isfinite(x):
-        return str(x)
-    e = _exp(x)
-    if -2 <= e <= 3:
-        return f"{x:.{max(digits - 1 - e, 0)}f}"
-    return f"{x / 10 ** e:.{digits - 1}f} × 10{str(e).translate(_SUP)}"
-
-
-def pm(mean: float, std: float, digits: int = 3) -> str:
-    """``(2.75 ± 1.20) × 10⁻⁴``: mean and std on the mean's exponent."""
-    if not (math.isfinite(mean) and math.isfinite(std)):
-        return f"{mean} ± {std}"
-    e = _exp(mean)
-    if -2 <= e <= 3:
-        d = max(digits - 1 - e, 0)
-        return f"{mean:.{d}f} ± {std:.{d}f}"
-    s = 10.0 ** e
-    return f"({mean / s:.{digits - 1}f} ± {std / s:.{digits - 1}f}) × 10{str(e).translate(_SUP)}"
-
-
-def times(x: float) -> str:
-    """A ratio: ``15.8×``."""
-    return f"{x:.3g}×" if math.isfinite(x) else str(x)
+def _cell_html(text: str) -> str:
+    """One cell: escaped; a verdict as its badge; a number kept on one line."""
+    tier = next((t for t in TIERS if text.startswith(t)), None)
+    if tier is not None:
+        return badge(tier, text)
+    body = html.escape(text)
+    if len(text) <= _NUMBER_CELL and any(ch.isdigit() for ch in text):
+        return f'<span style="white-space:nowrap">{body}</span>'
+    return body
 
 
 @dataclass(frozen=True)
 class Table:
-    """A table of strings with a caption; renders as Markdown and as aligned text."""
+    """A table of strings with a caption; renders as HTML (the book and Jupyter), Markdown and
+    aligned text (what nbval compares).
+
+    ``links``, where given, holds one address per row (``""`` for none): the row's first cell
+    links there. In HTML every cell is escaped, a number never wraps, a verdict is a coloured
+    badge, and a table wider than the page scrolls sideways inside its own box.
+    """
 
     headers: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]
     caption: str = ""
+    links: tuple[str, ...] = ()
 
     def __post_init__(self):
         for r in self.rows:
             if len(r) != len(self.headers):
                 raise ValueError(f"row {r!r} has {len(r)} cells, the header has {len(self.headers)}")
+        if self.links and len(self.links) != len(self.rows):
+            raise ValueError(f"links has {len(self.links)} entries, the table {len(self.rows)} rows")
+
+    def _repr_html_(self) -> str:
+        head = "".join(f'<th style="text-align:left;vertical-align:bottom">{html.escape(h)}</th>'
+                       for h in self.headers)
+        body = []
+        for i, r in enumerate(self.rows):
+            cells = [_cell_html(c) for c in r]
+            if self.links and self.links[i]:
+                cells[0] = f'<a href="{html.escape(self.links[i])}">{cells[0]}</a>'
+            body.append("<tr>" + "".join(f'<td style="vertical-align:top">{c}</td>' for c in cells) + "</tr>")
+        # the caption above the scrolling box, so it wraps at the text column's width
+        caption = (f'<p class="hnn-caption" style="font-weight:600;font-size:0.88em;margin:0.6em 0 0.2em">'
+                   f"{html.escape(self.caption)}</p>") if self.caption else ""
+        return (f'{caption}<div class="hnn-table" style="overflow-x:auto;max-width:100%">'
+                '<table class="hnn" style="font-size:0.82em;border-collapse:collapse;margin:0">'
+                f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>")
 
     def _repr_markdown_(self) -> str:
         def row(cells):  # a cell's own "|" (as in |∂²H/∂q∂p|) must not end the cell
@@ -87,169 +109,6 @@ class Table:
         return "\n".join(out + [fmt(self.headers), "  ".join("-" * n for n in w)] + [fmt(r) for r in self.rows])
 
 
-#: The verdicts a claim check can reach, in the order the scorecard counts them.
-TIERS = ("reproduced", "same direction, different magnitude", "not reproduced", "not testable here")
-
-
-@dataclass(frozen=True)
-class Estimate:
-    """Our value of a quantity with its 95 % interval (``lo == hi == value``: exact, no spread)."""
-
-    value: float
-    lo: float
-    hi: float
-
-    @classmethod
-    def exact(cls, value: float) -> "Estimate":
-        return cls(float(value), float(value), float(value))
-
-    def text(self, kind: str = "sci") -> str:
-        """``7.82× [3.92×, 23.3×]`` (the value alone where it is exact)."""
-        if self.lo == self.hi:
-            return _fmt(self.value, kind)
-        return f"{_fmt(self.value, kind)} [{_fmt(self.lo, kind)}, {_fmt(self.hi, kind)}]"
-
-
-def _fmt(x: float, kind: str) -> str:
-    if kind == "count":
-        return f"{x:,.0f}"
-    return times(x) if kind == "ratio" else sci(x) if kind == "sci" else f"{x:.3g}"
-
-
-@dataclass(frozen=True)
-class Claim:
-    """One claim of the paper, measured: its value, ours with an interval, and a verdict that can
-    come out either way.
-
-    Attributes:
-        statement: the claim, as the paper makes it.
-        quantity: what is compared (``"ratio of mean drift A/B at T = 100"``).
-        paper: the paper's value (None: it gives none, so the claim is not testable here).
-        ours: our estimate (None: not measurable on this protocol).
-        spread: the paper's stated ± (its std over seeds), where it gives one.
-        null: where the claim's direction flips (1 for "A is worse than B" as a ratio A/B); None
-            for a claim of magnitude alone.
-        kind: ``"ratio"``, ``"sci"``, ``"count"`` or ``"plain"``: how the values are written.
-        note: what a reader should know to judge the check (a convention, a subset).
-
-    The verdict (:attr:`tier`): *reproduced* when the paper's value lies in our interval or our
-    value within the paper's ± ; else *same direction, different magnitude* when our interval lies
-    wholly on the paper's side of ``null``; else *not reproduced*; *not testable here* without a
-    paper value or an estimate.
-    """
-
-    statement: str
-    quantity: str
-    paper: float | None
-    ours: Estimate | None
-    spread: float | None = None
-    null: float | None = None
-    kind: str = "sci"
-    note: str = ""
-
-    @property
-    def tier(self) -> str:
-        if self.paper is None or self.ours is None or not math.isfinite(self.ours.value):
-            return TIERS[3]
-        p, e = self.paper, self.ours
-        if e.lo <= p <= e.hi or (self.spread is not None and abs(e.value - p) <= self.spread):
-            return TIERS[0]
-        if self.null is not None and p != self.null:
-            side = p > self.null
-            if (e.lo > self.null) if side else (e.hi < self.null):
-                return TIERS[1]
-        return TIERS[2]
-
-    @property
-    def holds(self) -> bool:
-        """Reproduced (the tier the scorecard's first column counts)."""
-        return self.tier == TIERS[0]
-
-    @property
-    def factor(self) -> float:
-        """Our value over the paper's."""
-        return self.ours.value / self.paper if self.paper and self.ours is not None else math.nan
-
-    @property
-    def verdict(self) -> str:
-        t = self.tier
-        return f"{t} ({times(self.factor)} the paper's)" if t == TIERS[1] else t
-
-    @property
-    def paper_text(self) -> str:
-        if self.paper is None:
-            return "not reported"
-        return _fmt(self.paper, self.kind) + (f" ± {_fmt(self.spread, self.kind)}" if self.spread is not None else "")
-
-    @property
-    def ours_text(self) -> str:
-        return "not measured" if self.ours is None else self.ours.text(self.kind)
-
-    def _repr_markdown_(self) -> str:
-        mark = {TIERS[0]: "✓", TIERS[1]: "≈", TIERS[2]: "✗", TIERS[3]: "–"}[self.tier]
-        note = f"; *note:* {self.note}" if self.note else ""
-        return (f"{mark} **{self.verdict}**: {self.statement}  \n"
-                f"*{self.quantity}* — *paper:* {self.paper_text}; *ours (95% interval):* {self.ours_text}{note}")
-
-    def __repr__(self) -> str:
-        note = f" | note: {self.note}" if self.note else ""
-        return (f"[{self.verdict}] {self.statement} | {self.quantity} | paper: {self.paper_text} | "
-                f"ours: {self.ours_text}{note}")
-
-
-@dataclass(frozen=True)
-class Sanity:
-    """A property the protocol guarantees or a check of our own, not a claim of the paper: shown
-    apart, never counted among the claims."""
-
-    statement: str
-    test: str
-    ours: str
-    holds: bool
-
-    def __repr__(self) -> str:
-        return f"[{'ok' if self.holds else 'FAILS'}] {self.statement} | test: {self.test} | ours: {self.ours}"
-
-    def _repr_markdown_(self) -> str:
-        return f"{'✓' if self.holds else '✗'} {self.statement}  \n*test:* {self.test}; *ours:* {self.ours}"
-
-
-@dataclass(frozen=True)
-class Claims:
-    """The claim checks of one chapter, and its sanity checks apart."""
-
-    items: tuple[Claim, ...]
-    sanity: tuple[Sanity, ...] = ()
-
-    def __iter__(self):
-        return iter(self.items)
-
-    def count(self, tier: str) -> int:
-        return sum(c.tier == tier for c in self.items)
-
-    @property
-    def n_hold(self) -> int:
-        """Claims reproduced."""
-        return self.count(TIERS[0])
-
-    @property
-    def summary(self) -> str:
-        counts = ", ".join(f"{self.count(t)} {t}" for t in TIERS if self.count(t))
-        return f"Claim checks: {len(self.items)} ({counts or 'none'})"
-
-    def _repr_markdown_(self) -> str:
-        out = f"**{self.summary}.**\n\n" + "\n\n".join(c._repr_markdown_() for c in self.items)
-        if self.sanity:
-            out += "\n\n**Sanity checks (not claims of the paper; not counted):**\n\n"
-            out += "\n\n".join(s._repr_markdown_() for s in self.sanity)
-        return out
-
-    def __repr__(self) -> str:
-        lines = [self.summary + "."] + [repr(c) for c in self.items]
-        if self.sanity:
-            lines += ["Sanity checks (not counted):"] + [repr(s) for s in self.sanity]
-        return "\n".join(lines)
-
 
 @dataclass(frozen=True)
 class Report:
@@ -264,15 +123,28 @@ class Report:
     claims: Claims = Claims(())
     values: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        if self.claims.slug != self.slug:
+            object.__setattr__(self, "claims", dataclasses.replace(self.claims, slug=self.slug))
+
+    @property
+    def glued(self) -> dict:
+        """What :meth:`glue` glues: the values, and the claim checks' count per verdict
+        (``claims_total``, ``claims_reproduced``, ``claims_direction``, ``claims_not_reproduced``,
+        ``claims_untestable``)."""
+        counts = dict(zip(("claims_reproduced", "claims_direction", "claims_not_reproduced", "claims_untestable"),
+                          (self.claims.count(t) for t in TIERS), strict=True))
+        return {"claims_total": len(self.claims.items), **counts, **self.values}
+
     @property
     def glue_names(self) -> list[str]:
-        return [f"{self.slug}.{k}" for k in self.values]
+        return [f"{self.slug}.{k}" for k in self.glued]
 
     def glue(self) -> None:
-        """Glue every value for ``{glue:text}`` references in the chapter's prose."""
+        """Glue every value of :attr:`glued` for ``{glue:text}`` references in the chapter's prose."""
         from myst_nb import glue
 
-        for name, v in zip(self.glue_names, self.values.values(), strict=False):
+        for name, v in zip(self.glue_names, self.glued.values(), strict=True):
             glue(name, v.item() if hasattr(v, "item") else v, display=False)  # numpy scalars as Python numbers
 
 
@@ -288,3 +160,74 @@ def environment() -> Table:
     rows = (("profile", profile()), ("python", platform.python_version()), ("torch", torch.__version__),
             ("numpy", numpy.__version__), ("matplotlib", matplotlib.__version__))
     return Table(("what", "version"), rows, "Environment")
+
+
+def _experiments(cfg) -> list:
+    """The experiment configs inside ``cfg`` (itself, or those a sweep or a grid wraps)."""
+    from hnnbook.config import ExperimentConfig
+
+    if isinstance(cfg, ExperimentConfig):
+        return [cfg]
+    if dataclasses.is_dataclass(cfg):
+        return [e for f in dataclasses.fields(cfg) for e in _experiments(getattr(cfg, f.name))]
+    return []
+
+
+#: The paper's protocol (§3.3): what the banner compares a chapter's settings against.
+PAPER_PROTOCOL = {"seeds": 5, "epochs": 300}
+
+
+@dataclass(frozen=True)
+class Banner:
+    """What a chapter ran under: the profile, each experiment's seeds, epochs and horizons, where
+    its results come from, and a warning wherever that is not the paper's protocol."""
+
+    profile: str
+    lines: tuple[str, ...]
+    warnings: tuple[str, ...]
+
+    def __repr__(self) -> str:
+        return "\n".join([f"Profile: {self.profile}", *self.lines, *(f"WARNING: {w}" for w in self.warnings)])
+
+    def _repr_html_(self) -> str:
+        bg, edge = ("#fdf0e6", "#D55E00") if self.warnings else ("#eaf2f8", "#0072B2")
+        items = "".join(f"<li>{html.escape(x)}</li>" for x in self.lines)
+        warn = "".join(f"<li><strong>⚠ {html.escape(w)}</strong></li>" for w in self.warnings)
+        return (f'<div class="hnn-banner" style="border-left:4px solid {edge};background:{bg};padding:0.4em 0.8em;'
+                f'margin:0.4em 0;font-size:0.9em"><strong>Ran under the <code>{html.escape(self.profile)}</code> '
+                f"profile</strong><ul style=\"margin:0.2em 0\">{warn}{items}</ul></div>")
+
+
+def banner(*cfgs) -> Banner:
+    """The banner of a chapter whose settings are ``cfgs`` (any configs; their experiments are
+    read, each distinct one listed once)."""
+    from hnnbook import store
+    from hnnbook.config import profile
+
+    prof = profile()
+    lines, warnings = [], []
+    if prof != "full":
+        warnings.append(f"the {prof} profile shrinks data, epochs, seeds and horizons: a smoke test whose numbers "
+                        "are not the paper's protocol and must not be compared with the paper's values")
+    exps = []
+    for e in (e for c in cfgs for e in _experiments(c)):
+        if e not in exps:
+            exps.append(e)
+    for e in exps:
+        seeds = ", ".join(map(str, e.seeds))
+        lines.append(f"{e.name}: {len(e.seeds)} seeds ({seeds}), {e.train.epochs} epochs, float64, "
+                     f"{e.data.n_trajectories} trajectories of T = {e.data.t_end:g}, rollouts to T = {e.t_max:g}")
+        off = [f"{k} = {v}" for k, v in (("seeds", len(e.seeds)), ("epochs", e.train.epochs))
+               if v != PAPER_PROTOCOL[k]]
+        if off and prof == "full":
+            warnings.append(f"{e.name} differs from the paper's protocol ({', '.join(off)}; the paper: 5 seeds, 300 "
+                            "epochs)")
+    def shown(p):  # relative to the checkout, so the output is the same in every clone
+        p = p.resolve()
+        return f"{p.relative_to(store.REPO.resolve())}/" if p.is_relative_to(store.REPO.resolve()) else str(p)
+
+    root = store.root()
+    where = "the committed store data/" if root.resolve() == store.COMMITTED.resolve() else f"the store {shown(root)}"
+    lines.append(f"results: read from {where}; anything it lacks is computed (with a progress bar) and written to "
+                 f"{shown(store.write_target(root / 'x').parent)}")
+    return Banner(prof, tuple(lines), tuple(warnings))

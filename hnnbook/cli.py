@@ -28,7 +28,7 @@ from tqdm import tqdm
 from hnnbook import config as C
 from hnnbook import store, training
 from hnnbook.experiments import registry, skeleton, trained
-from hnnbook.notebooks import chapters, notebooks
+from hnnbook.notebooks import chapters, install_jupyterlab_settings, notebooks
 
 
 def _run(job) -> tuple[str, float]:
@@ -315,6 +315,8 @@ def _main(argv: list[str] | None) -> int:
                           "about 75 min on 2 cores)")
     nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter")
     nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
+    sub.add_parser("jupyter-settings", help="make a double-click in this environment's JupyterLab open a chapter's "
+                                            ".md as a notebook (part of the README's install)")
     args = parser.parse_args(argv)
     C.profile()  # a bad HNNBOOK_PROFILE is one line, before any work
     store.root()  # so is a store the profile may not use
@@ -323,6 +325,12 @@ def _main(argv: list[str] | None) -> int:
             js = exp.jobs(exp.preset())
             done = sum(j.done() for j in js)
             print(f"{name:18s} {len(js):3d} trainings ({done} stored)  {(exp.__doc__ or '').strip().splitlines()[0]}")
+    if args.command == "jupyter-settings":
+        try:
+            path = install_jupyterlab_settings()
+        except ImportError:
+            parser.error("jupyter-settings needs JupyterLab: pip install -e '.[jupyter]'")
+        print(f"jupyter-settings: wrote {path} (double-click opens a chapter's .md as a notebook)", file=sys.stderr)
     if args.command == "notebooks":
         root = Path(__file__).resolve().parent.parent
         known = {p.stem for p in chapters(root)}
@@ -349,7 +357,8 @@ def _main(argv: list[str] | None) -> int:
                 import distributed  # noqa: F401
             except ImportError:
                 parser.error("--scheduler needs Dask: pip install 'dask[distributed]'")
-        reproduce(names, args.jobs, scheduler=args.scheduler, device=args.device)
+        with store.writing_committed():  # the one command that writes the committed store
+            reproduce(names, args.jobs, scheduler=args.scheduler, device=args.device)
         if args.prune:
             gone = orphans()
             for path in gone:

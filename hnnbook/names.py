@@ -1,8 +1,8 @@
 """Display names and colours: the one place the book spells a run, a model or a method.
 
 Keys are the identifiers the library uses (model kinds, run labels, grid columns); values are
-what a table or a legend shows. Colours are fixed per run across the book: truth black, MLP
-orange, HNN green, HNN + Verlet purple (the paper's figures use the same roles).
+what a table or a legend shows. Colours, line styles and markers are fixed per run across the
+book: truth black, MLP vermillion dashed, HNN blue solid, HNN + Verlet pink dotted.
 """
 
 from __future__ import annotations
@@ -18,8 +18,24 @@ RUN = {"mlp": "Model A (MLP)", "hnn": "Model B (HNN)", "hnn_verlet": "HNN + Verl
 METHOD = {"rk4": "RK4", "verlet": "velocity Verlet", "implicit_midpoint": "implicit midpoint",
           "tao": "Tao (doubled space)"}
 
-COLOR = {"rk4_truth": "black", "mlp": "tab:orange", "hnn": "tab:green", "hnn_verlet": "tab:purple",
-         "separable_hnn": "tab:blue", "separable_hnn_verlet": "tab:cyan"}
+#: Colours per run (the Okabe-Ito palette, distinct under the common colour-vision deficiencies),
+#: with a line style and a marker per run as the second cue.
+COLOR = {"rk4_truth": "black", "mlp": "#D55E00", "hnn": "#0072B2", "hnn_verlet": "#CC79A7",
+         "separable_hnn": "#009E73", "separable_hnn_verlet": "#56B4E9"}
+LINESTYLE = {"rk4_truth": "-", "mlp": "--", "hnn": "-", "hnn_verlet": ":", "separable_hnn": "-.",
+             "separable_hnn_verlet": (0, (6, 1.5, 1, 1.5, 1, 1.5))}
+MARKER = {"rk4_truth": "x", "mlp": "s", "hnn": "o", "hnn_verlet": "^", "separable_hnn": "D",
+          "separable_hnn_verlet": "v"}
+#: The data splits (method chapter).
+SPLIT_COLOR = {"train": "#0072B2", "val": "#E69F00", "test": "#D55E00"}
+SPLIT_LINESTYLE = {"train": "-", "val": "--", "test": ":"}
+#: Integrators' line styles in the grid figure.
+METHOD_LINESTYLE = {"rk4": "-", "verlet": "--", "implicit_midpoint": ":", "tao": "-."}
+
+
+def style(run: str) -> dict:
+    """A run's line keywords for matplotlib: colour, line style and label."""
+    return {"color": COLOR[run], "ls": LINESTYLE[run], "label": RUN[run]}
 
 
 def run_with_method(run: str) -> str:

@@ -40,14 +40,25 @@ def collect() -> list[tuple[str, Claims]]:
     return [(title, analysis.report(*inputs()).claims) for title, analysis, inputs in CHAPTERS]
 
 
+def _page(slug: str) -> str:
+    """The chapter page of ``slug`` (``03_long_horizon.html``), relative to a chapter page."""
+    from hnnbook.notebooks import chapters
+    from hnnbook.store import REPO
+
+    return next(f"{p.stem}.html" for p in chapters(REPO) if p.stem.split("_", 1)[1] == slug)
+
+
 def scorecard(collected: list[tuple[str, Claims]] | None = None) -> Table:
     """Every claim check of :data:`CHAPTERS` (or of ``collected``, from :func:`collect`): chapter,
-    claim, what is compared, paper, ours (95 % interval) and the verdict; the caption counts each tier."""
-    claims = [(title, c) for title, cl in (collected or collect()) for c in cl]
-    rows = tuple((title, c.statement, c.quantity, c.paper_text, c.ours_text, c.verdict) for title, c in claims)
-    counts = "; ".join(f"{sum(c.tier == t for _, c in claims)} {t}" for t in TIERS)
-    return Table(("chapter", "claim", "compared", "paper", "ours (95% interval)", "verdict"), rows,
-                 f"Scorecard of {len(rows)} claim checks: {counts}")
+    verdict (first, where a reader scans for it), claim, paper, ours (95 % interval) and what is
+    compared; the caption counts each tier, and each row's chapter links to the check on its
+    chapter's page."""
+    claims = [(title, cl, n, c) for title, cl in (collected or collect()) for n, c in enumerate(cl, 1)]
+    rows = tuple((title, c.verdict, c.statement, c.paper_text, c.ours_text, c.quantity) for title, _, _, c in claims)
+    links = tuple(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "" for _, cl, n, _ in claims)
+    counts = "; ".join(f"{sum(c.tier == t for *_, c in claims)} {t}" for t in TIERS)
+    return Table(("chapter", "verdict", "claim", "paper", "ours (95% interval)", "compared"), rows,
+                 f"Scorecard of {len(rows)} claim checks: {counts}", links=links)
 
 
 def tiers(collected: list[tuple[str, Claims]] | None = None) -> Table:

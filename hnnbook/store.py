@@ -20,6 +20,12 @@ The committed store is ``data/`` at the repository root, used by the ``full`` pr
 notebook kernel, which runs in ``chapters/``, means the same folder as the shell). Any other
 profile writes its own store, ``_store/<profile>/``, and may never use ``data/``.
 
+The committed store is read-only except inside :func:`writing_committed` (what ``python -m
+hnnbook reproduce`` runs under): anywhere else, a chapter or a script that meets a miss in
+``data/`` (a changed setting, say) writes the new artifact at the same relative path under the
+overlay ``_store/full/`` (ignored by git), and reads it from there next time
+(:func:`write_target`). Editing a chapter never changes what is committed.
+
 The store owns only files named like its artifacts (:func:`owned`): ``--prune`` removes nothing
 else. Each write of an artifact holds a per-artifact lock (:func:`locked`), so concurrent runs
 never compute the same artifact twice, and a temporary file whose lock is free is a leftover of a
@@ -51,6 +57,11 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 
 REPO = PACKAGE_DIR.parent
 COMMITTED = REPO / "data"
+#: Where misses of the committed store are written outside :func:`writing_committed`.
+OVERLAY = REPO / "_store" / "full"
+#: Set (to "1") while misses may be written into the committed store; an environment variable,
+#: so the worker processes ``reproduce --jobs`` spawns inherit it.
+WRITE_COMMITTED = "HNNBOOK_WRITE_COMMITTED"
 
 
 class StoreError(RuntimeError):
@@ -86,6 +97,32 @@ def root() -> Path:
         raise ValueError(f"HNNBOOK_STORE={env!r} is invalid under HNNBOOK_PROFILE={prof!r}: the committed store "
                          f"data/ holds the full protocol only; allowed any other folder (default _store/{prof})")
     return path
+
+
+@contextlib.contextmanager
+def writing_committed():
+    """Within: a miss of the committed store ``data/`` is written into it (``reproduce`` only)."""
+    old = os.environ.get(WRITE_COMMITTED)
+    os.environ[WRITE_COMMITTED] = "1"
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(WRITE_COMMITTED, None)
+        else:
+            os.environ[WRITE_COMMITTED] = old
+
+
+def write_target(path: Path) -> Path:
+    """Where a miss of the artifact ``path`` is written: ``path`` itself, except for an artifact of
+    the committed store outside :func:`writing_committed`, which goes to the same relative path
+    under :data:`OVERLAY`."""
+    path = Path(path)
+    try:
+        rel = path.resolve().relative_to(COMMITTED.resolve())
+    except ValueError:
+        return path
+    return path if os.environ.get(WRITE_COMMITTED) == "1" else OVERLAY / rel
 
 
 #: The names the store gives its files, relative to its root (anything else is not the store's).
@@ -269,8 +306,9 @@ def lookup(path: Path, key: str) -> dict | None:
 
 
 def fetch(path: Path, key: str, load, make, *, again: str, stacklevel: int = 2):
-    """What every cached computation does: ``load()`` the artifact at ``path`` when it is current
-    and intact, else ``make()`` (which computes and writes it) holding the artifact's lock.
+    """What every cached computation does: ``load(p)`` the artifact when it is current and intact
+    at ``path`` or at its :func:`write_target`, else ``make(p)`` (which computes and writes it at
+    ``p``, the write target) holding the artifact's lock.
 
     The store is probed for writability before ``make`` runs; a run that waited for the lock loads
     what the other one wrote; an artifact that exists but is bad is reported (a warning naming the
@@ -279,16 +317,21 @@ def fetch(path: Path, key: str, load, make, *, again: str, stacklevel: int = 2):
     """
     import warnings
 
+    path = Path(path)
     if problem(path, key) is None:
-        return load()
-    probe_writable(path.parent)
-    with locked(path):
-        why = problem(path, key)
+        return load(path)
+    target = write_target(path)
+    if target != path and problem(target, key) is None:
+        return load(target)
+    probe_writable(target.parent)
+    with locked(target):
+        why = problem(target, key)
         if why is None:  # another run wrote it while this one waited
-            return load()
-        if why not in ("missing", "key is not current"):
-            warnings.warn(f"{path}: {why}; {again}", stacklevel=stacklevel + 1)
-        return make()
+            return load(target)
+        for p, reason in ((path, problem(path, key)), (target, why))[: 1 if target == path else 2]:
+            if reason not in ("missing", "key is not current"):
+                warnings.warn(f"{p}: {reason}; {again}", stacklevel=stacklevel + 1)
+        return make(target)
 
 
 def problem(path: Path, key: str) -> str | None:

@@ -65,39 +65,70 @@ def server(html):
     httpd.shutdown()
 
 
+#: What the page checks in the browser: numbers wrapped over lines, tables that run off the text
+#: column, emptied table cells, figures without real alt text or below 2× resolution.
+_LAYOUT_JS = """() => {
+  const col = document.querySelector('article').getBoundingClientRect();
+  const wrapped = [...document.querySelectorAll('.hnn-table span[style*="nowrap"], .hnn-claims span[style*="nowrap"]')]
+    .filter(s => s.getClientRects().length > 1).map(s => s.textContent);
+  const overflowing = [...document.querySelectorAll('div.hnn-table')]
+    .filter(d => d.getBoundingClientRect().right > col.right + 1).map(d => d.textContent.slice(0, 60));
+  const empty = [...document.querySelectorAll('table.hnn td')].filter(td => td.textContent.trim() === '').length;
+  const figures = [...document.querySelectorAll('.cell_output img, figure img')].map(i => ({
+    alt: i.alt, ratio: i.naturalWidth / Math.max(i.getBoundingClientRect().width, 1),
+    caption: !!i.closest('figure') && !!i.closest('figure').querySelector('figcaption')}));
+  return {wrapped, overflowing, empty, figures};
+}"""
+
+
 @pytest.mark.slow
 def test_every_page_renders_whole_in_chromium(server):
-    """Each TOC page loads; every image has loaded (naturalWidth > 0); maths is typeset by MathJax
-    (no raw `$$`); no cell output shows a traceback or an error; no request leaves 127.0.0.1; each
-    results chapter shows a paper-vs-ours table and claim verdicts."""
+    """Each TOC page, at 1280 px and at 390 px (a phone): it loads without a console error or a
+    failed script; every image has loaded, has a numbered caption and real alt text, and is drawn at
+    2× its displayed size or more; maths is typeset by MathJax (no raw `$$`); no cell output shows a
+    traceback or an error; no table cell is empty, no table runs off the text column, no number
+    wraps; no request leaves 127.0.0.1; each results chapter shows a paper-vs-ours table and claim
+    verdicts. Full-page screenshots of both widths go to ``_build/screenshots/``."""
     from playwright.sync_api import sync_playwright
 
     shots = ROOT / "_build" / "screenshots"
     shots.mkdir(parents=True, exist_ok=True)
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=FLAGS, headless=True)
-        page = browser.new_page(viewport={"width": 1280, "height": 900})
-        requests = []
-        page.on("request", lambda r: requests.append(r.url))
-        for ch in chapters(ROOT):
-            url = f"{server}/{ch.relative_to(ROOT).with_suffix('.html').as_posix()}"
-            resp = page.goto(url, wait_until="load")
-            assert resp is not None and resp.ok, url
-            page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise")
-            page.evaluate("MathJax.startup.promise")
-            broken = page.evaluate("[...document.images].filter(i => !(i.complete && i.naturalWidth > 0))"
-                                   ".map(i => i.src)")
-            assert broken == [], (ch.name, broken)
-            assert page.locator("mjx-container").count() > 0, f"{ch.name}: no typeset maths"
-            body = page.inner_text("article")
-            assert "$$" not in body and "\\frac" not in body, f"{ch.name}: raw TeX on the page"
-            outputs = " ".join(page.locator(".cell_output").all_inner_texts())
-            assert "Traceback" not in outputs and "Error" not in outputs, ch.name
-            if not ch.stem.startswith("00"):
-                assert "Claim checks:" in body or "verdict" in body, f"{ch.name}: no claim verdicts"
-            if ch.stem in PAPER_TABLES:
-                assert page.locator("table th", has_text="paper").count() > 0, f"{ch.name}: no paper column"
-            page.screenshot(path=str(shots / f"{ch.stem}.png"), full_page=True)
+        requests, errors = [], []
+        for width in (1280, 390):
+            page = browser.new_page(viewport={"width": width, "height": 900})
+            page.on("request", lambda r: requests.append(r.url))
+            page.on("console", lambda m, p=page: errors.append(f"{p.url}: {m.text}") if m.type == "error" else None)
+            page.on("pageerror", lambda e, p=page: errors.append(f"{p.url}: {e}"))
+            for ch in chapters(ROOT):
+                url = f"{server}/{ch.relative_to(ROOT).with_suffix('.html').as_posix()}"
+                resp = page.goto(url, wait_until="load")
+                assert resp is not None and resp.ok, url
+                page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise")
+                page.evaluate("MathJax.startup.promise")
+                broken = page.evaluate("[...document.images].filter(i => !(i.complete && i.naturalWidth > 0))"
+                                       ".map(i => i.src)")
+                assert broken == [], (ch.name, broken)
+                assert page.locator("mjx-container").count() > 0, f"{ch.name}: no typeset maths"
+                body = page.inner_text("article")
+                assert "$$" not in body and "\\frac" not in body, f"{ch.name}: raw TeX on the page"
+                outputs = " ".join(page.locator(".cell_output").all_inner_texts())
+                assert "Traceback" not in outputs and "Error" not in outputs, ch.name
+                if not ch.stem.startswith("00"):
+                    assert "Claim checks:" in body or "verdict" in body, f"{ch.name}: no claim verdicts"
+                if ch.stem in PAPER_TABLES:
+                    assert page.locator("table th", has_text="paper").count() > 0, f"{ch.name}: no paper column"
+                layout = page.evaluate(_LAYOUT_JS)
+                assert layout["wrapped"] == [], (ch.name, width, "numbers wrapped", layout["wrapped"][:3])
+                assert layout["overflowing"] == [], (ch.name, width, "tables off the page", layout["overflowing"])
+                assert layout["empty"] == 0, (ch.name, width, f"{layout['empty']} empty table cells")
+                for fig in layout["figures"]:
+                    assert fig["caption"] and len(fig["alt"]) > 20 and not fig["alt"].endswith(".png"), (ch.name, fig)
+                    assert fig["ratio"] >= 1.9, (ch.name, width, "figure below 2x resolution", fig)
+                page.screenshot(path=str(shots / f"{ch.stem}-{width}px.png"), full_page=True)
+            page.close()
         browser.close()
+    assert errors == [], errors[:5]
     off = [u for u in requests if not u.startswith(server) and not u.startswith("data:")]
     assert off == [], off[:5]

@@ -20,9 +20,16 @@ def _cells(nb, kind):
 
 
 def test_toc_lists_every_chapter():
-    """Every chapter .md is in _toc.yml and every TOC entry exists."""
-    assert sorted(p.name for p in CHAPTERS) == sorted(p.name for p in (ROOT / "chapters").glob("*.md"))
-    assert all(p.exists() for p in CHAPTERS)
+    """Every chapter notebook (a .md with a Jupytext header) is in _toc.yml, every TOC entry exists,
+    and the one plain page, the references, is listed too."""
+    import yaml
+
+    notebooks = [p for p in (ROOT / "chapters").glob("*.md") if "\njupytext:" in p.read_text().split("\n---", 1)[0]]
+    assert sorted(p.name for p in CHAPTERS) == sorted(p.name for p in notebooks)
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files = [toc["root"]] + [c["file"] for part in toc["parts"] for c in part["chapters"]]
+    assert all((ROOT / f"{f}.md").exists() for f in files)
+    assert sorted(set(files) - {f"chapters/{p.stem}" for p in CHAPTERS}) == ["chapters/references"]
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)

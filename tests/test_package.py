@@ -52,3 +52,22 @@ def test_no_experiment_module_imports_the_registry_or_another_experiment():
         got = _imports_any(PKG / "experiments" / f"{name}.py", ("hnnbook.experiments",))
         others = [i for i in got if i.split(".")[2] not in {"skeleton", "trained", "ensemble"}]
         assert not others, f"experiments/{name}.py imports {others}"
+
+
+def test_the_constraints_pin_every_pin_of_pyproject_at_the_same_version():
+    """constraints.txt pins the whole toolchain; a pin in pyproject.toml it contradicts (or lacks)
+    would make the README's install fail or float."""
+    import re
+    import tomllib
+
+    root = Path(__file__).parents[1]
+    project = tomllib.loads((root / "pyproject.toml").read_text())["project"]
+    pins = [d for d in project["dependencies"] + sum(project["optional-dependencies"].values(), [])
+            if "==" in d]
+    lines = [x for x in (root / "constraints.txt").read_text().splitlines() if x and not x.startswith("#")]
+    assert all(re.fullmatch(r"[A-Za-z0-9_.\-]+==[A-Za-z0-9_.\-+]+", x) for x in lines), "one name==version a line"
+    constrained = {re.sub(r"[-_.]+", "-", x.split("==")[0]).lower(): x.split("==")[1] for x in lines}
+    for pin in pins:
+        name, version = pin.split("==")
+        name = re.sub(r"[-_.]+", "-", name.split("[")[0]).lower()
+        assert constrained.get(name) == version, f"{pin}: constraints.txt has {constrained.get(name)}"

@@ -122,3 +122,32 @@ def test_leftover_temp_files_are_found_unless_their_writer_holds_the_lock(tmp_pa
     assert store.clean_leftovers(tmp_path) == [tmp] and not tmp.exists()
 
 
+
+
+def test_a_miss_of_the_committed_store_is_written_to_the_overlay_except_under_reproduce(tmp_path, monkeypatch):
+    """Editing a chapter never writes data/: outside ``writing_committed`` a miss there is made
+    and served at the same relative path under the overlay; inside it (``reproduce``), in data/."""
+    committed, overlay = tmp_path / "data", tmp_path / "_store" / "full"
+    monkeypatch.setattr(store, "COMMITTED", committed)
+    monkeypatch.setattr(store, "OVERLAY", overlay)
+    monkeypatch.delenv(store.WRITE_COMMITTED, raising=False)
+    path = committed / "results" / "x-0123456789ab.npz"
+    made = []
+
+    def make(p):
+        store.atomic_write_bytes(p, b"payload")
+        store.write_json(store.sidecar_path(p), {"key": "k", "sha256": store.sha256_file(p)})
+        made.append(p)
+        return p
+
+    assert store.fetch(path, "k", lambda p: ("loaded", p), make, again="") == overlay / "results" / path.name
+    assert not committed.exists()
+    assert store.fetch(path, "k", lambda p: ("loaded", p), make, again="") == ("loaded", overlay / "results" / path.name)
+    with store.writing_committed():
+        assert os.environ[store.WRITE_COMMITTED] == "1"
+        assert store.fetch(path, "k", lambda p: ("loaded", p), make, again="") == path
+    assert store.WRITE_COMMITTED not in os.environ
+    assert made == [overlay / "results" / path.name, path]
+    # a committed hit is served from data/ even when the overlay holds an older one
+    assert store.fetch(path, "k", lambda p: ("loaded", p), make, again="") == ("loaded", path)
+    assert store.write_target(tmp_path / "elsewhere" / "y.npz") == tmp_path / "elsewhere" / "y.npz"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hnnbook import paper
 from hnnbook.analyses.tables import boot, ratio_est
-from hnnbook.book import Claim, Claims, Report, Table, pm
+from hnnbook.book import Claim, Claims, Report, Table, pm, reported
 from hnnbook.metrics import mean_std, nanmean, terciles
 
 SLUG = "energy_stratified"
@@ -26,7 +26,7 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
                      pm(*stats["drift", "hnn"])))
         p = paper.STRATIFIED[name]
         paper_rows.append((name, "[{:.3f}, {:.3f}]".format(*p["h0_range"]), f"{p['h0_mean']:.3f}",
-                           *(pm(*p[c]) for c in ("mse_mlp", "mse_hnn", "drift_mlp", "drift_hnn"))))
+                           *(reported(*p[c]) for c in ("mse_mlp", "mse_hnn", "drift_mlp", "drift_hnn"))))
     heads = ("bucket", "H0 range", "mean H0", "A traj. MSE", "B traj. MSE", "A drift", "B drift")
     t_ours = Table(heads, tuple(rows), f"Ours: energy-stratified test analysis at T = {hs[i]:g}, mean ± std over seeds")
     t_paper = Table(tuple(f"{h} (paper)" if j else h for j, h in enumerate(heads)), tuple(paper_rows),

@@ -7,7 +7,7 @@ import numpy as np
 
 from hnnbook import paper
 from hnnbook.analyses.tables import kind_index, mean_est, per_seed, ratio_est
-from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci, times
+from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std
 
 SLUG = "fit_quality"
@@ -24,8 +24,8 @@ def report(res, cd) -> Report:
     for split, arr in (("best validation", res["val_mse"]), ("test", res["test_mse"])):
         a, b = mean_std(arr[ia]), mean_std(arr[ib])
         key = "val" if split.startswith("best") else "test"
-        rows.append((split, pm(*a), pm(*b), times(a[0] / b[0]), pm(*paper.FIT[key]["mlp"]),
-                     pm(*paper.FIT[key]["hnn"]),
+        rows.append((split, pm(*a), pm(*b), times(a[0] / b[0]), reported(*paper.FIT[key]["mlp"]),
+                     reported(*paper.FIT[key]["hnn"]),
                      times(paper.FIT[key]["mlp"][0] / paper.FIT[key]["hnn"][0])))
     a, b = mean_std(res["test_mse_true"][ia]), mean_std(res["test_mse_true"][ib])
     rows.append(("test, against the true field", pm(*a), pm(*b), times(a[0] / b[0]), "—", "—", "—"))
@@ -35,8 +35,8 @@ def report(res, cd) -> Report:
     i2 = hs.index(2.0) if 2.0 in hs else 0
     ma, mb = mean_std(per_seed(res.rollout("mlp").mse)[:, i2]), mean_std(per_seed(res.rollout("hnn").mse)[:, i2])
     short = Table(("T", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)", "A/B (paper)"),
-                  ((f"{hs[i2]:g}", pm(*ma), pm(*mb), times(ma[0] / mb[0]), pm(*paper.TRAJ_MSE["mlp"][0]),
-                    pm(*paper.TRAJ_MSE["hnn"][0]), times(paper.TRAJ_MSE["ratio"][0])),),
+                  ((f"{hs[i2]:g}", pm(*ma), pm(*mb), times(ma[0] / mb[0]), reported(*paper.TRAJ_MSE["mlp"][0]),
+                    reported(*paper.TRAJ_MSE["hnn"][0]), times(paper.TRAJ_MSE["ratio"][0])),),
                   "Short-horizon trajectory MSE")
     steps, err = cd["steps"], cd["mse"]
     order = float(np.polyfit(np.log(steps), np.log(err), 1)[0])
@@ -72,5 +72,9 @@ def report(res, cd) -> Report:
         Sanity("(ours) the central-difference targets are second order in Δt", "observed order in Δt within 0.1 of 2",
                f"{order / 2:.2f}", bool(abs(order / 2 - 2) < 0.1)),
     ))
-    values = {"test_ratio": test_a / test_b, "cd_floor": floor, "floor_share_hnn": 100 * floor / test_b}
+    values = {"test_ratio": test_a / test_b, "cd_floor": floor, "floor_share_hnn": 100 * floor / test_b,
+              "mlp_test": test_a, "hnn_test": test_b, "mlp_test_factor": test_a / pa[0], "hnn_test_factor": test_b / pb[0],
+              "mlp_val_factor": float(res["val_mse"][ia].mean()) / va[0],
+              "hnn_val_factor": float(res["val_mse"][ib].mean()) / vb[0],
+              "short_ratio": float(mse_a.mean() / mse_b.mean())}
     return Report(SLUG, tables={"fit": fit_table, "short": short, "cd": cd_table}, claims=claims, values=values)

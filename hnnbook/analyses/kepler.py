@@ -11,7 +11,7 @@ import numpy as np
 
 from hnnbook import names, paper
 from hnnbook.analyses.tables import boot, divergence_table, mean_est
-from hnnbook.book import Claim, Claims, Estimate, Report, Sanity, Table, pm, sci, times
+from hnnbook.book import Claim, Claims, Estimate, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std, nanmean
 
 SLUG = "kepler"
@@ -39,7 +39,7 @@ def report(res, proto=None) -> Report:
             pa = paper.KEPLER[m][j] if j is not None else None
             rows.append((f"{h:g}", label, pm(*mean_std(a[ok])), pm(*mean_std(b[ok])),
                          f"{r.mean():.2f} ± {r.std(ddof=1) if len(r) > 1 else 0:.2f}", times(a[ok].mean() / b[ok].mean()),
-                         *((pm(*pa[0]), pm(*pa[1]), f"{pa[2][0]:.1f} ± {pa[2][1]:.1f}") if pa else ("—",) * 3)))
+                         *((reported(*pa[0]), reported(*pa[1]), f"{pa[2][0]:.1f} ± {pa[2][1]:.1f}") if pa else ("—",) * 3)))
     table = Table(("T", "metric", "A (ours)", "B (ours)", "A/B per seed (ours)", "A/B of means (ours)",
                    "A (paper)", "B (paper)", "A/B (paper)"), tuple(rows),
                   "3D Kepler matched-integrator comparison, mean ± std over seeds")
@@ -78,4 +78,8 @@ def report(res, proto=None) -> Report:
     ))
     values = {"drift_ratio": float(ratio["drift"].mean()), "dL_ratio": float(ratio["dL"].mean()),
               "mse_ratio": float(ratio["mse"].mean())}
+    # ours over the paper's, per metric: the ratio A/B, the MLP's value and the HNN's (the claims' order)
+    for k, m in enumerate(("drift", "dL", "mse")):  # the order of the claims' loop above
+        for j, who in enumerate(("ratio", "mlp", "hnn")):
+            values[f"{m}_{who}_factor"] = items[3 * k + j].factor
     return Report(SLUG, tables={"main": table, "diverged": div, "reference": ref}, claims=claims, values=values)

@@ -37,5 +37,6 @@ def report(res) -> Report:
               "L∞ error of Ĥ over the HNN's mean drift at the last horizon", p["linf"][0] / p_drift,
               boot(lambda a, b: a.mean() / b.mean(), res["h_linf"], drift_s), kind="ratio"),
     ))
-    values = {"rmse": rm[0], "linf": li[0], "grad_err": ge[0], "drift": drift_b}
+    values = {"rmse": rm[0], "linf": li[0], "grad_err": ge[0], "drift": drift_b, "linf_factor": li[0] / p["linf"][0],
+              "grad_err_factor": ge[0] / p["grad_err"][0], "linf_over_drift": li[0] / drift_b}
     return Report(SLUG, tables={"grid": table}, claims=claims, values=values)

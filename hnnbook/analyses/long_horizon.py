@@ -36,7 +36,7 @@ def report(res, proto=None) -> Report:
                      times(da[0] / db[0]), paper_at(paper_ratio, "ratio", ph, h, times)))
     drift_table = Table(("T", "RK4 truth (ours)", "RK4 truth (paper)", "A (ours)", "A (paper)", "B (ours)",
                          "B (paper)", "A/B (ours)", "A/B (paper)"), tuple(rows),
-                        "Maximum energy drift max_{t≤T} |H(t) − H(0)| under the true H, mean ± std over seeds")
+                        "Maximum energy drift (the largest |H(t) − H(0)| over t ≤ T) under the true H, mean ± std over seeds")
     rows = [(f"{h:g}", sci(drift["hnn_verlet"][0, i]), paper_at(paper.DRIFT, "hnn_verlet_seed42", ph, h, sci),
              pm(*mean_std(drift["hnn_verlet"][:, i]))) for i, h in enumerate(hs)]
     verlet_table = Table(("T", "B + Verlet, seed 42 (ours)", "B + Verlet, seed 42 (paper)", "B + Verlet, all seeds (ours)"),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hnnbook import paper
 from hnnbook.analyses.tables import kind_index, ratio_est
-from hnnbook.book import Claim, Claims, Report, Table, pm, times
+from hnnbook.book import Claim, Claims, Report, Table, pm, reported, times
 from hnnbook.metrics import mean_std
 
 SLUG = "sample_efficiency"
@@ -20,7 +20,7 @@ def report(res) -> Report:
         ratios.append(a[0] / b[0])
         pp = paper.SAMPLE_EFFICIENCY.get(int(n))
         rows.append((str(n), pm(*a), pm(*b), times(a[0] / b[0]),
-                     *((pm(*pp[0]), pm(*pp[1]), times(pp[2])) if pp else ("—",) * 3)))
+                     *((reported(*pp[0]), reported(*pp[1]), times(pp[2])) if pp else ("—",) * 3)))
     table = Table(("N_traj", "A (ours)", "B (ours)", "A/B (ours)", "A (paper)", "B (paper)", "A/B (paper)"),
                   tuple(rows), "Test derivative MSE by training budget, mean ± std over seeds")
     budgets = list(map(int, res["budgets"]))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hnnbook.book import Estimate, Table, pm
+from hnnbook.book import Estimate, Table, reported
 from hnnbook.metrics import nanmean
 
 
@@ -37,7 +37,7 @@ def divergence_table(res, labels: dict[str, str], criterion: str) -> Table:
                  f"Diverged rollouts ({criterion}), excluded from the means from that time on")
 
 
-def paper_at(table: dict, key: str, horizons, h: float, fmt=lambda v: pm(*v)) -> str:
+def paper_at(table: dict, key: str, horizons, h: float, fmt=lambda v: reported(*v)) -> str:
     """The paper's value of ``table[key]`` at horizon ``h`` (``—`` where the paper has none)."""
     hs = [float(x) for x in horizons]
     return fmt(table[key][hs.index(float(h))]) if float(h) in hs else "—"

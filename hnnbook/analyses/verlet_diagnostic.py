@@ -52,5 +52,7 @@ def report(res) -> Report:
                "mean |∂²Ĥ/∂q∂p| > 1e-6 (exactly 0 only for H = T(p) + V(q); a trained network is never exactly "
                "separable, so this cannot fail)", sci(mixed[0]), bool(mixed[0] > 1e-6)),
     ))
-    values = {"ratio_s42": r42, "mixed_mean": mixed[0], "mixed_share": mixed[0] / hpp[0] * 100}
+    values = {"ratio_s42": r42, "mixed_mean": mixed[0], "mixed_share": mixed[0] / hpp[0] * 100,
+              "vv_s42": float(np.nanmean(vv_o)), "rk_s42": float(np.nanmean(rk_o)),
+              "ratio_all": float(vv[:, i].mean() / rk[:, i].mean())}
     return Report(SLUG, tables={"drift": drift, "separability": sep}, claims=claims, values=values)

@@ -136,8 +136,25 @@ def check_result(path: Path, meta: dict) -> dict:
 
 
 def train_all(jobs: list[Job], root: Path | None, progress) -> dict[Job, TrainedModel]:
-    """Every job's trained model through the store, by job (never by position)."""
-    return {j: j.run(root, progress) for j in jobs}
+    """Every job's trained model through the store, by job (never by position).
+
+    Where the store lacks some (a changed setting), a ``tqdm.auto`` bar counts them (a widget in
+    a notebook, text on a terminal) above each training's own epoch bar; ``progress=False`` draws
+    nothing, and a store that holds them all draws nothing either.
+    """
+    missing = [] if progress is False else [j for j in jobs if not j.done(root)]
+    if not missing:
+        return {j: j.run(root, progress) for j in jobs}
+    from tqdm.auto import tqdm
+
+    out = {}
+    with tqdm(total=len(missing), desc=f"training {len(missing)} of {len(jobs)} models (not in the store)",
+              unit="model") as bar:
+        for j in jobs:
+            out[j] = j.run(root, progress)
+            if j in missing:
+                bar.update()
+    return out
 
 
 def by_kind_seed(trained: dict[Job, TrainedModel]) -> dict[tuple[str, int], TrainedModel]:
@@ -156,7 +173,7 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
     model_keys = [t.meta["key"] for t in trained.values()]
     path, key = result_location(what, cfg_json, model_keys, root)
 
-    def make() -> dict:
+    def make(path: Path) -> dict:
         with torch_threads(1), threadpool_limits(1, user_api="blas"):
             arrays = compute()
         store.write_arrays(path, arrays)
@@ -165,7 +182,7 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
                                                     "platform": host.describe()})
         return arrays
 
-    arrays = store.fetch(path, key, lambda: check_result(path, store.read_json(store.sidecar_path(path))), make,
+    arrays = store.fetch(path, key, lambda p: check_result(p, store.read_json(store.sidecar_path(p))), make,
                          again="evaluating it again", stacklevel=3)
     return Result(config=cfg, arrays=arrays, layout=layout or {})
 

@@ -138,7 +138,7 @@ def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.
     key = model_key(data_cfg, model_cfg, train_cfg)
     path = model_path(data_cfg, model_cfg, train_cfg, key, root)
 
-    def make() -> TrainedModel:
+    def make(path: Path) -> TrainedModel:
         label = f"{data_cfg.system}/{model_cfg.kind}/seed{train_cfg.seed}"
         bar = epoch_bar(label, train_cfg.epochs) if progress is None else None
         callback = bar if bar is not None else (progress or None)  # False: no callback at all
@@ -154,7 +154,7 @@ def train_cached(data_cfg: C.DataConfig, model_cfg: C.ModelConfig, train_cfg: C.
         store.write_json(store.sidecar_path(path), meta)
         return TrainedModel(model=result.model, history=result.history, best_epoch=result.best_epoch, meta=meta)
 
-    return store.fetch(path, key, lambda: load(path), make, again="retraining it")
+    return store.fetch(path, key, load, make, again="retraining it")
 
 
 @dataclass(frozen=True)
@@ -179,7 +179,9 @@ class Job:
         return model_path(self.data, self.model, self.train, key, root), key
 
     def done(self, root: Path | None = None) -> bool:
-        return store.problem(*self.location(root)) is None
+        """Stored, at its path or at its write target (:func:`hnnbook.store.write_target`)."""
+        path, key = self.location(root)
+        return store.problem(path, key) is None or store.problem(store.write_target(path), key) is None
 
 
 def experiment_jobs(cfg: C.ExperimentConfig, n_train: int | None = None) -> list[Job]:
