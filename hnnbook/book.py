@@ -45,8 +45,9 @@ _NUMBER_CELL = 40
 def _cell_html(text: str) -> str:
     """One cell: escaped; a verdict as its badge; a number kept on one line."""
     tier = next((t for t in TIERS if text.startswith(t)), None)
-    if tier is not None:
-        return badge(tier, text)
+    if tier is not None:  # the verdict as its badge; what follows it ("(4.35× the paper's)") beneath
+        rest = text[len(tier):].strip().strip("()")
+        return badge(tier) + (f"<br><small>{nowrap(rest)}</small>" if rest else "")
     body = html.escape(text)
     if len(text) <= _NUMBER_CELL and any(ch.isdigit() for ch in text):
         return f'<span style="white-space:nowrap">{body}</span>'

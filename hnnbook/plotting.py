@@ -375,9 +375,9 @@ def hh_drift(res):
     labels = [k for k in _HH_RUNS if k in res.runs]
     t = res["t_fig"]
     fig, ax = plt.subplots(figsize=(WIDTH, 3.4))
-    for k in labels:
+    for j, k in enumerate(labels):  # markers, staggered, so curves that coincide stay distinguishable
         ax.plot(t[1:], nanmean(res.rollout(k).running_drift, 1)[1:], color=COLORS[k], ls=LINESTYLE[k],
-                label=run_with_method(k))
+                marker=MARKER[k], ms=4, markevery=(0.025 * j, 0.1), label=run_with_method(k))
     ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
            title=f"Hénon-Heiles: energy drift vs time (seed {_seed(res)})")
     ax.legend(fontsize=8)

@@ -32,7 +32,7 @@ def badge(tier: str, text: str | None = None) -> str:
     same in the book and in Jupyter)."""
     bg, fg = _BADGE[tier]
     return (f'<span class="hnn-badge" style="background:{bg};color:{fg};border-radius:0.3em;padding:0.05em 0.45em;'
-            f'white-space:nowrap;font-weight:600">{MARK[tier]} {html.escape(text or tier)}</span>')
+            f'display:inline-block;font-weight:600">{MARK[tier]} {html.escape(text or tier)}</span>')
 
 
 @dataclass(frozen=True)

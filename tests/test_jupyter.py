@@ -53,7 +53,7 @@ def _free_port() -> int:
 def test_a_double_click_opens_a_chapter_as_a_notebook_in_jupyterlab(tmp_path):
     """JupyterLab, started on a copy of the chapters, opens ``01_method.md`` with its default viewer
     as a notebook (cells, a kernel), not in the text editor."""
-    from playwright.sync_api import sync_playwright
+    from playwright.sync_api import expect, sync_playwright
 
     work = tmp_path / "book"
     shutil.copytree(ROOT / "chapters", work / "chapters")
@@ -77,12 +77,37 @@ def test_a_double_click_opens_a_chapter_as_a_notebook_in_jupyterlab(tmp_path):
                                          headless=True)
             page = browser.new_page(viewport={"width": 1280, "height": 900})
             page.goto(f"{base}/lab/tree/chapters/01_method.md?token={token}")
-            page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=60_000)
-            assert page.locator(".jp-NotebookPanel .jp-CodeCell").count() >= 3
-            assert page.locator(".jp-FileEditor").count() == 0
+            panel = page.locator(".jp-NotebookPanel:not(.lm-mod-hidden)")
+            panel.locator(".jp-CodeCell").first.wait_for(timeout=90_000)  # cells render as they scroll in
+            assert panel.count() == 1 and panel.locator(".jp-Notebook").count() == 1
+            assert page.locator(".jp-FileEditor").count() == 0  # not the text editor
+            expect(panel.locator(".jp-CodeCell").first).to_contain_text("hb.book.banner(cfg)", timeout=60_000)
             (ROOT / "_build" / "screenshots").mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(ROOT / "_build" / "screenshots" / "jupyterlab-01_method.png"))
             browser.close()
     finally:
         server.terminate()
-        server.wait(timeout=30)
+        try:
+            server.wait(timeout=30)
+        except subprocess.TimeoutExpired:  # a server still shutting down its kernel
+            server.kill()
+            server.wait(timeout=30)
+
+
+def test_a_chapter_that_must_train_shows_progress_bars_in_the_notebook(tmp_path):
+    """A changed setting in a notebook trains with tqdm.auto widgets (the models to train, then each
+    model's epochs), not silently; the store is a scratch folder here."""
+    import nbclient
+    import nbformat
+
+    code = ("import dataclasses\nimport hnnbook as hb\nbase = hb.config.pendulum()\n"
+            "cfg = dataclasses.replace(base, seeds=(47,), horizons=(2.0,), "
+            "train=dataclasses.replace(base.train, epochs=2))\nres = hb.experiments.pendulum.run(cfg)")
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(code)])
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3").execute(
+        env=dict(os.environ, HNNBOOK_STORE=str(tmp_path), HNNBOOK_PROFILE="full"))
+    widgets = [o for o in nb.cells[0].outputs if "application/vnd.jupyter.widget-view+json" in o.get("data", {})]
+    texts = [o["data"]["text/plain"] for o in widgets]
+    assert len(widgets) == 3, texts  # the models to train, and one epoch bar per model
+    assert any("training 2 of 2 models (not in the store)" in t for t in texts), texts
+    assert len(list((tmp_path / "models" / "pendulum").glob("*.pt"))) == 2

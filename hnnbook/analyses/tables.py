@@ -54,16 +54,26 @@ BOOT_N, BOOT_SEED = 10_000, 0
 
 def boot(stat, *arrays, n: int = BOOT_N, seed: int = BOOT_SEED, level: float = 0.95) -> Estimate:
     """``stat(*arrays)`` with a percentile bootstrap interval, resampling the first axis (the
-    seeds, or the orbits of one seed) of every array together, with replacement."""
+    seeds, or the orbits of one seed) of every array together, with replacement.
+
+    The resampling is ``scipy.stats.bootstrap`` (``paired=True``, ``method="percentile"``, a
+    generator seeded by ``seed``); the interval's ends are quantiles of its bootstrap distribution
+    that skip a resample whose statistic is undefined (NaN), as a seed whose every orbit diverged
+    makes it.
+    """
+    import warnings
+
+    from scipy import stats
+
     arrays = [np.asarray(a, dtype=float) for a in arrays]
     value = float(stat(*arrays))
-    k = len(arrays[0])
-    if k < 2:
+    if len(arrays[0]) < 2:
         return Estimate.exact(value)
-    idx = np.random.default_rng(seed).integers(0, k, size=(n, k))
-    with np.errstate(all="ignore"):
-        boots = np.array([stat(*(a[i] for a in arrays)) for i in idx], dtype=float)
-    lo, hi = np.nanquantile(boots, [(1 - level) / 2, (1 + level) / 2])
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # every resample alike (an exact quantity) is an interval of width 0
+        res = stats.bootstrap(arrays, stat, paired=True, vectorized=False, n_resamples=n, confidence_level=level,
+                              method="percentile", rng=np.random.default_rng(seed))
+    lo, hi = np.nanquantile(res.bootstrap_distribution, [(1 - level) / 2, (1 + level) / 2])
     return Estimate(value, float(lo), float(hi))
 
 
