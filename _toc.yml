@@ -20,6 +20,7 @@ parts:
       - file: chapters/11_exact_references
       - file: chapters/12_henon_heiles
       - file: chapters/13_statistics
+      - file: chapters/14_double_pendulum
   - caption: Apparatus
     chapters:
       - file: chapters/references

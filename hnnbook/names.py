@@ -45,3 +45,20 @@ def run_with_method(run: str) -> str:
         kind = run[: -len("_verlet")]
         return f"{MODEL[kind]} + Verlet" + (" ✓" if kind == "separable_hnn" else " (diagnostic)")
     return f"{MODEL[run]} + RK4"
+
+
+#: Integrators as a run label's suffix names them (``hnn_implicit_midpoint``).
+_SUFFIX = {"rk4": "RK4", "implicit_midpoint": "implicit midpoint", "tao": "Tao", "verlet": "Verlet"}
+
+#: The energy bands whose test orbits' chaos the book measures (chapter 14).
+BAND = {"double_pendulum_regular": "double pendulum, regular band",
+        "double_pendulum_chaotic": "double pendulum, chaotic band",
+        "henon_heiles": "Hénon-Heiles (chapter 12's band)",
+        "henon_heiles_near_escape": "Hénon-Heiles near the escape energy"}
+
+
+def model_with_method(run: str) -> str:
+    """A run labelled ``<model kind>_<integrator>``: ``"separable_hnn_implicit_midpoint"`` ->
+    ``"separable HNN + implicit midpoint"``."""
+    method = next(m for m in _SUFFIX if run.endswith("_" + m))
+    return f"{MODEL[run[: -len(method) - 1]]} + {_SUFFIX[method]}"

@@ -30,6 +30,8 @@ CHAPTERS = (
     ("Remedies (beyond)", A.remedies, lambda: (E.integrator_grid.run(C.integrator_grid()),)),
     ("Exact references (beyond)", A.exact_references, lambda: (E.exact_reference.run(C.pendulum(), C.kepler()),)),
     ("Hénon-Heiles (beyond)", A.henon_heiles, lambda: (E.henon_heiles.run(C.henon_heiles()),)),
+    ("Double pendulum (beyond)", A.double_pendulum, lambda: (E.double_pendulum.run(C.double_pendulum_bands()),
+                                                              E.chaos.run(C.chaos()))),
     ("Statistics (beyond)", A.statistics, lambda: (_pendulum(), E.kepler.run(C.kepler()),
                                                    E.data_draws.run(C.data_draws()), E.roundoff.run(C.roundoff()))),
 )

@@ -12,7 +12,7 @@ from hnnbook import config as C
 
 BAD = [
     # (config class, field, bad value, text the message must contain)
-    (C.DataConfig, "system", "double_pendulum", "DataConfig.system"),
+    (C.DataConfig, "system", "triple_pendulum", "DataConfig.system"),
     (C.DataConfig, "n_trajectories", 2, "DataConfig.n_trajectories"),
     (C.DataConfig, "n_trajectories", 10.5, "DataConfig.n_trajectories"),
     (C.DataConfig, "t_end", 0.0, "DataConfig.t_end"),
@@ -153,3 +153,27 @@ def test_quick_profile_shrinks_the_ensembles(monkeypatch):
     d, r = C.data_draws(), C.roundoff()
     assert d.data_seeds == (0, 1) and d.fresh == C.QUICK["fresh"] and d.experiment == C.pendulum()
     assert r.engines == ("numpy", "torch") and r.experiment == C.pendulum()
+
+
+_BAND = C.ExperimentConfig(name="b")
+
+
+@pytest.mark.parametrize("cls, kw, text", [
+    (C.BandsConfig, dict(bands=(_BAND,), labels=("a", "b")), "BandsConfig.labels"),
+    (C.BandsConfig, dict(bands=[_BAND], labels=("a",)), "BandsConfig.bands"),
+    (C.BandsConfig, dict(bands=(_BAND, _BAND), labels=("a", "a")), "BandsConfig.labels"),
+    (C.ChaosConfig, dict(bands=(C.DataConfig(),), labels=("a",), t_max=0.0), "ChaosConfig.t_max"),
+    (C.ChaosConfig, dict(bands=(C.DataConfig(),), labels=("a",), t_max=1.0, renorm=1.0), "ChaosConfig.t_max"),
+    (C.ChaosConfig, dict(bands=(), labels=()), "ChaosConfig.bands"),
+])
+def test_band_configs_refuse_bad_input_by_field(cls, kw, text):
+    with pytest.raises(ValueError, match=text):
+        cls(**kw)
+
+
+def test_the_double_pendulum_bands_are_the_measured_ones_and_unknown_bands_are_refused():
+    bands = C.double_pendulum_bands()
+    assert bands.labels == ("regular", "chaotic")
+    assert [(b.data.dp_e_min, b.data.dp_e_max) for b in bands.bands] == [(-2.5, -2.0), (-1.0, -0.5)]
+    with pytest.raises(ValueError, match="band='wild'"):
+        C.double_pendulum("wild")

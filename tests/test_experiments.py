@@ -32,9 +32,9 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
     from hnnbook import experiments
 
     assert list(registry.EXPERIMENTS) == ["pendulum", "sample_efficiency", "kepler", "separable", "henon_heiles",
-                                          "integrator_grid", "data_draws", "roundoff"]
+                                          "integrator_grid", "data_draws", "roundoff", "double_pendulum", "chaos"]
     for name, exp in registry.EXPERIMENTS.items():
-        assert exp.WHAT == name and callable(exp.run) and exp.jobs(exp.preset())
+        assert exp.WHAT == name and callable(exp.run) and (exp.jobs(exp.preset()) or name == "chaos")
     with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed pendulum, "):
         registry.get("nope")
     # every stored model and result is expected once: (models of all experiments, deduplicated) + one per result
@@ -76,3 +76,30 @@ def test_fresh_initial_conditions_lie_in_the_training_range_or_are_refused():
     with pytest.raises(ValueError, match="DrawsConfig.fresh=200 is invalid here"):
         ensemble.fresh_set(cfg, C.DataConfig(), (0.1, 0.1001))
     assert [d.data.seed for d in map(lambda s: data_draws.draw(cfg, s), cfg.data_seeds)] == [0, 1, 2, 3, 4]
+
+
+def test_the_double_pendulum_experiment_rolls_every_model_out_by_every_method_in_each_band(tmp_path):
+    """A tiny run (2 epochs, 1 seed, T = 1): per band and run the arrays the chapter reads, Verlet only
+    for the separable HNN, and each method's own count of field evaluations per step."""
+    import dataclasses
+
+    from hnnbook import config as C
+    from hnnbook.experiments import double_pendulum
+
+    def tiny(band):
+        cfg = C.double_pendulum(band)
+        return dataclasses.replace(cfg, data=dataclasses.replace(cfg.data, n_trajectories=20, t_end=1.0),
+                                   train=dataclasses.replace(cfg.train, epochs=2), seeds=(42,), horizons=(0.5, 1.0))
+
+    cfg = C.BandsConfig(bands=(tiny("regular"), tiny("chaotic")), labels=("regular", "chaotic"))
+    res = double_pendulum.run(cfg, root=tmp_path, progress=False)
+    runs = [str(r) for r in res["runs"]]
+    assert runs.count("separable_hnn_verlet") == 1 and not any(r.endswith("_verlet") and "separable" not in r
+                                                                  for r in runs)
+    assert len(runs) == 3 * 3 + 1
+    for band, (lo, hi) in (("regular", (-2.5, -2.0)), ("chaotic", (-1.0, -0.5))):
+        h0 = res[f"{band}__h0"]
+        assert lo - 1e-9 <= h0.min() and h0.max() <= hi + 1e-9
+        assert res[f"{band}__drift_hnn_rk4"].shape == (1, len(h0), 2)
+        assert float(res[f"{band}__evals_hnn_rk4"]) == 4 and float(res[f"{band}__evals_separable_hnn_verlet"]) < 4
+        assert (res[f"{band}__valid_mlp_rk4"] <= 1.0 + 1e-9).all()

@@ -31,7 +31,7 @@ def test_no_module_is_over_400_lines(path):
 
 @pytest.mark.parametrize("module, banned", [
     ("training.py", ("hnnbook.store", "hnnbook.experiments")),          # the store wraps training from outside
-    ("plotting.py", ("hnnbook.analyses", "hnnbook.experiments")),       # figures draw results, not analyses
+    ("plotting", ("hnnbook.analyses", "hnnbook.experiments")),          # figures draw results, not analyses
     ("integrators", ("hnnbook.models", "hnnbook.systems", "hnnbook.experiments")),
     ("metrics.py", ("hnnbook",)),
     ("experiments/skeleton.py", ("hnnbook.experiments.registry",)),     # the registry stands above the skeleton

@@ -40,7 +40,7 @@ def test_registry_rejects_unknown_system():
     """An unknown system name raises a ValueError that lists the allowed ones."""
     import pytest
     with pytest.raises(ValueError, match="pendulum"):
-        systems.get("double_pendulum")
+        systems.get("triple_pendulum")
 
 
 K = systems.Kepler()
@@ -104,3 +104,40 @@ def test_henon_heiles_field_and_bound_initial_conditions():
     assert np.all(np.linalg.norm(x.detach().numpy()[:, :2], axis=1) < 1)
     with pytest.raises(ValueError, match="1/6"):
         C.HenonHeilesIC(e_max=0.2)
+
+
+DP = systems.DoublePendulum()
+
+
+def test_double_pendulum_field_is_j_grad_h_and_h_is_not_separable():
+    """The closed-form field equals J∇H by autograd; ∂²H/∂q∂p is not zero (the kinetic term
+    depends on q1 − q2), so no T(p) + V(q) split exists."""
+    x = torch.from_numpy(np.random.default_rng(3).normal(size=(64, 4))).requires_grad_(True)
+    (g,) = torch.autograd.grad(DP.hamiltonian(x).sum(), x, create_graph=True)
+    expected = torch.cat([g[:, 2:], -g[:, :2]], dim=1)
+    assert torch.allclose(DP.vector_field(x.detach()), expected.detach(), atol=1e-13)
+    (mixed,) = torch.autograd.grad(g[:, 2].sum(), x)  # ∂/∂x of ∂H/∂p1
+    assert mixed[:, :2].abs().max() > 0.1 and not DP.separable
+    rest = torch.zeros(1, 4, dtype=torch.float64)
+    assert DP.hamiltonian(rest).item() == -3.0 and DP.vector_field(rest).abs().max() == 0
+
+
+def test_double_pendulum_initial_conditions_have_their_band_energy_and_rk4_conserves_it():
+    from hnnbook.integrators import RK4_METHOD, integrate
+
+    ic = C.DoublePendulumIC(e_min=-1.0, e_max=-0.5)
+    x0 = DP.sample_initial_conditions(40, np.random.default_rng(0), ic)
+    h0 = DP.hamiltonian(torch.from_numpy(x0)).numpy()
+    assert h0.min() >= -1.0 - 1e-12 and h0.max() <= -0.5 + 1e-12 and np.abs(x0[:, :2]).max() <= np.pi
+    traj = integrate(DP, torch.from_numpy(x0[:8]), dt=1e-2, n_steps=1000, method=RK4_METHOD).states
+    drift = (DP.hamiltonian(traj) - DP.hamiltonian(traj[:1])).abs().max().item()
+    assert drift < 1e-6  # RK4 at dt = 0.01 over T = 10 on the true field
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"dp_e_min": -3.0}, "dp_e_min"), ({"dp_e_max": float("inf")}, "dp_e_max"),
+    ({"dp_e_min": -1.0, "dp_e_max": -2.0}, "dp_e_max"),
+])
+def test_double_pendulum_settings_refuse_bad_values(kw, match):
+    with pytest.raises(ValueError, match=match):
+        C.DataConfig(system="double_pendulum", **kw)

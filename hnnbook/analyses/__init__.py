@@ -13,6 +13,7 @@ trajectories; ratios are ratios of means, as in the paper.
 
 from hnnbook.analyses import (
                               compute_cost,
+                              double_pendulum,
                               energy_stratified,
                               exact_references,
                               fit_quality,
@@ -28,6 +29,6 @@ from hnnbook.analyses import (
                               verlet_diagnostic,
 )
 
-__all__ = ["compute_cost", "energy_stratified", "exact_references", "fit_quality", "henon_heiles", "kepler",
+__all__ = ["compute_cost", "double_pendulum", "energy_stratified", "exact_references", "fit_quality", "henon_heiles", "kepler",
            "learned_hamiltonian", "long_horizon", "method", "remedies", "sample_efficiency", "statistics", "tables",
            "verlet_diagnostic"]

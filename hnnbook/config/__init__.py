@@ -14,12 +14,16 @@ Modules: :mod:`~hnnbook.config.data` (the data and each system's initial conditi
 Paper: §3 (data, models, training protocol, seeds), §4.3 (horizons).
 """
 
-from hnnbook.config.data import IC, SYSTEMS, DataConfig, HenonHeilesIC, KeplerIC, PendulumIC
+from hnnbook.config.data import IC, SYSTEMS, DataConfig, DoublePendulumIC, HenonHeilesIC, KeplerIC, PendulumIC
 from hnnbook.config.presets import (
+    DOUBLE_PENDULUM_BANDS,
     PROFILES,
     QUICK,
     apply_profile,
+    chaos,
     data_draws,
+    double_pendulum,
+    double_pendulum_bands,
     henon_heiles,
     integrator_grid,
     kepler,
@@ -35,6 +39,8 @@ from hnnbook.config.protocol import (
     ENGINES,
     MODEL_KINDS,
     SEPARABLE,
+    BandsConfig,
+    ChaosConfig,
     DrawsConfig,
     ExperimentConfig,
     GridConfig,
@@ -46,7 +52,7 @@ from hnnbook.config.protocol import (
 from hnnbook.config.serial import from_dict, to_dict, to_json
 from hnnbook.config.validate import SEED_LIMIT
 
-__all__ = ["ACTIVATIONS", "DEVICES", "ENGINES", "IC", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
-           "SYSTEMS", "DataConfig", "DrawsConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
-           "PendulumIC", "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "from_dict", "henon_heiles", "integrator_grid",
+__all__ = ["BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "IC", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
+           "SYSTEMS", "DataConfig", "DoublePendulumIC", "DrawsConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
+           "PendulumIC", "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "double_pendulum", "DOUBLE_PENDULUM_BANDS", "from_dict", "henon_heiles", "integrator_grid",
            "kepler", "pendulum", "profile", "roundoff", "sample_efficiency", "separable", "to_dict", "to_json"]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from hnnbook.config import validate as v
 
-SYSTEMS = ("pendulum", "kepler", "henon_heiles")
+SYSTEMS = ("pendulum", "kepler", "henon_heiles", "double_pendulum")
 #: Errors name the field of DataConfig that holds the setting.
 _OWNER = "DataConfig"
 
@@ -74,10 +74,27 @@ class HenonHeilesIC:
             v.fail(_OWNER, "e_max", self.e_max, f"an energy >= e_min={self.e_min}")
 
 
+@dataclass(frozen=True, kw_only=True)
+class DoublePendulumIC:
+    """Energies from U[e_min, e_max] above the ground energy −3 (both arms hanging down)."""
+
+    e_min: float = -2.5
+    e_max: float = -2.0
+
+    def __post_init__(self):
+        for name in ("e_min", "e_max"):
+            e = getattr(self, name)
+            if not (v.finite(e) and e > -3):
+                v.fail(_OWNER, f"dp_{name}", e, "a finite energy > -3 (the double pendulum's ground energy)")
+        if self.e_max < self.e_min:
+            v.fail(_OWNER, "dp_e_max", self.e_max, f"an energy >= dp_e_min={self.e_min}")
+
+
 #: Each system's initial-condition settings: the class, and the DataConfig field of each setting.
 IC = {"pendulum": (PendulumIC, {"box": "ic_box", "max_energy": "max_energy"}),
       "kepler": (KeplerIC, {"r_min": "r_min", "r_max": "r_max", "speed_perturbation": "speed_perturbation"}),
-      "henon_heiles": (HenonHeilesIC, {"e_min": "e_min", "e_max": "e_max"})}
+      "henon_heiles": (HenonHeilesIC, {"e_min": "e_min", "e_max": "e_max"}),
+      "double_pendulum": (DoublePendulumIC, {"e_min": "dp_e_min", "e_max": "dp_e_max"})}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -94,6 +111,8 @@ class DataConfig:
         r_min, r_max: Kepler: initial radii are drawn from U[r_min, r_max].
         speed_perturbation: Kepler: initial speed is the circular speed times 1 ± this.
         e_min, e_max: Hénon-Heiles: initial energies are drawn from U[e_min, e_max] (< 1/6).
+        dp_e_min, dp_e_max: double pendulum: initial energies are drawn from U[dp_e_min, dp_e_max]
+            (> −3, the ground energy).
         split: train / validation / test fractions, applied by trajectory.
         seed: data seed, fixed and independent of the training seeds.
     """
@@ -111,6 +130,8 @@ class DataConfig:
     speed_perturbation: float = 0.25
     e_min: float = 0.05
     e_max: float = 0.16
+    dp_e_min: float = -2.5
+    dp_e_max: float = -2.0
 
     def __post_init__(self):
         c = "DataConfig"

@@ -13,6 +13,8 @@ import os
 from hnnbook.config.data import DataConfig
 from hnnbook.config.protocol import (
     SEPARABLE,
+    BandsConfig,
+    ChaosConfig,
     DrawsConfig,
     ExperimentConfig,
     GridConfig,
@@ -116,3 +118,40 @@ def data_draws() -> DrawsConfig:
 def roundoff() -> RoundoffConfig:
     """The main pendulum experiment trained by the NumPy engine (the book's) and the torch engine."""
     return apply_profile(RoundoffConfig())
+
+
+#: The double pendulum's two energy bands, chosen by measurement (chapter 14 shows it): below
+#: about −2 every orbit we sampled is regular, between −1 and −0.5 nearly every one is chaotic
+#: (and the lower arm cannot turn over below −1, the energy of the lower arm upright).
+DOUBLE_PENDULUM_BANDS = {"regular": (-2.5, -2.0), "chaotic": (-1.0, -0.5)}
+
+
+def double_pendulum(band: str) -> ExperimentConfig:
+    """The pendulum protocol on the double pendulum in one energy band (future work (c)-(d)): MLP
+    4→64³→4 (8,900 parameters), HNN 4→64³→1 (8,705), separable HNN 2 x (2→45³→1) (8,642), 5 seeds."""
+    if band not in DOUBLE_PENDULUM_BANDS:
+        raise ValueError(f"band={band!r} is invalid: allowed one of {tuple(DOUBLE_PENDULUM_BANDS)}")
+    e_min, e_max = DOUBLE_PENDULUM_BANDS[band]
+    return apply_profile(ExperimentConfig(
+        name=f"double_pendulum_{band}", data=DataConfig(system="double_pendulum", dp_e_min=e_min, dp_e_max=e_max),
+        models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
+
+
+def double_pendulum_bands() -> BandsConfig:
+    """The double pendulum in both bands of :data:`DOUBLE_PENDULUM_BANDS` (chapter 14)."""
+    return BandsConfig(bands=tuple(double_pendulum(b) for b in DOUBLE_PENDULUM_BANDS),
+                       labels=tuple(DOUBLE_PENDULUM_BANDS))
+
+
+#: A Hénon-Heiles band where most orbits are chaotic: up to just below the escape energy 1/6.
+HENON_HEILES_CHAOTIC = (0.15, 0.1666)
+
+
+def chaos() -> ChaosConfig:
+    """Lyapunov exponents of the test orbits of both double-pendulum bands, the Hénon-Heiles band of
+    chapter 12 and a Hénon-Heiles band near the escape energy (quick profile: T = 20)."""
+    hh = henon_heiles().data
+    bands = (*(c.data for c in double_pendulum_bands().bands), hh,
+             dataclasses.replace(hh, e_min=HENON_HEILES_CHAOTIC[0], e_max=HENON_HEILES_CHAOTIC[1]))
+    labels = ("double_pendulum_regular", "double_pendulum_chaotic", "henon_heiles", "henon_heiles_near_escape")
+    return ChaosConfig(bands=bands, labels=labels, t_max=500.0 if profile() == "full" else 20.0)

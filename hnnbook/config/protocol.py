@@ -242,3 +242,62 @@ class RoundoffConfig:
         if not self.engines or len(set(self.engines)) != len(self.engines) or any(e not in ENGINES for e in self.engines):
             v.fail(c, "engines", self.engines, f"distinct names from {ENGINES}")
         v.fresh_set(c, self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BandsConfig:
+    """One system's experiment in several energy bands, each under the same protocol (the double
+    pendulum's regular and chaotic bands).
+
+    Attributes:
+        bands: one experiment per band.
+        labels: the bands' names, in the same order (``"regular"``, ``"chaotic"``).
+    """
+
+    bands: tuple[ExperimentConfig, ...]
+    labels: tuple[str, ...]
+
+    def __post_init__(self):
+        c = "BandsConfig"
+        v.tuple_of(c, "bands", self.bands, "ExperimentConfig")
+        if not self.bands or any(not isinstance(b, ExperimentConfig) for b in self.bands):
+            v.fail(c, "bands", self.bands, "a non-empty tuple of ExperimentConfig")
+        v.tuple_of(c, "labels", self.labels, "names")
+        if (len(self.labels) != len(self.bands) or len(set(self.labels)) != len(self.labels)
+                or any(not isinstance(x, str) or not x.isidentifier() for x in self.labels)):
+            v.fail(c, "labels", self.labels, f"{len(self.bands)} distinct identifiers, one per band")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ChaosConfig:
+    """How chaotic each band's test orbits are: the maximal Lyapunov exponent of the true system
+    (:mod:`hnnbook.lyapunov`) along every test orbit of each data config.
+
+    Attributes:
+        bands: the data whose test orbits are measured, one per band.
+        labels: the bands' names.
+        t_max: the orbit length T of each estimate (λ at T/2 is the convergence check).
+        renorm: time between renormalisations; d0: the companion's separation after each.
+        floor, drift: an orbit is chaotic when λ(T) > floor and |λ(T) − λ(T/2)| <= drift λ(T)
+            (our classification: the paper gives none).
+    """
+
+    bands: tuple[DataConfig, ...]
+    labels: tuple[str, ...]
+    t_max: float = 500.0
+    renorm: float = 1.0
+    d0: float = 1e-8
+    floor: float = 0.02
+    drift: float = 0.25
+
+    def __post_init__(self):
+        c = "ChaosConfig"
+        v.tuple_of(c, "bands", self.bands, "DataConfig")
+        if not self.bands or any(not isinstance(b, DataConfig) for b in self.bands):
+            v.fail(c, "bands", self.bands, "a non-empty tuple of DataConfig")
+        if len(self.labels) != len(self.bands) or len(set(self.labels)) != len(self.labels):
+            v.fail(c, "labels", self.labels, f"{len(self.bands)} distinct names, one per band")
+        for name in ("t_max", "renorm", "d0", "floor", "drift"):
+            v.positive_float(c, name, getattr(self, name))
+        if self.t_max < 2 * self.renorm:
+            v.fail(c, "t_max", self.t_max, f"at least 2 renormalisations (>= {2 * self.renorm})")

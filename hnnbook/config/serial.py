@@ -7,6 +7,8 @@ import json
 
 from hnnbook.config.data import DataConfig
 from hnnbook.config.protocol import (
+    BandsConfig,
+    ChaosConfig,
     DrawsConfig,
     ExperimentConfig,
     GridConfig,
@@ -17,7 +19,7 @@ from hnnbook.config.protocol import (
 )
 
 _TYPES = {c.__name__: c for c in (DataConfig, ModelConfig, TrainConfig, ExperimentConfig, GridConfig, SweepConfig,
-                                   DrawsConfig, RoundoffConfig)}
+                                   DrawsConfig, RoundoffConfig, BandsConfig, ChaosConfig)}
 
 
 def to_json(cfg) -> str:

@@ -11,7 +11,9 @@ from pathlib import Path
 
 from hnnbook import config as C
 from hnnbook.experiments import (
+    chaos,
     data_draws,
+    double_pendulum,
     henon_heiles,
     integrator_grid,
     kepler,
@@ -24,7 +26,7 @@ from hnnbook.experiments.skeleton import result_location
 
 #: Stored experiments in the order ``reproduce`` lists them.
 EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid,
-                                   data_draws, roundoff)}
+                                   data_draws, roundoff, double_pendulum, chaos)}
 
 
 def get(name: str):

@@ -7,16 +7,17 @@ and ``grad_potential(q)``. One module per system, so a change to one does not in
 stored results of another.
 """
 
+from hnnbook.systems.double_pendulum import DoublePendulum
 from hnnbook.systems.henon_heiles import HenonHeiles
 from hnnbook.systems.kepler import Kepler
 from hnnbook.systems.pendulum import Pendulum
 
-__all__ = ["HenonHeiles", "Kepler", "Pendulum", "get"]
+__all__ = ["DoublePendulum", "HenonHeiles", "Kepler", "Pendulum", "get"]
 
 
 def get(name: str):
     """The system registered under ``name``."""
-    systems = {"pendulum": Pendulum, "kepler": Kepler, "henon_heiles": HenonHeiles}
+    systems = {"pendulum": Pendulum, "kepler": Kepler, "henon_heiles": HenonHeiles, "double_pendulum": DoublePendulum}
     if name not in systems:
         raise ValueError(f"system={name!r} is invalid: allowed one of {tuple(systems)}")
     return systems[name]()

@@ -1,21 +1,13 @@
-"""Figures: a result in, a ``matplotlib`` Figure out, drawn from the arrays it shows.
-
-Colours, line styles, markers and names are the book's (:mod:`hnnbook.names`); runs are read
-through :meth:`hnnbook.experiments.Result.rollout`. Every figure is :data:`WIDTH` inches wide,
-the page's text column at 96 px per inch, so its text shows at its point size; labels are
-mathtext. :func:`hnnbook.book.setup` draws them at twice the screen's resolution.
-"""
+"""Figures of the chapters that reproduce the paper (§3-§6) and of the integrator grid."""
 
 from __future__ import annotations
-
-import functools
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.ticker import NullFormatter
 
-from hnnbook.metrics import nanmean, terciles
+from hnnbook.metrics import terciles
 from hnnbook.names import COLOR as COLORS
 from hnnbook.names import (
     LINESTYLE,
@@ -25,47 +17,10 @@ from hnnbook.names import (
     MODEL,
     SPLIT_COLOR,
     SPLIT_LINESTYLE,
-    run_with_method,
     style,
 )
 from hnnbook.names import RUN as LABELS
-
-#: Figure width in inches: the book's text column (about 690 px) at 96 px per inch.
-WIDTH = 7.2
-DRIFT = r"$\max_{s \leq t}\,|H(s) - H(0)|$"
-
-
-def _figure(fn):
-    """Close the figure in pyplot before returning it, so the notebook shows it exactly once:
-    as the cell's value, never again when pyplot flushes its open figures."""
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        fig = fn(*args, **kwargs)
-        plt.close(fig)
-        return fig
-    return wrapper
-
-
-ROLLOUTS = ("mlp", "hnn", "hnn_verlet")
-
-
-def _seed(res, index: int = 0) -> int:
-    """The training seed at ``index`` of the result's config (the tables' seed numbers)."""
-    cfg = res.config
-    for inner in ("experiment", "main"):  # sweeps and grids wrap an experiment's config
-        cfg = getattr(cfg, inner, cfg)
-    return cfg.seeds[index]
-
-
-def _points(ax, x, per_seed, run, *, offset=0.0, label=True):
-    """Mean ± 1 std over seeds as a point with error bars, the seeds as small dots beside it."""
-    per_seed = np.asarray(per_seed, dtype=float)
-    m = np.nanmean(per_seed)
-    s = np.nanstd(per_seed, ddof=1) if np.isfinite(per_seed).sum() > 1 else 0.0
-    lo = min(s, m * 0.999) if m > 0 else s  # a log axis cannot show a bar below zero
-    ax.errorbar(x + offset, m, yerr=[[lo], [s]], color=COLORS[run], marker=MARKER[run], ms=6, capsize=4,
-                ls="none", label=LABELS[run] if label else None)
-    ax.plot(np.full(len(per_seed), x + offset + 0.12), per_seed, ".", color=COLORS[run], ms=3.5, alpha=0.6)
+from hnnbook.plotting.common import DRIFT, ROLLOUTS, WIDTH, _figure, _points, _seed
 
 
 @_figure
@@ -336,50 +291,4 @@ def grid_curves(res):
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=len(res["cols"]), frameon=False)
     fig.suptitle(f"Drift vs time by model and integrator (seed {_seed(res)})", fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
-    return fig
-
-
-_HH_RUNS = ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet")
-
-
-@_figure
-def poincare_sections(res):
-    """Poincaré sections x = 0, px > 0 of the first test trajectory: truth and each model (first seed)."""
-    labels = [k for k in _HH_RUNS if k in res.runs]
-    rows = 2 if len(labels) > 2 else 1
-    cols = -(-(len(labels) + 1) // rows)
-    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, 2.5 * rows), sharex=True, sharey=True)
-    axes = np.atleast_1d(axes).ravel()
-    ref = res["section_ref"]
-    axes[0].plot(ref[:, 0], ref[:, 1], "k.", ms=3)
-    axes[0].set(title="truth (RK4)")
-    for ax, k in zip(axes[1:], labels, strict=False):
-        s = res.rollout(k).section
-        ax.plot(ref[:, 0], ref[:, 1], ".", color="0.8", ms=3)
-        ax.plot(s[:, 0], s[:, 1], MARKER[k], color=COLORS[k], ms=2.5, ls="none")
-        ax.set(title=run_with_method(k).replace(" (diagnostic)", ""))
-    for ax in axes[len(labels) + 1:]:
-        ax.set_visible(False)
-    for ax in axes[-cols:]:
-        ax.set_xlabel("$y$")
-    for ax in axes[::cols]:
-        ax.set_ylabel("$p_y$")
-    fig.suptitle(f"Poincaré sections $x = 0$, $p_x > 0$ (seed {_seed(res)}; grey: truth)", fontsize=10)
-    fig.tight_layout()
-    return fig
-
-
-@_figure
-def hh_drift(res):
-    """Running max drift vs time on Hénon-Heiles, mean over test trajectories (first seed)."""
-    labels = [k for k in _HH_RUNS if k in res.runs]
-    t = res["t_fig"]
-    fig, ax = plt.subplots(figsize=(WIDTH, 3.4))
-    for j, k in enumerate(labels):  # markers, staggered, so curves that coincide stay distinguishable
-        ax.plot(t[1:], nanmean(res.rollout(k).running_drift, 1)[1:], color=COLORS[k], ls=LINESTYLE[k],
-                marker=MARKER[k], ms=4, markevery=(0.025 * j, 0.1), label=run_with_method(k))
-    ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
-           title=f"Hénon-Heiles: energy drift vs time (seed {_seed(res)})")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
     return fig
