@@ -45,6 +45,10 @@ def training_step(kind: str, repeats: int, steps: int = 137) -> dict:
     epoch ends with the validation MSE on the 14,985 validation pairs and the best-validation
     checkpoint; ``steps`` = 137 is the pendulum's full epoch, so the validation pass weighs on a
     step as much as it does in the book's trainings.
+
+    The two sides are interleaved round by round (ours, then the reference, ``repeats`` rounds),
+    so a change in the machine's load hits both alike; each round gives a ratio, and the row
+    reports the median ratio with the interquartile range of the rounds' ratios beside it.
     """
     data = hb.data.generate(C.DataConfig())
     n = steps * 512
@@ -53,14 +57,27 @@ def training_step(kind: str, repeats: int, steps: int = 137) -> dict:
     sizes = (2, 64, 64, 64, 2 if kind == "mlp" else 1)
     xs, ys = sub.pairs("train")
     n_steps = -(-xs.shape[0] // 512)
-
-    def per_step(run):
-        return (_median_time(lambda: run(3), repeats) - _median_time(lambda: run(1), repeats)) / (2 * n_steps)
-
-    ours = per_step(lambda e: training.train(sub, C.ModelConfig(kind=kind), C.TrainConfig(epochs=e, batch_size=512)))
     val = sub.pairs("val")
-    plain = per_step(lambda e: reference.plain_train(kind, sizes, xs, ys, epochs=e, batch_size=512, seed=42, val=val))
-    return {"name": f"train_step_{kind}", "ours_s": ours, "reference_s": plain, "ratio": plain / ours}
+    sides = {"ours": lambda e: training.train(sub, C.ModelConfig(kind=kind), C.TrainConfig(epochs=e, batch_size=512)),
+             "reference": lambda e: reference.plain_train(kind, sizes, xs, ys, epochs=e, batch_size=512, seed=42,
+                                                          val=val)}
+
+    def timed(fn):
+        t = time.perf_counter()
+        fn()
+        return time.perf_counter() - t
+
+    for run in sides.values():  # warm-up: compile, caches
+        run(1)
+    per = {k: [] for k in sides}
+    for _ in range(repeats):
+        for k, run in sides.items():
+            per[k].append((timed(lambda r=run: r(3)) - timed(lambda r=run: r(1))) / (2 * n_steps))
+    ratios = [r / o for o, r in zip(per["ours"], per["reference"], strict=True)]
+    q1, q3 = np.quantile(ratios, [0.25, 0.75])
+    return {"name": f"train_step_{kind}", "ours_s": statistics.median(per["ours"]),
+            "reference_s": statistics.median(per["reference"]), "ratio": statistics.median(ratios),
+            "ratio_iqr": [float(q1), float(q3)], "rounds": repeats}
 
 
 def inference_step(kind: str, batch: int, repeats: int, calls: int = 2000) -> list[dict]:
@@ -113,9 +130,10 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     (args.out / "machine.json").write_text(json.dumps(machine(), indent=1) + "\n")
-    print(f"{'benchmark':28s} {'ours':>12s} {'reference':>12s} {'ratio':>7s}")
+    print(f"{'benchmark':28s} {'ours':>12s} {'reference':>12s} {'ratio':>7s}  ratio IQR over rounds")
     for r in rows:
-        print(f"{r['name']:28s} {r['ours_s'] * 1e6:10.1f}µs {r['reference_s'] * 1e6:10.1f}µs {r['ratio']:6.2f}×")
+        iqr = "[{:.2f}, {:.2f}]".format(*r["ratio_iqr"]) if "ratio_iqr" in r else ""
+        print(f"{r['name']:28s} {r['ours_s'] * 1e6:10.1f}µs {r['reference_s'] * 1e6:10.1f}µs {r['ratio']:6.2f}×  {iqr}")
 
 
 if __name__ == "__main__":
