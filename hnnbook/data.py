@@ -21,6 +21,8 @@ from hnnbook.config import DataConfig
 from hnnbook.integrators import RK4_METHOD, integrate
 
 SPLITS = ("train", "val", "test")
+#: What a model is trained to predict at each state (:meth:`Dataset.pairs`).
+TARGETS = ("derivative", "step")
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,25 +49,36 @@ class Dataset:
         """Initial states of one split, shape ``(n, 2*dim)``."""
         return torch.from_numpy(self.trajectories[self.split[which], 0].copy())
 
-    def pairs(self, which: str, n_trajectories: int | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-        """State / central-difference-derivative pairs of one split.
+    def pairs(self, which: str, n_trajectories: int | None = None, *,
+              target: str = "derivative") -> tuple[torch.Tensor, torch.Tensor]:
+        """State / target pairs of one split.
 
         Args:
             which: ``"train"``, ``"val"`` or ``"test"``.
             n_trajectories: use only the first N trajectories of the split (the fixed,
                 nested subsets of the sample-efficiency sweep); ``None``: all.
+            target: ``"derivative"``: the central difference ``(x_{n+1} − x_{n−1}) / 2Δt``
+                (paper eq. 2); ``"step"``: the forward difference ``(x_{n+1} − x_n) / Δt``, what a
+                learned time-Δt map is trained on. Both at the same interior states
+                ``x_1 .. x_{N−1}``, so every model sees the same inputs.
 
         Returns:
-            ``(x, dxdt)``, each of shape ``(n * (n_steps - 1), 2*dim)``, float64.
+            ``(x, y)``, each of shape ``(n * (n_steps - 1), 2*dim)``, float64.
         """
         if which not in SPLITS:
             raise ValueError(f"which={which!r} is invalid: allowed one of {SPLITS}")
+        if target not in TARGETS:
+            raise ValueError(f"target={target!r} is invalid: allowed one of {TARGETS}")
         idx = self.split[which]
         if n_trajectories is not None:
             if not 1 <= n_trajectories <= len(idx):
                 raise ValueError(f"n_trajectories={n_trajectories!r} is invalid: allowed 1..{len(idx)}")
             idx = idx[:n_trajectories]
-        x, dxdt = central_difference(self.trajectories[idx], self.config.dt)
+        traj = self.trajectories[idx]
+        if target == "step":
+            x, dxdt = traj[:, 1:-1], (traj[:, 2:] - traj[:, 1:-1]) / self.config.dt
+        else:
+            x, dxdt = central_difference(traj, self.config.dt)
         d = x.shape[-1]
         return torch.from_numpy(x.reshape(-1, d).copy()), torch.from_numpy(dxdt.reshape(-1, d).copy())
 

@@ -60,3 +60,53 @@ def plain_train(kind: str, sizes, x, y, *, epochs: int, batch_size: int, seed: i
     if best is not None:
         net.load_state_dict(best)
     return net
+
+
+def plain_lnn_field(net: nn.Sequential, x: torch.Tensor) -> torch.Tensor:
+    """The Lagrangian network's field the plain way (Cranmer et al.'s recipe in torch): the gradient
+    and Hessian of ``net`` per state by ``torch.func``, then the Euler–Lagrange solve by a
+    pseudo-inverse."""
+    from torch.func import grad, hessian, vmap
+
+    d = x.shape[-1] // 2
+
+    def lag(z):
+        return net(z.unsqueeze(0)).squeeze()
+
+    g, h = vmap(grad(lag))(x), vmap(hessian(lag))(x)
+    M, C = h[:, d:, d:], h[:, d:, :d]
+    rhs = g[:, :d] - torch.einsum("bjk,bk->bj", C, x[:, d:])
+    return torch.cat([x[:, d:], torch.einsum("bjk,bk->bj", torch.linalg.pinv(M), rhs)], dim=1)
+
+
+def plain_sympnet_map(kind: str, params, x: torch.Tensor, hidden) -> torch.Tensor:
+    """A SympNet's map with plain torch operations (``torch.tanh``, ``@``), the parameters in the
+    order of :mod:`hnnbook.models.sympnet`: what a straightforward port of Jin et al. computes."""
+    d = x.shape[-1] // 2
+    q, p = x[:, :d], x[:, d:]
+    if kind == "g_sympnet":
+        for i in range(len(hidden)):
+            K, a, b = params[3 * i:3 * i + 3]
+            if i % 2 == 0:
+                p = p + (torch.tanh(q @ K.T + b) * a) @ K
+            else:
+                q = q + (torch.tanh(p @ K.T + b) * a) @ K
+        return torch.cat([q, p], 1)
+    i = 0
+    for layer, m in enumerate((*hidden, hidden[-1])):
+        for j in range(m):
+            S = params[i + j] + params[i + j].T
+            if j % 2 == 0:
+                p = p + q @ S
+            else:
+                q = q + p @ S
+        q, p = q + params[i + m], p + params[i + m + 1]
+        i += m + 2
+        if layer < len(hidden):
+            a = params[i]
+            if layer % 2 == 0:
+                p = p + torch.tanh(q) * a
+            else:
+                q = q + torch.tanh(p) * a
+            i += 1
+    return torch.cat([q, p], 1)

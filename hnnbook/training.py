@@ -116,8 +116,9 @@ class _NumpyEngine:
         self.params, grads = npkernels.views(self.theta, shapes), npkernels.views(self.grad, shapes)
         loss_and_grad, self._forward = model.numpy_kernel()
         self._step = lambda x, y: loss_and_grad(self.params, grads, x, y)
-        self.x, self.y = (t.numpy() for t in data.pairs("train", train_cfg.n_train_trajectories))
-        self.x_val, self.y_val = (t.numpy() for t in data.pairs("val"))
+        target = getattr(model, "target", "derivative")
+        self.x, self.y = (t.numpy() for t in data.pairs("train", train_cfg.n_train_trajectories, target=target))
+        self.x_val, self.y_val = (t.numpy() for t in data.pairs("val", target=target))
         self._xb = np.empty((train_cfg.batch_size, self.x.shape[1]))
         self._yb = np.empty((train_cfg.batch_size, self.y.shape[1]))
         self._adam = (train_cfg.lr, train_cfg.beta1, train_cfg.beta2, train_cfg.eps)
@@ -153,8 +154,9 @@ class _TorchEngine:
         self.params = kernels.views(self.theta, shapes)
         loss_and_grad, self._forward = model.kernel()
         self._step = gradient_step(loss_and_grad, shapes, train_cfg.engine == "torch_compiled")
-        self.x, self.y = (t.to(dev) for t in data.pairs("train", train_cfg.n_train_trajectories))
-        self.x_val, self.y_val = (t.to(dev) for t in data.pairs("val"))
+        target = getattr(model, "target", "derivative")
+        self.x, self.y = (t.to(dev) for t in data.pairs("train", train_cfg.n_train_trajectories, target=target))
+        self.x_val, self.y_val = (t.to(dev) for t in data.pairs("val", target=target))
         self._dev = dev
         self._adam = (train_cfg.lr, train_cfg.beta1, train_cfg.beta2, train_cfg.eps)
 
@@ -192,7 +194,7 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
         raise ValueError("TrainConfig.device='cuda' is invalid here: no CUDA device is available; allowed 'cpu'")
     with torch_threads(train_cfg.threads), threadpool_limits(train_cfg.threads, user_api="blas"):
         gen = torch.Generator().manual_seed(train_cfg.seed)
-        model = models.build(model_cfg, system.dim, generator=gen)
+        model = models.build(model_cfg, system.dim, generator=gen, dt=data.config.dt)
         shapes = [tuple(p.shape) for p in model.parameters()]
         theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()])
         engine = (_NumpyEngine if train_cfg.engine == "numpy" else _TorchEngine)(model, theta, shapes, data, train_cfg)

@@ -38,14 +38,16 @@ def compute() -> dict:
     data = generate(C.DataConfig(n_trajectories=20, t_end=2.0))
     x_probe = torch.tensor([[0.3, -0.2], [-0.7, 0.5], [1.1, 0.05]], dtype=torch.float64)
     trained = {}
+    hiddens = {"separable_hnn": (45, 45, 45), "g_sympnet": (40, 30, 20), "la_sympnet": (4, 3)}
     for kind in C.MODEL_KINDS:
-        hidden = (45, 45, 45) if kind == "separable_hnn" else (64, 64, 64)
+        hidden = hiddens.get(kind, (64, 64, 64))
         t = training.train(data, C.ModelConfig(kind=kind, hidden=hidden),
                            C.TrainConfig(epochs=3, batch_size=256, seed=7))
         trained[kind] = t.model
         out[f"train/{kind}/history"] = t.history.ravel().tolist()
-        with torch.no_grad():
-            out[f"train/{kind}/field"] = t.model.vector_field(x_probe).ravel().tolist()
+        with torch.no_grad():  # a SympNet's field is its map: the state one step later
+            field = t.model.flow_map if getattr(t.model, "is_map", False) else t.model.vector_field
+            out[f"train/{kind}/field"] = field(x_probe).ravel().tolist()
         eager = training.train(data, C.ModelConfig(kind=kind, hidden=hidden),
                                C.TrainConfig(epochs=2, batch_size=256, seed=7, engine="torch"))
         out[f"train/{kind}/torch_engine_history"] = eager.history.ravel().tolist()

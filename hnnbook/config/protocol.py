@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from hnnbook.config import validate as v
 from hnnbook.config.data import DataConfig
 
-MODEL_KINDS = ("mlp", "hnn", "separable_hnn")
+MODEL_KINDS = ("mlp", "hnn", "separable_hnn", "lnn", "g_sympnet", "la_sympnet")
 ACTIVATIONS = ("tanh",)
 DEVICES = ("cpu", "cuda")
 #: How a training step is computed (:attr:`TrainConfig.engine`).
@@ -20,9 +20,13 @@ class ModelConfig:
     """One architecture (paper §3.2).
 
     Attributes:
-        kind: ``"mlp"`` (Model A: predicts the vector field), ``"hnn"`` (Model B: predicts Ĥ) or
-            ``"separable_hnn"`` (Ĥ = T̂(p) + V̂(q), two networks).
-        hidden: widths of the hidden layers.
+        kind: ``"mlp"`` (Model A: predicts the vector field), ``"hnn"`` (Model B: predicts Ĥ),
+            ``"separable_hnn"`` (Ĥ = T̂(p) + V̂(q), two networks), ``"lnn"`` (a Lagrangian network
+            L̂(q, q̇)), ``"g_sympnet"`` or ``"la_sympnet"`` (SympNets: learned symplectic maps).
+        hidden: widths of the hidden layers (MLP, HNN, separable HNN, LNN); for a G-SympNet the
+            width of each gradient module, one entry per module; for an LA-SympNet the sublayers
+            of each layer's linear module, one entry per layer (a final linear module has
+            ``hidden[-1]`` sublayers).
         activation: hidden-layer nonlinearity.
     """
 

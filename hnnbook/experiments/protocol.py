@@ -22,7 +22,7 @@ def run(cfg: C.ExperimentConfig | None = None) -> Result:
     and ``widths`` (as text) of each model (single-network models: the MLP and the HNN)."""
     cfg = cfg or C.pendulum()
     data = generate(cfg.data)
-    built = [models.build(m, data.system.dim) for m in cfg.models]
+    built = [models.build(m, data.system.dim, dt=cfg.data.dt) for m in cfg.models]
     h0 = [data.system.hamiltonian(data.initial_conditions(s)).numpy() for s in SPLITS]
     return Result(config=cfg, arrays={
         "pairs": np.array([data.pairs(s)[0].shape[0] for s in SPLITS]),

@@ -84,7 +84,7 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
         bad("sidecar best_epoch/best_val do not match its history")
     if meta["sha256"] != store.sha256_file(path):
         bad("checksum differs from its sidecar")
-    model = models.build(cfg["model"], meta["dim"])
+    model = models.build(cfg["model"], meta["dim"], dt=cfg["data"].dt)
     if meta["widths"] != model.widths() or meta["n_parameters"] != models.count_parameters(model):
         bad("sidecar widths/n_parameters do not match the model its config builds")
     try:

@@ -16,11 +16,12 @@ from __future__ import annotations
 from hnnbook.integrators.fused import FusedRK4
 from hnnbook.integrators.implicit_midpoint import ImplicitMidpoint, NotConverged
 from hnnbook.integrators.integrate import Method, Solution, integrate
+from hnnbook.integrators.learned_map import LearnedMap
 from hnnbook.integrators.rk4 import RK4
 from hnnbook.integrators.tao import Tao
 from hnnbook.integrators.verlet import VelocityVerlet
 
-__all__ = ["RK4", "VelocityVerlet", "ImplicitMidpoint", "NotConverged", "Tao", "FusedRK4", "Method", "Solution",
+__all__ = ["RK4", "VelocityVerlet", "ImplicitMidpoint", "NotConverged", "Tao", "FusedRK4", "LearnedMap", "LEARNED_MAP", "Method", "Solution",
            "RK4_METHOD", "VERLET", "VERLET_DIAGNOSTIC", "integrate", "METHODS", "table"]
 
 RK4_METHOD = RK4()
@@ -28,6 +29,8 @@ VERLET = VelocityVerlet()
 #: Velocity Verlet applied to a *generic* (non-separable) Ĥ: the paper's §5 diagnostic.
 #: It runs, but it is not a symplectic integration of that Ĥ, and its name says so.
 VERLET_DIAGNOSTIC = VelocityVerlet(diagnostic=True)
+#: A SympNet's rollout: its own map, iterated (not one of :data:`METHODS`, which integrate fields).
+LEARNED_MAP = LearnedMap()
 METHODS = (RK4_METHOD, VERLET, VERLET_DIAGNOSTIC, ImplicitMidpoint(), Tao())
 
 

@@ -18,6 +18,8 @@ class Method:
 
     diagnostic = False
     symplectic_extended = False
+    #: A method that iterates a learned map (:class:`~hnnbook.integrators.learned_map.LearnedMap`).
+    uses_map = False
 
     @staticmethod
     def lift(x0: torch.Tensor) -> torch.Tensor:
@@ -79,13 +81,24 @@ def integrate(dynamics, x0: torch.Tensor, *, dt: float, n_steps: int, method) ->
             f"{method.name} needs a separable Hamiltonian H = T(p) + V(q), and {type(dynamics).__name__} "
             "is not separable; for the paper's §5 diagnostic on a generic Ĥ use "
             "hnnbook.integrators.VERLET_DIAGNOSTIC")
+    is_map = getattr(dynamics, "is_map", False)
+    if is_map and not method.uses_map:
+        raise ValueError(f"{type(dynamics).__name__} is a learned map with no vector field for {method.name}: "
+                         "roll it out with hnnbook.integrators.LEARNED_MAP")
+    if method.uses_map:
+        if not is_map:
+            raise ValueError(f"{method.name} iterates a learned map, and {type(dynamics).__name__} is not one: "
+                             "allowed a SympNet")
+        if abs(dt - dynamics.dt) > 1e-12 * dynamics.dt:
+            raise ValueError(f"dt={dt!r} is invalid for this map: allowed {dynamics.dt}, the step it was trained on")
+    f = dynamics.flow_map if method.uses_map else dynamics.vector_field
     z = method.lift(x0)
     out = torch.empty((n_steps + 1, *z.shape), dtype=z.dtype)
     out[0] = z
     evals = []
     with torch.no_grad():
         for n in range(n_steps):
-            z, k = method.step(dynamics.vector_field, z, dt)
+            z, k = method.step(f, z, dt)
             out[n + 1] = z
             evals.append(k)
     return Solution(states=method.project(out), evals=evals, method=method.name)

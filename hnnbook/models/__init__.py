@@ -8,6 +8,12 @@ on ``(batch, 2*dim)`` tensors (the one contract the integrators use), ``separabl
 ``net.2.weight``, ... in layer order; ``kinetic.*`` and ``potential.*`` for the separable
 HNN), so a stored model loads without hnnbook.
 
+The baselines the paper names (§7 (ii)) keep the contract where they can: the LNN is a field
+like the others; a SympNet is a *map* (``is_map``): ``model(x)`` and ``flow_map(x)`` are its state
+one step Δt later, its ``vector_field`` refuses, and it is rolled out by
+:data:`hnnbook.integrators.LEARNED_MAP`. Both train by autograd (:mod:`hnnbook.models.autodiff`),
+on the step pairs a map learns (``target = "step"``) or the central-difference derivatives.
+
 Paper: §3.2 (Model A = MLP, Model B = HNN).
 """
 
@@ -18,14 +24,22 @@ import torch
 from hnnbook.config import ModelConfig
 from hnnbook.models.hnn import HNN
 from hnnbook.models.inference import FastField, fast
+from hnnbook.models.lnn import LNN
 from hnnbook.models.mlp import MLP
 from hnnbook.models.network import count_parameters, widths
 from hnnbook.models.separable import SeparableHNN, matched_width
+from hnnbook.models.sympnet import GSympNet, LASympNet
 
-__all__ = ["MLP", "HNN", "SeparableHNN", "FastField", "fast", "build", "count_parameters", "matched_width", "widths"]
+__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "matched_width", "widths"]
 
 
-def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = None) -> torch.nn.Module:
+#: The model class of each :data:`hnnbook.config.MODEL_KINDS` entry.
+CLASSES = {"mlp": MLP, "hnn": HNN, "separable_hnn": SeparableHNN, "lnn": LNN, "g_sympnet": GSympNet,
+           "la_sympnet": LASympNet}
+
+
+def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = None,
+          dt: float | None = None) -> torch.nn.Module:
     """A freshly initialised model for a system with ``dim`` degrees of freedom.
 
     Args:
@@ -33,8 +47,11 @@ def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = Non
         dim: degrees of freedom (state size is ``2*dim``).
         generator: seeds the initialisation (never the global RNG); ``None``: zeros-free
             deterministic default seed 0.
+        dt: the data's step; a SympNet learns the map of that step and needs it.
     """
     if generator is None:
         generator = torch.Generator().manual_seed(0)
-    cls = {"mlp": MLP, "hnn": HNN, "separable_hnn": SeparableHNN}[cfg.kind]
+    cls = CLASSES[cfg.kind]
+    if cfg.kind in ("g_sympnet", "la_sympnet", "lnn"):
+        return cls(dim, hidden=cfg.hidden, generator=generator, dt=dt)
     return cls(dim, hidden=cfg.hidden, generator=generator)

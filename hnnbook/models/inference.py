@@ -48,6 +48,10 @@ class FastField:
         return torch.from_numpy(self.field_numpy(x.numpy()))
 
 
-def fast(model) -> FastField:
-    """The NumPy inference field of ``model``."""
-    return FastField(model)
+#: The kinds with a NumPy inference field; the others (SympNets, LNN) roll out through torch.
+NUMPY_KINDS = ("mlp", "hnn", "separable_hnn")
+
+
+def fast(model):
+    """The NumPy inference field of ``model``, or the model itself where it has none."""
+    return FastField(model) if model.kind in NUMPY_KINDS else model

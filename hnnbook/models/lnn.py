@@ -1,0 +1,146 @@
+"""A Lagrangian neural network (Cranmer, Greydanus, Hoyer, Battaglia, Spergel & Ho 2020):
+a network L̂(q, q̇) whose accelerations come from the Euler–Lagrange equations (paper §7,
+limitation (ii)).
+
+    d/dt ∂L/∂q̇ = ∂L/∂q   ⇒   M q̈ = ∂L/∂q − C q̇,   M = ∂²L/∂q̇², C_jk = ∂²L/∂q̇_j ∂q_k.
+
+The state is ``(q, q̇)``. On the book's pendulum and Kepler problems (unit mass) q̇ = p, so the
+data's ``(q, p)`` states and central-difference targets are the LNN's own, unchanged; a system
+whose momenta are not its velocities (the double pendulum) would need the Legendre map first,
+and the book does not train an LNN there.
+
+The gradient and the two Hessian blocks of the tanh network are propagated forward through its
+layers in closed form (first and second input derivatives of every unit), so a field costs one
+pass and training one backward pass, never a double or triple backward;
+:func:`lagrangian_field` is the autograd reference (``torch.func``) it is tested against, and
+that reference on the true Lagrangian gives the true field.
+
+A singular M (a network whose L̂ is not convex in q̇ somewhere) has no Euler–Lagrange solution.
+The guard (our choice; Cranmer et al. use a pseudo-inverse and a tuned initialisation): where
+every eigenvalue of M has ``|λ| >= GUARD`` the solve is exact, ``q̈ = M⁻¹ rhs``; elsewhere each
+eigen-direction is divided by ``λ / max(λ², GUARD²)``'s inverse, i.e.
+``q̈ = V diag(λ / max(λ², GUARD²)) Vᵀ rhs``: continuous in M, exact in the well-conditioned
+directions and bounded by ``|rhs| / GUARD`` (at one degree of freedom, ``M rhs / max(M², GUARD²)``). A network at PyTorch's default initialisation
+has ``|M|`` of order 1e-2 or less, so without a guard of this size its first accelerations are
+enormous and its training does not recover (``benchmarks/lnn_guard.py`` measures it for several
+guards); with it, L̂ learns a large enough M and the guard falls silent where the fit is good.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from hnnbook.models import autodiff
+from hnnbook.models.network import tanh_mlp, widths
+
+#: The singular-Hessian guard: the smallest |eigenvalue| of ∂²L̂/∂q̇² solved exactly.
+GUARD = 0.1
+
+
+def euler_lagrange(grad: torch.Tensor, hess_v: torch.Tensor, x: torch.Tensor, dim: int,
+                   guard: float | None = None) -> torch.Tensor:
+    """The field ``(q̇, q̈)`` from ∂L/∂(q, q̇) ``(B, 2d)`` and ∂²L/∂q̇∂(q, q̇) ``(B, d, 2d)``, with the
+    guarded solve of the module docstring (``guard``: default :data:`GUARD`)."""
+    g = GUARD if guard is None else guard
+    v = x[:, dim:]
+    M, C = hess_v[:, :, dim:], hess_v[:, :, :dim]
+    rhs = grad[:, :dim] - torch.einsum("bjk,bk->bj", C, v)
+    if dim == 1:
+        m = M[:, 0, 0]
+        acc = (m * rhs[:, 0] / torch.clamp(m * m, min=g * g)).unsqueeze(1)
+    else:
+        with torch.no_grad():
+            ok = torch.linalg.eigvalsh(M).abs().min(1).values >= g
+        # stand-ins where a branch is not taken, so neither branch meets a singular or degenerate matrix
+        eye = torch.eye(dim, dtype=x.dtype, device=x.device).expand_as(M)
+        spread = torch.diag(torch.arange(1.0, dim + 1.0, dtype=x.dtype, device=x.device)).expand_as(M)
+        solved = torch.linalg.solve(torch.where(ok[:, None, None], M, eye), rhs)
+        lam, V = torch.linalg.eigh(torch.where(ok[:, None, None], spread, M))
+        inv = lam / torch.clamp(lam * lam, min=g * g)
+        clamped = torch.einsum("bjk,bk->bj", V, inv * torch.einsum("bkj,bk->bj", V, rhs))
+        acc = torch.where(ok[:, None], solved, clamped)
+    return torch.cat([v, acc], dim=1)
+
+
+def tanh_lagrangian_derivatives(params, x: torch.Tensor, dim: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """∂L̂/∂x ``(B, 2d)`` and ∂²L̂/∂q̇∂x ``(B, d, 2d)`` of the tanh network ``params = [W1, b1, ...]``
+    (scalar output), by forward propagation of each unit's first derivatives J ``(n, B, 2d)`` and
+    second derivatives T ``(n, B, d, 2d)`` with respect to (q̇, x). Unit-major, so every layer's
+    propagation is one matrix product ``W @ J`` over the whole batch."""
+    Ws, bs = params[0::2], params[1::2]
+    B = x.shape[0]
+    W = Ws[0]
+    s = autodiff.tanh(autodiff.matmul(W, x.T) + bs[0][:, None])                   # (n, B)
+    s1 = 1.0 - s * s
+    J = s1[:, :, None] * W[:, None, :]
+    T = (-2.0 * s * s1)[:, :, None, None] * (W[:, None, dim:, None] * W[:, None, None, :])
+    for W, b in zip(Ws[1:-1], bs[1:-1], strict=True):
+        m = W.shape[1]
+        s = autodiff.tanh(autodiff.matmul(W, s) + b[:, None])
+        s1 = 1.0 - s * s
+        Ja = autodiff.matmul(W, J.reshape(m, -1)).reshape(-1, B, 2 * dim)
+        Ta = autodiff.matmul(W, T.reshape(m, -1)).reshape(-1, B, dim, 2 * dim)
+        J = s1[:, :, None] * Ja
+        T = (-2.0 * s * s1)[:, :, None, None] * (Ja[:, :, dim:, None] * Ja[:, :, None, :]) + s1[:, :, None, None] * Ta
+    w = Ws[-1]                                                    # (1, n)
+    m = w.shape[1]
+    grad = autodiff.matmul(w, J.reshape(m, -1)).reshape(B, 2 * dim)
+    hess_v = autodiff.matmul(w, T.reshape(m, -1)).reshape(B, dim, 2 * dim)
+    return grad, hess_v
+
+
+def lnn_field(params, x: torch.Tensor, dim: int) -> torch.Tensor:
+    """The Euler–Lagrange field of the tanh network L̂ in closed form."""
+    return euler_lagrange(*tanh_lagrangian_derivatives(params, x, dim), x, dim)
+
+
+def lagrangian_field(lagrangian, x: torch.Tensor, dim: int) -> torch.Tensor:
+    """The Euler–Lagrange field of any scalar ``lagrangian(x)`` (one state, ``(2d,)`` -> scalar) by
+    ``torch.func`` (the reference; on the true Lagrangian it is the true field)."""
+    from torch.func import grad, hessian, vmap
+
+    g = vmap(grad(lagrangian))(x)
+    h = vmap(hessian(lagrangian))(x)[:, dim:, :]
+    return euler_lagrange(g, h, x, dim)
+
+
+class LNN(nn.Module):
+    """L̂_θ: R^{2d} -> R of ``(q, q̇)``; ``vector_field = (q̇, q̈)`` by Euler–Lagrange; the HNN's
+    architecture, so 8,577 parameters at d = 1 with 64³ hidden units."""
+
+    kind = "lnn"
+    separable = False
+    #: Trained on the central-difference derivative targets, like the MLP and the HNN.
+    target = "derivative"
+
+    def __init__(self, dim: int, *, hidden: tuple[int, ...] = (64, 64, 64), generator: torch.Generator,
+                 dt: float | None = None):
+        super().__init__()
+        self.dim = dim
+        self.net = tanh_mlp((2 * dim, *hidden, 1), generator)
+
+    def lagrangian(self, x: torch.Tensor) -> torch.Tensor:
+        """L̂(x), shape ``(batch,)``."""
+        return self.net(x).squeeze(-1)
+
+    def vector_field(self, x: torch.Tensor) -> torch.Tensor:
+        return lnn_field(list(self.net.parameters()), x, self.dim)
+
+    forward = vector_field
+
+    def vector_field_autograd(self, x: torch.Tensor) -> torch.Tensor:
+        """The field by :func:`lagrangian_field` on this network (the reference)."""
+        return lagrangian_field(lambda z: self.net(z.unsqueeze(0)).squeeze(), x, self.dim)
+
+    def _predict(self, params, x):
+        return lnn_field(params, x, self.dim)
+
+    def kernel(self):
+        return autodiff.torch_kernel(self._predict)
+
+    def numpy_kernel(self):
+        return autodiff.numpy_kernel(self._predict)
+
+    def widths(self) -> list[int]:
+        return widths(self.net)

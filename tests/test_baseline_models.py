@@ -1,0 +1,241 @@
+"""The baselines the paper names (issue 18): SympNets are symplectic maps module by module, the
+Lagrangian network's Euler–Lagrange field is the true field on the true Lagrangian."""
+
+import numpy as np
+import pytest
+import torch
+
+from hnnbook import config as C
+from hnnbook import integrators as I
+from hnnbook import models, systems
+from hnnbook.models import lnn, npkernels, sympnet
+
+
+def _gen(seed=0):
+    return torch.Generator().manual_seed(seed)
+
+
+def _omega(d):
+    o = torch.zeros(2 * d, 2 * d, dtype=torch.float64)
+    o[:d, d:], o[d:, :d] = torch.eye(d), -torch.eye(d)
+    return o
+
+
+def _symplectic_defect(fmap, x, d):
+    """max over states of |JᵀΩJ − Ω| for the Jacobian J of ``fmap`` at each state."""
+    om = _omega(d)
+    worst = 0.0
+    for xi in x:
+        J = torch.autograd.functional.jacobian(lambda z: fmap(z.unsqueeze(0)).squeeze(0), xi)
+        worst = max(worst, float((J.T @ om @ J - om).abs().max()))
+    return worst
+
+
+def _big(model):
+    """The model with its weights scaled up from the near-identity initialisation, so every module
+    is strongly nonlinear (a defect that only shows far from the identity cannot hide)."""
+    with torch.no_grad():
+        for p in model.parameters():
+            p.normal_(0.0, 0.7, generator=_gen(5))
+    return model
+
+
+@pytest.mark.parametrize("d", [1, 2, 3])
+def test_every_gradient_module_is_symplectic(d):
+    """Each G-SympNet module alone, with large weights, has JᵀΩJ = Ω to round-off."""
+    m = _big(models.build(C.ModelConfig(kind="g_sympnet", hidden=(7, 5, 6)), d, generator=_gen(), dt=0.01))
+    P = list(m.parameters())
+    x = torch.randn(6, 2 * d, dtype=torch.float64, generator=_gen(1))
+    noop = [torch.zeros(1, d, dtype=torch.float64), torch.zeros(1, dtype=torch.float64),
+            torch.zeros(1, dtype=torch.float64)]  # an "up" module with a = 0, so the next one is "low"
+    for i in range(0, len(P), 3):
+        for params in (P[i:i + 3], noop + P[i:i + 3]):
+            assert _symplectic_defect(lambda z, ps=params: sympnet.g_sympnet_map(ps, z, d), x, d) < 1e-12
+    assert _symplectic_defect(m.flow_map, x, d) < 1e-11
+
+
+@pytest.mark.parametrize("d", [1, 3])
+def test_la_sympnet_modules_and_whole_map_are_symplectic(d):
+    """Every linear sublayer, every activation module and the whole LA-SympNet are symplectic."""
+    m = _big(models.build(C.ModelConfig(kind="la_sympnet", hidden=(3, 2)), d, generator=_gen(), dt=0.01))
+    x = torch.randn(6, 2 * d, dtype=torch.float64, generator=_gen(2))
+    A = torch.randn(d, d, dtype=torch.float64, generator=_gen(3))
+    a = torch.randn(d, dtype=torch.float64, generator=_gen(4))
+    for up in (True, False):
+        lin = lambda z, up=up: torch.cat(sympnet.shear(z[:, :d], z[:, d:], up, lambda w: w @ (A + A.T)), 1)  # noqa: E731
+        act = lambda z, up=up: torch.cat(sympnet.shear(z[:, :d], z[:, d:], up, lambda w: torch.tanh(w) * a), 1)  # noqa: E731
+        assert _symplectic_defect(lin, x, d) < 1e-12
+        assert _symplectic_defect(act, x, d) < 1e-12
+    assert _symplectic_defect(m.flow_map, x, d) < 1e-11
+
+
+@pytest.mark.parametrize("kind", ["g_sympnet", "la_sympnet"])
+def test_sympnet_map_preserves_phase_space_area(kind):
+    """A quantity that is not a Jacobian identity: the area of a small triangle of states is kept by
+    the map to round-off, which a non-symplectic map of the same size does not do."""
+    m = _big(models.build(C.ModelConfig(kind=kind, hidden=(4, 4, 4)), 1, generator=_gen(), dt=0.01))
+    tri = torch.tensor([[0.3, -0.2], [0.3 + 1e-4, -0.2], [0.3, -0.2 + 1e-4]], dtype=torch.float64)
+
+    def area(t):
+        u, v = t[1] - t[0], t[2] - t[0]
+        return float(u[0] * v[1] - u[1] * v[0])
+
+    with torch.no_grad():
+        assert area(m.flow_map(tri)) == pytest.approx(area(tri), rel=1e-3)
+        assert area(tri * torch.tensor([1.5, 1.0], dtype=torch.float64)) != pytest.approx(area(tri), rel=1e-3)
+
+
+@pytest.mark.parametrize("kind, dim, hidden, count", [
+    ("g_sympnet", 1, (360,) * 8, 8_640),          # the MLP's 8,642: 2 fewer
+    ("g_sympnet", 3, (867,) * 8, 34_680),         # the Kepler MLP's 34,694: 14 fewer
+    ("la_sympnet", 1, (4,) * 16, 118),
+    ("la_sympnet", 3, (4,) * 16, 762),
+    ("separable_hnn", 3, (90, 90, 90), 33_662),   # the Kepler HNN's 34,049: 1.1 % fewer
+    ("lnn", 1, (64, 64, 64), 8_577),              # the HNN's architecture
+    ("lnn", 3, (128, 128, 128), 34_049),
+])
+def test_baseline_parameter_counts(kind, dim, hidden, count):
+    m = models.build(C.ModelConfig(kind=kind, hidden=hidden), dim, dt=0.01)
+    assert models.count_parameters(m) == count
+    presets = C.baselines_pendulum().models if dim == 1 else C.baselines_kepler().models
+    assert C.ModelConfig(kind=kind, hidden=hidden) in presets
+    if kind == "g_sympnet":
+        assert sympnet.g_count(dim, hidden) == count
+    if kind == "la_sympnet":
+        assert sympnet.la_count(dim, hidden) == count
+
+
+def test_g_matched_width_is_closest():
+    n = sympnet.g_matched_width(8_642, 1, 8)
+    assert n == 360
+    assert all(abs(sympnet.g_count(1, (n,) * 8) - 8_642) <= abs(sympnet.g_count(1, (k,) * 8) - 8_642)
+               for k in range(300, 420))
+
+
+def test_sympnet_needs_the_step_it_learns():
+    with pytest.raises(ValueError, match="dt=None"):
+        models.build(C.ModelConfig(kind="g_sympnet", hidden=(4,)), 1)
+
+
+def test_sympnet_rolls_out_only_as_a_map():
+    """A SympNet has no vector field for a solver; LEARNED_MAP iterates it at its own step only."""
+    m = models.build(C.ModelConfig(kind="g_sympnet", hidden=(4, 4)), 1, dt=0.01)
+    x0 = torch.zeros(2, 2, dtype=torch.float64)
+    with pytest.raises(ValueError, match="LEARNED_MAP"):
+        I.integrate(m, x0, dt=0.01, n_steps=3, method=I.RK4_METHOD)
+    with pytest.raises(ValueError, match="allowed 0.01"):
+        I.integrate(m, x0, dt=0.02, n_steps=3, method=I.LEARNED_MAP)
+    with pytest.raises(ValueError, match="not one"):
+        I.integrate(systems.get("pendulum"), x0, dt=0.01, n_steps=3, method=I.LEARNED_MAP)
+    sol = I.integrate(m, x0 + 0.1, dt=0.01, n_steps=3, method=I.LEARNED_MAP)
+    with torch.no_grad():
+        assert torch.equal(sol.states[3], m.flow_map(m.flow_map(m.flow_map(x0 + 0.1))))
+    assert sol.evals_per_step == 1
+
+
+def _true_lagrangian(name):
+    if name == "pendulum":
+        return lambda z: 0.5 * z[1] ** 2 + torch.cos(z[0]) - 1.0
+    return lambda z: 0.5 * (z[3:] ** 2).sum() + 1.0 / z[:3].norm()
+
+
+@pytest.mark.parametrize("name", ["pendulum", "kepler"])
+def test_euler_lagrange_field_of_the_true_lagrangian_is_the_true_field(name):
+    """On L = T − V with unit mass (q̇ = p), the LNN's Euler–Lagrange solve gives the system's field."""
+    system = systems.get(name)
+    x = torch.from_numpy(system.sample_initial_conditions(20, np.random.default_rng(0), C.DataConfig(system=name).ic))
+    field = lnn.lagrangian_field(_true_lagrangian(name), x, system.dim)
+    assert torch.allclose(field, system.vector_field(x), rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("dim", [1, 3])
+def test_lnn_closed_form_field_equals_autograd_euler_lagrange(dim):
+    """The forward-propagated gradient and Hessian of L̂ give the field torch.func gives."""
+    m = models.build(C.ModelConfig(kind="lnn", hidden=(16, 12, 8)), dim, generator=_gen())
+    x = torch.randn(10, 2 * dim, dtype=torch.float64, generator=_gen(1))
+    assert torch.allclose(m.vector_field(x), m.vector_field_autograd(x), rtol=1e-9, atol=1e-10)
+
+
+def test_lnn_guard_keeps_a_near_singular_hessian_bounded_and_is_exact_elsewhere():
+    """L = ε q̇²/2 − V(q): M = ε. Below the guard the acceleration is M r / GUARD², finite and
+    bounded by |r| / GUARD (continuous at |M| = GUARD); above it, the exact −V'(q)/ε."""
+    x = torch.tensor([[0.3, 0.5], [1.0, -2.0], [-0.8, 0.1]], dtype=torch.float64)
+    force = -torch.sin(x[:, 0])
+    for eps in (0.0, 1e-9, 0.5 * lnn.GUARD, lnn.GUARD, 2.0, 50.0):
+        f = lnn.lagrangian_field(lambda z, e=eps: 0.5 * e * z[1] ** 2 + torch.cos(z[0]), x, 1)
+        want = force / eps if eps >= lnn.GUARD else eps * force / lnn.GUARD ** 2
+        assert torch.isfinite(f).all()
+        assert torch.allclose(f[:, 1], want, rtol=1e-12, atol=1e-15)
+        assert float(f[:, 1].abs().max()) <= float(force.abs().max()) / lnn.GUARD * (1 + 1e-12)
+
+
+def test_lnn_guard_in_several_dimensions_solves_exactly_only_a_well_conditioned_hessian():
+    """d = 2, M = diag(m1, m2): exact M⁻¹r when both |m_i| >= GUARD; otherwise each direction is
+    divided by m_i where |m_i| >= GUARD and multiplied by m_i / GUARD² where it is not."""
+    x = torch.tensor([[0.3, -0.4, 0.5, 0.2]], dtype=torch.float64)
+    for m1, m2 in ((1.0, 3.0), (1.0, 0.01)):
+        L = lambda z, a=m1, b=m2: 0.5 * (a * z[2] ** 2 + b * z[3] ** 2) + torch.cos(z[0]) + torch.cos(z[1])  # noqa: E731
+        f = lnn.lagrangian_field(L, x, 2)[0, 2:]
+        r = -torch.sin(x[0, :2])
+        M = torch.tensor([m1, m2], dtype=torch.float64)
+        want = M * r / torch.clamp(M * M, min=lnn.GUARD ** 2)
+        assert torch.allclose(f, want, rtol=1e-12)
+        assert float(f.abs().max()) <= float(r.abs().max()) / lnn.GUARD * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("kind, hidden", [("g_sympnet", (6, 5)), ("la_sympnet", (2, 3)), ("lnn", (8, 8))])
+def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden):
+    """The training gradient on NumPy views (the book's engine) equals plain autograd on the loss."""
+    d = 1 if kind != "lnn" else 2
+    m = models.build(C.ModelConfig(kind=kind, hidden=hidden), d, generator=_gen(), dt=0.01)
+    x = torch.randn(32, 2 * d, dtype=torch.float64, generator=_gen(1))
+    y = torch.randn(32, 2 * d, dtype=torch.float64, generator=_gen(2))
+    shapes = [tuple(p.shape) for p in m.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in m.parameters()]).numpy().copy()
+    grad = np.zeros_like(theta)
+    lg, fw = m.numpy_kernel()
+    loss = lg(npkernels.views(theta, shapes), npkernels.views(grad, shapes), x.numpy(), y.numpy())
+    pred = m.flow_map(x) if kind != "lnn" else m.vector_field(x)
+    if kind != "lnn":
+        pred = (pred - x) / 0.01
+    ref = ((pred - y) ** 2).sum() / 32
+    ref_grads = torch.autograd.grad(ref, list(m.parameters()), allow_unused=True)
+    ref_flat = torch.cat([(g if g is not None else torch.zeros_like(p)).reshape(-1)
+                          for g, p in zip(ref_grads, m.parameters(), strict=True)])
+    assert loss == pytest.approx(float(ref.detach()), rel=1e-12)
+    np.testing.assert_allclose(grad, ref_flat.numpy(), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fw(npkernels.views(theta, shapes), x.numpy()), pred.detach().numpy(), rtol=1e-12)
+
+
+def test_step_targets_are_forward_differences_at_the_same_states(small_data):
+    x_d, _ = small_data.pairs("train")
+    x_s, y_s = small_data.pairs("train", target="step")
+    assert torch.equal(x_d, x_s)
+    traj = small_data.trajectories[small_data.split["train"][0]]
+    np.testing.assert_allclose(y_s[0].numpy(), (traj[2] - traj[1]) / small_data.config.dt)
+    with pytest.raises(ValueError, match="target='flow'"):
+        small_data.pairs("train", target="flow")
+
+
+@pytest.mark.parametrize("kind, hidden, d", [("g_sympnet", (5, 4, 3), 2), ("la_sympnet", (3, 2, 2), 2)])
+def test_sympnet_map_equals_the_plain_reference(kind, hidden, d):
+    """The map through NumPy's tanh and BLAS equals plain torch operations (``hnnbook.reference``)."""
+    from hnnbook import reference
+
+    m = _big(models.build(C.ModelConfig(kind=kind, hidden=hidden), d, generator=_gen(), dt=0.01))
+    x = torch.randn(9, 2 * d, dtype=torch.float64, generator=_gen(1))
+    with torch.no_grad():
+        assert torch.allclose(m.flow_map(x), reference.plain_sympnet_map(kind, list(m.parameters()), x, hidden),
+                              rtol=1e-13, atol=1e-14)
+
+
+def test_lnn_field_equals_the_plain_pseudo_inverse_reference(monkeypatch):
+    """With the guard out of the way, the closed-form Euler–Lagrange field equals the plain
+    pseudo-inverse recipe of Cranmer et al. (``hnnbook.reference``)."""
+    from hnnbook import reference
+
+    monkeypatch.setattr(lnn, "GUARD", 1e-12)
+    m = models.build(C.ModelConfig(kind="lnn", hidden=(16, 16)), 2, generator=_gen())
+    x = torch.randn(20, 4, dtype=torch.float64, generator=_gen(1))
+    with torch.no_grad():
+        assert torch.allclose(m.vector_field(x), reference.plain_lnn_field(m.net, x), rtol=1e-8, atol=1e-10)
