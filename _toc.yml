@@ -21,6 +21,7 @@ parts:
       - file: chapters/12_henon_heiles
       - file: chapters/13_statistics
       - file: chapters/14_double_pendulum
+      - file: chapters/15_baselines
   - caption: Apparatus
     chapters:
       - file: chapters/references

@@ -8,7 +8,8 @@ book: truth black, MLP vermillion dashed, HNN blue solid, HNN + Verlet pink dott
 from __future__ import annotations
 
 #: Models, short (table rows, titles).
-MODEL = {"mlp": "MLP", "hnn": "HNN", "separable_hnn": "separable HNN"}
+MODEL = {"mlp": "MLP", "hnn": "HNN", "separable_hnn": "separable HNN", "g_sympnet": "G-SympNet",
+         "la_sympnet": "LA-SympNet", "lnn": "LNN"}
 
 #: Runs of the main comparison: the paper's roles (Model A, Model B) and the diagnostic.
 RUN = {"mlp": "Model A (MLP)", "hnn": "Model B (HNN)", "hnn_verlet": "HNN + Verlet (diagnostic)",
@@ -21,11 +22,17 @@ METHOD = {"rk4": "RK4", "verlet": "velocity Verlet", "implicit_midpoint": "impli
 #: Colours per run (the Okabe-Ito palette, distinct under the common colour-vision deficiencies),
 #: with a line style and a marker per run as the second cue.
 COLOR = {"rk4_truth": "black", "mlp": "#D55E00", "hnn": "#0072B2", "hnn_verlet": "#CC79A7",
-         "separable_hnn": "#009E73", "separable_hnn_verlet": "#56B4E9"}
+         "separable_hnn": "#009E73", "separable_hnn_verlet": "#56B4E9", "g_sympnet": "#E69F00",
+         "la_sympnet": "#999933", "lnn": "#882255"}  # the last two: Paul Tol's olive and wine
 LINESTYLE = {"rk4_truth": "-", "mlp": "--", "hnn": "-", "hnn_verlet": ":", "separable_hnn": "-.",
-             "separable_hnn_verlet": (0, (6, 1.5, 1, 1.5, 1, 1.5))}
+             "separable_hnn_verlet": (0, (6, 1.5, 1, 1.5, 1, 1.5)), "g_sympnet": (0, (5, 2)),
+             "la_sympnet": (0, (1, 1)), "lnn": (0, (3, 1, 1, 1))}
 MARKER = {"rk4_truth": "x", "mlp": "s", "hnn": "o", "hnn_verlet": "^", "separable_hnn": "D",
-          "separable_hnn_verlet": "v"}
+          "separable_hnn_verlet": "v", "g_sympnet": "P", "la_sympnet": "X", "lnn": "*"}
+
+#: How each model kind is rolled out in the baselines chapter: the matched RK4, or its own map.
+ROLLOUT = {"mlp": "RK4", "hnn": "RK4", "separable_hnn": "RK4", "lnn": "RK4", "g_sympnet": "its learned map",
+           "la_sympnet": "its learned map"}
 #: The data splits (method chapter).
 SPLIT_COLOR = {"train": "#0072B2", "val": "#E69F00", "test": "#D55E00"}
 SPLIT_LINESTYLE = {"train": "-", "val": "--", "test": ":"}

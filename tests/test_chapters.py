@@ -69,7 +69,7 @@ def test_chapter_is_thin(path):
 
 #: Chapters that go beyond the paper (it proposes these and reports no numbers): their claim checks
 #: still name what the paper says (a proposal, an open question), but no table has paper values.
-BEYOND = {"10_remedies", "11_exact_references", "12_henon_heiles", "14_double_pendulum"}
+BEYOND = {"10_remedies", "11_exact_references", "12_henon_heiles", "14_double_pendulum", "15_baselines"}
 
 
 @pytest.mark.parametrize("path", [p for p in CHAPTERS if p.stem in BEYOND], ids=lambda p: p.stem)

@@ -32,7 +32,8 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
     from hnnbook import experiments
 
     assert list(registry.EXPERIMENTS) == ["pendulum", "sample_efficiency", "kepler", "separable", "henon_heiles",
-                                          "integrator_grid", "data_draws", "roundoff", "double_pendulum", "chaos"]
+                                          "integrator_grid", "data_draws", "roundoff", "double_pendulum", "chaos",
+                                          "baselines_pendulum"]
     for name, exp in registry.EXPERIMENTS.items():
         assert exp.WHAT == name and callable(exp.run) and (exp.jobs(exp.preset()) or name == "chaos")
     with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed pendulum, "):
@@ -103,3 +104,26 @@ def test_the_double_pendulum_experiment_rolls_every_model_out_by_every_method_in
         assert res[f"{band}__drift_hnn_rk4"].shape == (1, len(h0), 2)
         assert float(res[f"{band}__evals_hnn_rk4"]) == 4 and float(res[f"{band}__evals_separable_hnn_verlet"]) < 4
         assert (res[f"{band}__valid_mlp_rk4"] <= 1.0 + 1e-9).all()
+
+
+def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_by_rk4(tmp_path):
+    """A tiny run (2 epochs, 1 seed, T = 1): every model's arrays, one map application per step for
+    the SympNets and four field evaluations for the others, symplectic maps, the stored counts."""
+    import dataclasses
+
+    from hnnbook import config as C
+    from hnnbook.analyses import baselines as A
+    from hnnbook.experiments import baselines
+
+    cfg = C.baselines_pendulum()
+    cfg = dataclasses.replace(cfg, data=dataclasses.replace(cfg.data, n_trajectories=20, t_end=1.0),
+                              train=dataclasses.replace(cfg.train, epochs=2), seeds=(42,), horizons=(0.5, 1.0))
+    res = baselines.run(cfg, root=tmp_path, progress=False)
+    assert [str(k) for k in res["kinds"]] == ["mlp", "hnn", "separable_hnn", "g_sympnet", "la_sympnet", "lnn"]
+    for k in res["kinds"]:
+        assert res[f"drift_{k}"].shape == (1, 3, 2) and res[f"curve_{k}"].shape[0] == 1
+        assert float(res[f"evals_{k}"]) == (1 if k in baselines.MAPS else 4)
+    assert int(res["n_parameters_g_sympnet"]) == 8_640 and int(res["n_parameters_lnn"]) == 8_577
+    assert res["symplectic_g_sympnet"].max() < 1e-12 and "symplectic_lnn" not in res
+    rep = A.report(res)
+    assert len(rep.claims.items) == 8 and all(s.holds for s in rep.claims.sanity)

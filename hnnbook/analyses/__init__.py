@@ -12,6 +12,7 @@ trajectories; ratios are ratios of means, as in the paper.
 """
 
 from hnnbook.analyses import (
+                              baselines,
                               compute_cost,
                               double_pendulum,
                               energy_stratified,
@@ -29,6 +30,6 @@ from hnnbook.analyses import (
                               verlet_diagnostic,
 )
 
-__all__ = ["compute_cost", "double_pendulum", "energy_stratified", "exact_references", "fit_quality", "henon_heiles", "kepler",
+__all__ = ["baselines", "compute_cost", "double_pendulum", "energy_stratified", "exact_references", "fit_quality", "henon_heiles", "kepler",
            "learned_hamiltonian", "long_horizon", "method", "remedies", "sample_efficiency", "statistics", "tables",
            "verlet_diagnostic"]

@@ -81,6 +81,39 @@ def kepler() -> ExperimentConfig:
         horizons=(1.0, 2.0, 5.0, 10.0)), max_horizon=2.0)
 
 
+#: The baselines the paper names (limitation (ii)), on the pendulum. G-SympNet: 8 gradient modules
+#: of width 360, 8,640 parameters (the MLP's 8,642: the closest count 8 modules allow). LA-SympNet:
+#: 16 layers of 4 linear sublayers and an activation module, 118 parameters: at d = 1 a layer holds
+#: 7, so the MLP's count would take about 1,234 layers (our choice, stated in chapter 15). LNN: the
+#: HNN's 2→64³→1 network, 8,577 parameters.
+PENDULUM_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(360,) * 8), ModelConfig(kind="la_sympnet", hidden=(4,) * 16),
+                      ModelConfig(kind="lnn"))
+
+
+def baselines_pendulum() -> ExperimentConfig:
+    """MLP, HNN, separable HNN and the baselines of :data:`PENDULUM_BASELINES` on the pendulum
+    protocol, 5 seeds (the first three are the committed models of chapters 03 and 08)."""
+    return apply_profile(ExperimentConfig(name="baselines_pendulum",
+                                          models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE,
+                                                  *PENDULUM_BASELINES)))
+
+
+#: The same baselines on Kepler (d = 3), matched to the Kepler MLP's 34,694 and HNN's 34,049: the
+#: G-SympNet's 8 modules of width 867 (34,680), the LA-SympNet's 16 layers (762), the LNN's
+#: 6→128³→1 (34,049), and a separable HNN of two 3→90³→1 networks (33,662).
+KEPLER_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(867,) * 8), ModelConfig(kind="la_sympnet", hidden=(4,) * 16),
+                    ModelConfig(kind="lnn", hidden=(128, 128, 128)))
+
+
+def baselines_kepler() -> ExperimentConfig:
+    """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES` (priced by
+    ``benchmarks/price.py``; not yet trained, so not yet among the stored experiments)."""
+    k = kepler()
+    return dataclasses.replace(k, name="baselines_kepler",
+                               models=(*k.models, ModelConfig(kind="separable_hnn", hidden=(90, 90, 90)),
+                                       *KEPLER_BASELINES))
+
+
 def separable() -> ExperimentConfig:
     """The separable HNN on the pendulum protocol (future work (a)): 5 seeds, 45-wide twin networks
     (8,552 parameters, 0.3 % below the generic HNN's 8,577)."""

@@ -9,10 +9,11 @@ stored experiments; :mod:`trained` puts training behind the store.
 
 Paper: §4.1-§4.5 and §5 (pendulum), §4.6 (sample efficiency), §4.7 (compute cost), §6 (Kepler),
 §7 (separable HNN, integrator grid, Hénon-Heiles, the double pendulum and the Lyapunov exponents
-of every test set), and the exact references.
+of every test set, the SympNet and LNN baselines), and the exact references.
 """
 
 from hnnbook.experiments import (
+    baselines,
     chaos,
     compute_cost,
     data_draws,
@@ -35,6 +36,6 @@ from hnnbook.experiments.registry import EXPERIMENTS, expected_artifacts
 from hnnbook.experiments.skeleton import HeldOut, Result, Rollouts
 from hnnbook.experiments.trained import Job, experiment_jobs
 
-__all__ = ["EXPERIMENTS", "HeldOut", "Job", "Result", "Rollouts", "chaos", "compute_cost", "data_draws", "double_pendulum", "ensemble", "exact_reference",
+__all__ = ["EXPERIMENTS", "HeldOut", "Job", "Result", "Rollouts", "baselines", "chaos", "compute_cost", "data_draws", "double_pendulum", "ensemble", "exact_reference",
            "expected_artifacts", "experiment_jobs", "henon_heiles", "integrator_grid", "kepler", "pendulum",
            "protocol", "registry", "roundoff", "sample_efficiency", "separable", "skeleton", "trained"]

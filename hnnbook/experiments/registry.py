@@ -11,6 +11,7 @@ from pathlib import Path
 
 from hnnbook import config as C
 from hnnbook.experiments import (
+    baselines,
     chaos,
     data_draws,
     double_pendulum,
@@ -26,7 +27,7 @@ from hnnbook.experiments.skeleton import result_location
 
 #: Stored experiments in the order ``reproduce`` lists them.
 EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid,
-                                   data_draws, roundoff, double_pendulum, chaos)}
+                                   data_draws, roundoff, double_pendulum, chaos, baselines)}
 
 
 def get(name: str):

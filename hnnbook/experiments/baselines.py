@@ -1,0 +1,83 @@
+"""The baselines the paper names (§7, limitation (ii)) beside its own models, on the pendulum: MLP,
+HNN and separable HNN rolled out by RK4 (the matched integrator), the Lagrangian network by the same
+RK4, and the two SympNets by iterating their learned maps at the same step (the one place where no
+integrator can be shared: what is compared is the rollout from the same test initial conditions at
+the same Δt, for the same horizons)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from hnnbook import config as C
+from hnnbook import integrators, metrics
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, train_all
+from hnnbook.experiments.trained import Job, experiment_jobs
+from hnnbook.models import lnn
+
+WHAT = "baselines_pendulum"
+preset = C.baselines_pendulum
+
+#: The model kinds that are maps, rolled out by :data:`hnnbook.integrators.LEARNED_MAP`.
+MAPS = ("g_sympnet", "la_sympnet")
+
+
+def jobs(cfg: C.ExperimentConfig) -> list[Job]:
+    return experiment_jobs(cfg)
+
+
+def method_of(kind: str):
+    """How a model of ``kind`` is rolled out: its own map (SympNets) or the matched RK4."""
+    return integrators.LEARNED_MAP if kind in MAPS else integrators.RK4_METHOD
+
+
+def symplectic_defect(model, x: torch.Tensor) -> float:
+    """max over the states ``x`` of ``|JᵀΩJ − Ω|`` for the Jacobian J of the model's map."""
+    d = model.dim
+    om = torch.zeros(2 * d, 2 * d, dtype=torch.float64)
+    om[:d, d:], om[d:, :d] = torch.eye(d), -torch.eye(d)
+    worst = 0.0
+    for xi in x:
+        J = torch.autograd.functional.jacobian(lambda z: model.flow_map(z.unsqueeze(0)).squeeze(0), xi)
+        worst = max(worst, float((J.T @ om @ J - om).abs().max()))
+    return worst
+
+
+def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None,
+        threshold: float = 0.1, what: str = WHAT, r_min: float | None = None) -> Result:
+    """Per model kind ``k``: ``drift_k``, ``mse_k`` (S, N, H), ``diverged_k`` (S, N), ``valid_k``
+    (S, N) the valid-prediction time (first ``‖x̂ − x‖ > threshold``), ``curve_k`` (S, K) each
+    seed's mean running drift over the test orbits every :data:`STRIDE` steps, ``evals_k`` field
+    evaluations (or map applications) per step, ``train_seconds_k``, ``best_val_k`` (S,),
+    ``n_parameters_k``, and for a SympNet ``symplectic_k`` (S,) its map's largest symplecticity
+    defect at the test initial conditions. Also ``kinds``, ``horizons``, ``h0``, ``ref_drift``,
+    ``t_fig`` and ``lnn_guard`` (the LNN's singular-Hessian guard). ``what`` names the stored result and ``r_min`` is the divergence radius of a
+    system with a singularity (Kepler's), so another system's baselines reuse this evaluation."""
+    cfg = cfg or preset()
+    trained = train_all(jobs(cfg), root, progress)
+    by = by_kind_seed(trained)
+
+    def compute():
+        ts = HeldOut.of(cfg)
+        out = {"kinds": np.array([m.kind for m in cfg.models]), "horizons": np.array(cfg.horizons),
+               "h0": ts.energy(ts.ref[0]), "ref_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx),
+               "t_fig": ts.t_fig, "lnn_guard": np.array(lnn.GUARD)}
+        for m in cfg.models:
+            k = m.kind
+            tms = [by[k, s] for s in cfg.seeds]
+            stacked, scored = ts.score_seeds([t.model for t in tms], method_of(k), r_min=r_min)
+            out |= {f"{n}_{k}": v for n, v in stacked.items()}
+            out |= {f"valid_{k}": np.stack([metrics.valid_time(s.traj, ts.ref, threshold, ts.dt) for s in scored]),
+                    f"curve_{k}": np.stack([metrics.nanmean(metrics.running_drift(s.energy), 1)[::STRIDE]
+                                            for s in scored]),
+                    f"evals_{k}": np.array(scored[0].evals_per_step),
+                    f"train_seconds_{k}": np.array([t.meta["train_seconds"] for t in tms]),
+                    f"best_val_{k}": np.array([t.best_val for t in tms]),
+                    f"n_parameters_{k}": np.array(tms[0].meta["n_parameters"])}
+            if k in MAPS:
+                out[f"symplectic_{k}"] = np.array([symplectic_defect(t.model, ts.x0) for t in tms])
+        return out
+
+    return evaluate(what, cfg, trained, compute, root)

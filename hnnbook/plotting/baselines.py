@@ -1,0 +1,30 @@
+"""The figure of the baselines chapter (chapter 15): energy drift against time for every model."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from hnnbook.names import COLOR, LINESTYLE, MARKER, MODEL, ROLLOUT
+from hnnbook.plotting.common import DRIFT, WIDTH, _figure
+
+
+@_figure
+def baselines_drift(res):
+    """Running maximum energy drift against time, the median over seeds of each seed's mean over the
+    test orbits, with the seeds' range shaded; every model of the result, log-log."""
+    t = res["t_fig"]
+    fig, ax = plt.subplots(figsize=(WIDTH, 3.8))
+    for j, k in enumerate(str(x) for x in res["kinds"]):
+        curves = res[f"curve_{k}"][:, 1:]
+        with np.errstate(all="ignore"):
+            mid = np.nanmedian(curves, 0)
+            lo, hi = np.nanmin(curves, 0), np.nanmax(curves, 0)
+        ax.fill_between(t[1:], lo, hi, color=COLOR[k], alpha=0.12, lw=0)
+        ax.plot(t[1:], mid, color=COLOR[k], ls=LINESTYLE[k], marker=MARKER[k], ms=4, markevery=(0.02 * j, 0.12),
+                label=f"{MODEL[k]} ({ROLLOUT[k].replace('its learned map', 'own map')})")
+    ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
+           title=f"Pendulum: energy drift vs time, median over {res['curve_hnn'].shape[0]} seeds (band: their range)")
+    ax.legend(fontsize=8, ncol=2, loc="upper left")
+    fig.tight_layout()
+    return fig
