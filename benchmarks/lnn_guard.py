@@ -1,0 +1,53 @@
+"""Why the Lagrangian network's singular-Hessian guard is as large as it is.
+
+Usage: ``python benchmarks/lnn_guard.py [--epochs 15] [--out benchmarks/results]``
+
+Trains the pendulum LNN (seed 42, the book's protocol otherwise) for a few epochs under several
+values of ``hnnbook.models.lnn.GUARD`` and reports each one's validation losses: a network at
+PyTorch's default initialisation has ∂²L̂/∂q̇² of order 1e-2, so a small guard lets the first
+accelerations blow up and the training does not recover. Validation data only, never the test
+set. Writes ``<out>/lnn_guard.json``. A measurement, not a test.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import _common  # benchmarks/_common.py
+import numpy as np
+
+from hnnbook import config as C
+from hnnbook import training
+from hnnbook.data import generate
+from hnnbook.models import lnn
+
+GUARDS = (1e-6, 1e-3, 1e-2, 3e-2, 1e-1)
+
+
+def main() -> None:
+    ap = _common.parser(__doc__, 1)
+    ap.add_argument("--epochs", type=int, default=15)
+    args = ap.parse_args()
+    _common.one_thread()
+    data, default, rows = generate(C.DataConfig()), lnn.GUARD, []
+    try:
+        for g in GUARDS:
+            lnn.GUARD = g
+            t = time.perf_counter()
+            r = training.train(data, C.ModelConfig(kind="lnn"), C.TrainConfig(epochs=args.epochs, seed=42),
+                               progress=None)
+            v = r.history[:, 1]
+            rows.append({"guard": g, "val_first": float(v[0]), "val_min": float(v.min()), "val_last": float(v[-1]),
+                         "seconds": time.perf_counter() - t})
+            print(f"GUARD = {g:g}: validation loss first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}", flush=True)
+    finally:
+        lnn.GUARD = default
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "lnn_guard.json").write_text(json.dumps({"epochs": args.epochs, "book_guard": default,
+                                                          "rows": rows}, indent=1) + "\n")
+    print(f"the book uses GUARD = {default:g}; best of these: {GUARDS[int(np.argmin([r['val_min'] for r in rows]))]:g}")
+
+
+if __name__ == "__main__":
+    main()
