@@ -15,6 +15,8 @@ SLUG = "baselines"
 BASELINES = ("g_sympnet", "la_sympnet", "lnn")
 #: Largest |JᵀΩJ − Ω| a trained SympNet map may show and still be symplectic to round-off.
 ROUNDOFF = 1e-10
+#: The largest fraction of an LNN's rollout states at which its guard may act (our threshold).
+GUARDED_LIMIT = 0.01
 
 
 def _describe(kind: str, cfg) -> str:
@@ -81,6 +83,7 @@ def report(res) -> Report:
                             f"ratio of mean trajectory MSE {name[k]}/HNN at T = {hs[i]:g}", None,
                             ratio_est(mse[k][:, i], mse["hnn"][:, i]), null=1.0, kind="ratio", note=oq))
 
+    guarded = res["guarded_lnn"]
     defects = {k: float(res[f"symplectic_{k}"].max()) for k in BASELINES if f"symplectic_{k}" in res}
     counts = {k: int(res[f"n_parameters_{k}"]) for k in kinds}
     sanity = (
@@ -93,6 +96,12 @@ def report(res) -> Report:
                f"{counts['mlp']:,}; LNN {counts['lnn']:,} vs HNN {counts['hnn']:,}",
                abs(counts["g_sympnet"] - counts["mlp"]) <= 0.01 * counts["mlp"]
                and abs(counts["lnn"] - counts["hnn"]) <= 0.01 * counts["hnn"]),
+        Sanity("(ours) the LNN is a Lagrangian model along its rollouts: its field there is the Euler–Lagrange "
+               "solution, not the singular-Hessian guard's (this one can fail: it checks our guard)",
+               f"guard active at under {GUARDED_LIMIT:.0%} of the rollout states, every seed",
+               f"active at {guarded.mean():.1%} of them (per seed {', '.join(f'{g:.0%}' for g in guarded)}); "
+               f"median smallest |∂²L̂/∂q̇²| {np.median(res['hessian_lnn']):.2g} against the guard "
+               f"{float(res['lnn_guard']):g}", bool((guarded < GUARDED_LIMIT).all())),
     )
     m = {k: float(drift[k][:, i].mean()) for k in kinds}
     values = {f"{k}_over_hnn": m[k] / m["hnn"] for k in kinds}
@@ -102,6 +111,8 @@ def report(res) -> Report:
     values |= {f"params_{k}": counts[k] for k in kinds}
     values |= {f"drift_{k}": m[k] for k in kinds}
     values["lnn_guard"] = float(res["lnn_guard"])
+    values["lnn_guarded"] = float(res["guarded_lnn"].mean())
+    values["lnn_hessian"] = float(np.median(res["hessian_lnn"]))
     values["best_drift"] = name[min(kinds, key=m.get)]
     values["best_valid"] = name[max(kinds, key=lambda k: valid[k].mean())]
     return Report(SLUG, tables={"models": models, "drift": drift_table, "mse": mse_table, "valid": valid_table},

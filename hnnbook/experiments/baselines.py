@@ -22,6 +22,8 @@ preset = C.baselines_pendulum
 
 #: The model kinds that are maps, rolled out by :data:`hnnbook.integrators.LEARNED_MAP`.
 MAPS = ("g_sympnet", "la_sympnet")
+#: The LNN's rollout states checked for its singular-Hessian guard: every GUARD_STRIDE-th step.
+GUARD_STRIDE = 10
 
 
 def jobs(cfg: C.ExperimentConfig) -> list[Job]:
@@ -53,7 +55,10 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
     evaluations (or map applications) per step, ``train_seconds_k``, ``best_val_k`` (S,),
     ``n_parameters_k``, and for a SympNet ``symplectic_k`` (S,) its map's largest symplecticity
     defect at the test initial conditions. Also ``kinds``, ``horizons``, ``h0``, ``ref_drift``,
-    ``t_fig`` and ``lnn_guard`` (the LNN's singular-Hessian guard). ``what`` names the stored result and ``r_min`` is the divergence radius of a
+    ``t_fig`` and ``lnn_guard`` (the LNN's singular-Hessian guard); ``guarded_lnn`` (S,) the
+    fraction of each LNN's rollout states (every :data:`GUARD_STRIDE` steps) where that guard set
+    the field, and ``hessian_lnn`` (S,) the median there of the smallest |eigenvalue| of
+    ∂²L̂/∂q̇². ``what`` names the stored result and ``r_min`` is the divergence radius of a
     system with a singularity (Kepler's), so another system's baselines reuse this evaluation."""
     cfg = cfg or preset()
     trained = train_all(jobs(cfg), root, progress)
@@ -78,6 +83,11 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
                     f"n_parameters_{k}": np.array(tms[0].meta["n_parameters"])}
             if k in MAPS:
                 out[f"symplectic_{k}"] = np.array([symplectic_defect(t.model, ts.x0) for t in tms])
+            if k == "lnn":  # where along its own rollouts the guard, not the Euler–Lagrange solve, set the field
+                states = [torch.from_numpy(s.traj[::GUARD_STRIDE].reshape(-1, s.traj.shape[-1]).copy()) for s in scored]
+                checked = [lnn.guarded(t.model, x) for t, x in zip(tms, states, strict=True)]
+                out["guarded_lnn"] = np.array([float(g.double().mean()) for g, _ in checked])
+                out["hessian_lnn"] = np.array([float(low.median()) for _, low in checked])
         return out
 
     return evaluate(what, cfg, trained, compute, root)

@@ -23,7 +23,10 @@ eigen-direction is divided by ``λ / max(λ², GUARD²)``'s inverse, i.e.
 directions and bounded by ``|rhs| / GUARD`` (at one degree of freedom, ``M rhs / max(M², GUARD²)``). A network at PyTorch's default initialisation
 has ``|M|`` of order 1e-2 or less, so without a guard of this size its first accelerations are
 enormous and its training does not recover (``benchmarks/lnn_guard.py`` measures it for several
-guards); with it, L̂ learns a large enough M and the guard falls silent where the fit is good.
+guards). But the fallback is itself an unconstrained function of (q, q̇), and the book's trained
+LNNs fit the data through it: along their rollouts M stays below the guard (chapter 15 measures
+where, :func:`guarded`), so they are not Euler–Lagrange models there. A fallback that cannot fit
+the data is the open fix.
 """
 
 from __future__ import annotations
@@ -103,6 +106,19 @@ def lagrangian_field(lagrangian, x: torch.Tensor, dim: int) -> torch.Tensor:
     g = vmap(grad(lagrangian))(x)
     h = vmap(hessian(lagrangian))(x)[:, dim:, :]
     return euler_lagrange(g, h, x, dim)
+
+
+def guarded(model, x: torch.Tensor, block: int = 4096) -> torch.Tensor:
+    """Where the guard of :func:`euler_lagrange` is active for ``model`` at the states ``x``: the
+    smallest |eigenvalue| of ∂²L̂/∂q̇² below :data:`GUARD` (there the field is not the
+    Euler–Lagrange solution). Returns ``(bool (B,), min |eigenvalue| (B,))``."""
+    out = []
+    with torch.no_grad():
+        for i in range(0, x.shape[0], block):
+            _, h = tanh_lagrangian_derivatives(list(model.net.parameters()), x[i:i + block], model.dim)
+            out.append(torch.linalg.eigvalsh(h[:, :, model.dim:]).abs().min(1).values)
+    low = torch.cat(out)
+    return low < GUARD, low
 
 
 class LNN(nn.Module):
