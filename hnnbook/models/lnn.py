@@ -108,7 +108,7 @@ def lagrangian_field(lagrangian, x: torch.Tensor, dim: int) -> torch.Tensor:
     return euler_lagrange(g, h, x, dim)
 
 
-def guarded(model, x: torch.Tensor, block: int = 4096) -> torch.Tensor:
+def guarded(model, x: torch.Tensor, block: int = 4096) -> tuple[torch.Tensor, torch.Tensor]:
     """Where the guard of :func:`euler_lagrange` is active for ``model`` at the states ``x``: the
     smallest |eigenvalue| of ∂²L̂/∂q̇² below :data:`GUARD` (there the field is not the
     Euler–Lagrange solution). Returns ``(bool (B,), min |eigenvalue| (B,))``."""
