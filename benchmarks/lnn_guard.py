@@ -3,7 +3,7 @@
 Usage: ``python benchmarks/lnn_guard.py [--epochs 15] [--out benchmarks/results]``
 
 Trains the pendulum LNN (seed 42, the book's protocol otherwise) for a few epochs under several
-values of ``hnnbook.models.lnn.GUARD`` and reports each one's validation losses: a network at
+values of ``ModelConfig.guard`` and reports each one's validation losses: a network at
 PyTorch's default initialisation has ∂²L̂/∂q̇² of order 1e-2, so a small guard lets the first
 accelerations blow up and the training does not recover; a large one trains, but through its
 fallback (the fraction of validation states where the guard, not the Euler–Lagrange solve, sets
@@ -31,25 +31,21 @@ def main() -> None:
     ap.add_argument("--epochs", type=int, default=15)
     args = ap.parse_args()
     _common.one_thread()
-    data, default, rows = generate(C.DataConfig()), lnn.GUARD, []
-    try:
-        for g in GUARDS:
-            lnn.GUARD = g
-            t = time.perf_counter()
-            r = training.train(data, C.ModelConfig(kind="lnn"), C.TrainConfig(epochs=args.epochs, seed=42),
-                               progress=None)
-            v = r.history[:, 1]
-            active = float(lnn.guarded(r.model, data.pairs("val")[0])[0].double().mean())
-            rows.append({"guard": g, "val_first": float(v[0]), "val_min": float(v.min()), "val_last": float(v[-1]),
-                         "guard_active": active, "seconds": time.perf_counter() - t})
-            print(f"GUARD = {g:g}: validation loss first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; "
-                  f"guard active at {active:.0%} of the validation states", flush=True)
-    finally:
-        lnn.GUARD = default
+    data, default, rows = generate(C.DataConfig()), C.LNN_GUARD, []
+    for g in GUARDS:
+        t = time.perf_counter()
+        r = training.train(data, C.ModelConfig(kind="lnn", guard=g), C.TrainConfig(epochs=args.epochs, seed=42),
+                           progress=None)
+        v = r.history[:, 1]
+        active = float(lnn.guarded(r.model, data.pairs("val")[0])[0].double().mean())
+        rows.append({"guard": g, "val_first": float(v[0]), "val_min": float(v.min()), "val_last": float(v[-1]),
+                     "guard_active": active, "seconds": time.perf_counter() - t})
+        print(f"guard = {g:g}: validation loss first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; "
+              f"guard active at {active:.0%} of the validation states", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "lnn_guard.json").write_text(json.dumps({"epochs": args.epochs, "book_guard": default,
                                                           "rows": rows}, indent=1) + "\n")
-    print(f"the book uses GUARD = {default:g}; lowest validation loss: "
+    print(f"the book uses guard = {default:g}; lowest validation loss: "
           f"{GUARDS[int(np.argmin([r['val_min'] for r in rows]))]:g}")
 
 

@@ -144,7 +144,7 @@ def test_euler_lagrange_field_of_the_true_lagrangian_is_the_true_field(name):
     """On L = T − V with unit mass (q̇ = p), the LNN's Euler–Lagrange solve gives the system's field."""
     system = systems.get(name)
     x = torch.from_numpy(system.sample_initial_conditions(20, np.random.default_rng(0), C.DataConfig(system=name).ic))
-    field = lnn.lagrangian_field(_true_lagrangian(name), x, system.dim)
+    field = lnn.lagrangian_field(_true_lagrangian(name), x, system.dim, C.LNN_GUARD)
     assert torch.allclose(field, system.vector_field(x), rtol=1e-10, atol=1e-12)
 
 
@@ -156,38 +156,60 @@ def test_lnn_closed_form_field_equals_autograd_euler_lagrange(dim):
     assert torch.allclose(m.vector_field(x), m.vector_field_autograd(x), rtol=1e-9, atol=1e-10)
 
 
-def test_lnn_guard_keeps_a_near_singular_hessian_bounded_and_is_exact_elsewhere():
-    """L = ε q̇²/2 − V(q): M = ε. Below the guard the acceleration is M r / GUARD², finite and
-    bounded by |r| / GUARD (continuous at |M| = GUARD); above it, the exact −V'(q)/ε."""
+@pytest.mark.parametrize("g", [C.LNN_GUARD, 0.1])
+def test_lnn_guard_keeps_a_near_singular_hessian_bounded_and_is_exact_elsewhere(g):
+    """L = ε q̇²/2 − V(q): M = ε. Below the guard g the acceleration is M r / g², finite and
+    bounded by |r| / g (continuous at |M| = g); above it, the exact −V'(q)/ε."""
     x = torch.tensor([[0.3, 0.5], [1.0, -2.0], [-0.8, 0.1]], dtype=torch.float64)
     force = -torch.sin(x[:, 0])
-    for eps in (0.0, 1e-9, 0.5 * lnn.GUARD, lnn.GUARD, 2.0, 50.0):
-        f = lnn.lagrangian_field(lambda z, e=eps: 0.5 * e * z[1] ** 2 + torch.cos(z[0]), x, 1)
-        want = force / eps if eps >= lnn.GUARD else eps * force / lnn.GUARD ** 2
+    for eps in (0.0, 1e-9, 0.5 * g, g, 2.0, 50.0):
+        f = lnn.lagrangian_field(lambda z, e=eps: 0.5 * e * z[1] ** 2 + torch.cos(z[0]), x, 1, g)
+        want = force / eps if eps >= g else eps * force / g ** 2
         assert torch.isfinite(f).all()
         assert torch.allclose(f[:, 1], want, rtol=1e-12, atol=1e-15)
-        assert float(f[:, 1].abs().max()) <= float(force.abs().max()) / lnn.GUARD * (1 + 1e-12)
+        assert float(f[:, 1].abs().max()) <= float(force.abs().max()) / g * (1 + 1e-12)
 
 
 def test_lnn_guard_in_several_dimensions_solves_exactly_only_a_well_conditioned_hessian():
-    """d = 2, M = diag(m1, m2): exact M⁻¹r when both |m_i| >= GUARD; otherwise each direction is
-    divided by m_i where |m_i| >= GUARD and multiplied by m_i / GUARD² where it is not."""
+    """d = 2, M = diag(m1, m2): exact M⁻¹r when both |m_i| >= g; otherwise each direction is
+    divided by m_i where |m_i| >= g and multiplied by m_i / g² where it is not."""
     x = torch.tensor([[0.3, -0.4, 0.5, 0.2]], dtype=torch.float64)
-    for m1, m2 in ((1.0, 3.0), (1.0, 0.01)):
+    g = C.LNN_GUARD
+    for m1, m2 in ((1.0, 3.0), (1.0, 0.001)):
         L = lambda z, a=m1, b=m2: 0.5 * (a * z[2] ** 2 + b * z[3] ** 2) + torch.cos(z[0]) + torch.cos(z[1])  # noqa: E731
-        f = lnn.lagrangian_field(L, x, 2)[0, 2:]
+        f = lnn.lagrangian_field(L, x, 2, g)[0, 2:]
         r = -torch.sin(x[0, :2])
         M = torch.tensor([m1, m2], dtype=torch.float64)
-        want = M * r / torch.clamp(M * M, min=lnn.GUARD ** 2)
+        want = M * r / torch.clamp(M * M, min=g ** 2)
         assert torch.allclose(f, want, rtol=1e-12)
-        assert float(f.abs().max()) <= float(r.abs().max()) / lnn.GUARD * (1 + 1e-12)
+        assert float(f.abs().max()) <= float(r.abs().max()) / g * (1 + 1e-12)
 
 
-@pytest.mark.parametrize("kind, hidden", [("g_sympnet", (6, 5)), ("la_sympnet", (2, 3)), ("lnn", (8, 8))])
-def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden):
-    """The training gradient on NumPy views (the book's engine) equals plain autograd on the loss."""
-    d = 1 if kind != "lnn" else 2
+def test_lnn_guard_is_part_of_the_config_and_the_key():
+    """An LNN's guard defaults to LNN_GUARD and changes its key; no other kind takes one, and
+    the other kinds' keys are those they had before the field existed."""
+    from hnnbook import store
+
+    assert C.ModelConfig(kind="lnn").guard == C.LNN_GUARD
+    assert C.ModelConfig(kind="lnn", guard=1) == C.ModelConfig(kind="lnn", guard=1.0)
+    assert C.ModelConfig(kind="lnn").guard == models.build(C.ModelConfig(kind="lnn"), 1, generator=_gen()).guard
+    keys = {g: store.make_key("model", C.to_json(C.ModelConfig(kind="lnn", guard=g))) for g in (0.01, 0.1)}
+    assert keys[0.01] != keys[0.1]
+    assert "guard" not in C.to_json(C.ModelConfig(kind="hnn"))
+    with pytest.raises(ValueError, match="guard"):
+        C.ModelConfig(kind="hnn", guard=0.1)
+    with pytest.raises(ValueError, match="guard"):
+        C.ModelConfig(kind="lnn", guard=-1.0)
+
+
+@pytest.mark.parametrize("kind, hidden, d", [("g_sympnet", (6, 5), 1), ("g_sympnet", (7, 5, 4), 3),
+                                             ("la_sympnet", (2, 3), 1), ("lnn", (8, 8), 2)])
+def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden, d):
+    """The training gradient on NumPy views (the book's engine: the G-SympNet's closed form, autograd
+    for the others) equals plain autograd on the loss, with weights large enough that tanh bends."""
     m = models.build(C.ModelConfig(kind=kind, hidden=hidden), d, generator=_gen(), dt=0.01)
+    if kind != "lnn":
+        m = _big(m)
     x = torch.randn(32, 2 * d, dtype=torch.float64, generator=_gen(1))
     y = torch.randn(32, 2 * d, dtype=torch.float64, generator=_gen(2))
     shapes = [tuple(p.shape) for p in m.parameters()]
@@ -229,13 +251,12 @@ def test_sympnet_map_equals_the_plain_reference(kind, hidden, d):
                               rtol=1e-13, atol=1e-14)
 
 
-def test_lnn_field_equals_the_plain_pseudo_inverse_reference(monkeypatch):
+def test_lnn_field_equals_the_plain_pseudo_inverse_reference():
     """With the guard out of the way, the closed-form Euler–Lagrange field equals the plain
     pseudo-inverse recipe of Cranmer et al. (``hnnbook.reference``)."""
     from hnnbook import reference
 
-    monkeypatch.setattr(lnn, "GUARD", 1e-12)
-    m = models.build(C.ModelConfig(kind="lnn", hidden=(16, 16)), 2, generator=_gen())
+    m = models.build(C.ModelConfig(kind="lnn", hidden=(16, 16), guard=1e-12), 2, generator=_gen())
     x = torch.randn(20, 4, dtype=torch.float64, generator=_gen(1))
     with torch.no_grad():
         assert torch.allclose(m.vector_field(x), reference.plain_lnn_field(m.net, x), rtol=1e-8, atol=1e-10)

@@ -41,6 +41,7 @@ from hnnbook.config.protocol import (
     ACTIVATIONS,
     DEVICES,
     ENGINES,
+    LNN_GUARD,
     MODEL_KINDS,
     SEPARABLE,
     BandsConfig,
@@ -56,7 +57,7 @@ from hnnbook.config.protocol import (
 from hnnbook.config.serial import from_dict, to_dict, to_json
 from hnnbook.config.validate import SEED_LIMIT
 
-__all__ = ["KEPLER_BASELINES", "PENDULUM_BASELINES", "baselines_kepler", "baselines_pendulum", "BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "IC", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
+__all__ = ["KEPLER_BASELINES", "PENDULUM_BASELINES", "baselines_kepler", "baselines_pendulum", "BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "IC", "LNN_GUARD", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
            "SYSTEMS", "DataConfig", "DoublePendulumIC", "DrawsConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
            "PendulumIC", "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "double_pendulum", "DOUBLE_PENDULUM_BANDS", "from_dict", "henon_heiles", "integrator_grid",
            "kepler", "pendulum", "profile", "roundoff", "sample_efficiency", "separable", "to_dict", "to_json"]

@@ -3,12 +3,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from hnnbook.config import validate as v
 from hnnbook.config.data import DataConfig
 
 MODEL_KINDS = ("mlp", "hnn", "separable_hnn", "lnn", "g_sympnet", "la_sympnet")
+#: The LNN's singular-Hessian guard when a config names none (:attr:`ModelConfig.guard`; our
+#: choice, measured by ``benchmarks/lnn_guard.py``: the largest guard that training leaves silent).
+LNN_GUARD = 0.01
 ACTIVATIONS = ("tanh",)
 DEVICES = ("cpu", "cuda")
 #: How a training step is computed (:attr:`TrainConfig.engine`).
@@ -28,11 +32,16 @@ class ModelConfig:
             of each layer's linear module, one entry per layer (a final linear module has
             ``hidden[-1]`` sublayers).
         activation: hidden-layer nonlinearity.
+        guard: an LNN's singular-Hessian guard (:mod:`hnnbook.models.lnn`): its Euler–Lagrange
+            solve is exact where every |eigenvalue| of ∂²L̂/∂q̇² is at least ``guard``. ``None``
+            for an LNN means :data:`LNN_GUARD`; every other kind has none. It changes what the
+            LNN learns, so it is part of the LNN's key.
     """
 
     kind: str
     hidden: tuple[int, ...] = (64, 64, 64)
     activation: str = "tanh"
+    guard: float | None = None
 
     def __post_init__(self):
         c = "ModelConfig"
@@ -43,6 +52,21 @@ class ModelConfig:
             v.fail(c, "hidden", self.hidden, "a non-empty tuple of integers >= 1")
         if self.activation not in ACTIVATIONS:
             v.fail(c, "activation", self.activation, f"one of {ACTIVATIONS}")
+        if self.kind == "lnn":
+            if self.guard is None:
+                object.__setattr__(self, "guard", LNN_GUARD)
+            v.positive_float(c, "guard", self.guard)
+            object.__setattr__(self, "guard", float(self.guard))  # 1 and 1.0: one config, one key
+        elif self.guard is not None:
+            v.fail(c, "guard", self.guard, f"None for kind {self.kind!r} (only an LNN has a singular-Hessian guard)")
+
+    def key_dict(self) -> dict:
+        """The fields that change this model: ``guard`` only for an LNN (so the other kinds' keys
+        are those they had before the field existed)."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if self.guard is None:
+            del d["guard"]
+        return d
 
 
 @dataclass(frozen=True, kw_only=True)

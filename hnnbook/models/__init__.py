@@ -52,6 +52,8 @@ def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = Non
     if generator is None:
         generator = torch.Generator().manual_seed(0)
     cls = CLASSES[cfg.kind]
-    if cfg.kind in ("g_sympnet", "la_sympnet", "lnn"):
+    if cfg.kind == "lnn":
+        return cls(dim, hidden=cfg.hidden, generator=generator, dt=dt, guard=cfg.guard)
+    if cfg.kind in ("g_sympnet", "la_sympnet"):
         return cls(dim, hidden=cfg.hidden, generator=generator, dt=dt)
     return cls(dim, hidden=cfg.hidden, generator=generator)

@@ -16,17 +16,18 @@ pass and training one backward pass, never a double or triple backward;
 that reference on the true Lagrangian gives the true field.
 
 A singular M (a network whose L̂ is not convex in q̇ somewhere) has no Euler–Lagrange solution.
-The guard (our choice; Cranmer et al. use a pseudo-inverse and a tuned initialisation): where
-every eigenvalue of M has ``|λ| >= GUARD`` the solve is exact, ``q̈ = M⁻¹ rhs``; elsewhere each
-eigen-direction is divided by ``λ / max(λ², GUARD²)``'s inverse, i.e.
-``q̈ = V diag(λ / max(λ², GUARD²)) Vᵀ rhs``: continuous in M, exact in the well-conditioned
-directions and bounded by ``|rhs| / GUARD`` (at one degree of freedom, ``M rhs / max(M², GUARD²)``). A network at PyTorch's default initialisation
-has ``|M|`` of order 1e-2 or less, so without a guard of this size its first accelerations are
-enormous and its training does not recover (``benchmarks/lnn_guard.py`` measures it for several
-guards). But the fallback is itself an unconstrained function of (q, q̇), and the book's trained
-LNNs fit the data through it: along their rollouts M stays below the guard (chapter 15 measures
-where, :func:`guarded`), so they are not Euler–Lagrange models there. A fallback that cannot fit
-the data is the open fix.
+The guard g (our choice, :attr:`hnnbook.config.ModelConfig.guard`; Cranmer et al. use a
+pseudo-inverse and a tuned initialisation): where every eigenvalue of M has ``|λ| >= g`` the
+solve is exact, ``q̈ = M⁻¹ rhs``; elsewhere ``q̈ = V diag(λ / max(λ², g²)) Vᵀ rhs``: continuous
+in M, exact in the well-conditioned directions and bounded by ``|rhs| / g`` (at one degree of
+freedom, ``M rhs / max(M², g²)``). The choice cuts both ways, and ``benchmarks/lnn_guard.py``
+measures it: a network at PyTorch's default initialisation has ``|M|`` of order 1e-2 or less,
+so a guard far below that lets the first accelerations explode and training does not recover;
+a guard above the M the network settles at lets it fit the data through the fallback, which is
+an unconstrained function of (q, q̇) and not an Euler–Lagrange model (the book's first LNNs,
+trained with g = 0.1, did: along their rollouts the guard was active everywhere). The default
+g = 0.01 trains and stays silent; :func:`guarded` measures where it acts, and chapter 15 checks it
+along every rollout.
 """
 
 from __future__ import annotations
@@ -37,15 +38,12 @@ from torch import nn
 from hnnbook.models import autodiff
 from hnnbook.models.network import tanh_mlp, widths
 
-#: The singular-Hessian guard: the smallest |eigenvalue| of ∂²L̂/∂q̇² solved exactly.
-GUARD = 0.1
-
 
 def euler_lagrange(grad: torch.Tensor, hess_v: torch.Tensor, x: torch.Tensor, dim: int,
-                   guard: float | None = None) -> torch.Tensor:
+                   guard: float) -> torch.Tensor:
     """The field ``(q̇, q̈)`` from ∂L/∂(q, q̇) ``(B, 2d)`` and ∂²L/∂q̇∂(q, q̇) ``(B, d, 2d)``, with the
-    guarded solve of the module docstring (``guard``: default :data:`GUARD`)."""
-    g = GUARD if guard is None else guard
+    guarded solve of the module docstring (``guard`` = g; 0 solves exactly everywhere)."""
+    g = guard
     v = x[:, dim:]
     M, C = hess_v[:, :, dim:], hess_v[:, :, :dim]
     rhs = grad[:, :dim] - torch.einsum("bjk,bk->bj", C, v)
@@ -93,24 +91,24 @@ def tanh_lagrangian_derivatives(params, x: torch.Tensor, dim: int) -> tuple[torc
     return grad, hess_v
 
 
-def lnn_field(params, x: torch.Tensor, dim: int) -> torch.Tensor:
+def lnn_field(params, x: torch.Tensor, dim: int, guard: float) -> torch.Tensor:
     """The Euler–Lagrange field of the tanh network L̂ in closed form."""
-    return euler_lagrange(*tanh_lagrangian_derivatives(params, x, dim), x, dim)
+    return euler_lagrange(*tanh_lagrangian_derivatives(params, x, dim), x, dim, guard)
 
 
-def lagrangian_field(lagrangian, x: torch.Tensor, dim: int) -> torch.Tensor:
+def lagrangian_field(lagrangian, x: torch.Tensor, dim: int, guard: float) -> torch.Tensor:
     """The Euler–Lagrange field of any scalar ``lagrangian(x)`` (one state, ``(2d,)`` -> scalar) by
     ``torch.func`` (the reference; on the true Lagrangian it is the true field)."""
     from torch.func import grad, hessian, vmap
 
     g = vmap(grad(lagrangian))(x)
     h = vmap(hessian(lagrangian))(x)[:, dim:, :]
-    return euler_lagrange(g, h, x, dim)
+    return euler_lagrange(g, h, x, dim, guard)
 
 
 def guarded(model, x: torch.Tensor, block: int = 4096) -> tuple[torch.Tensor, torch.Tensor]:
     """Where the guard of :func:`euler_lagrange` is active for ``model`` at the states ``x``: the
-    smallest |eigenvalue| of ∂²L̂/∂q̇² below :data:`GUARD` (there the field is not the
+    smallest |eigenvalue| of ∂²L̂/∂q̇² below ``model.guard`` (there the field is not the
     Euler–Lagrange solution). Returns ``(bool (B,), min |eigenvalue| (B,))``."""
     out = []
     with torch.no_grad():
@@ -118,7 +116,7 @@ def guarded(model, x: torch.Tensor, block: int = 4096) -> tuple[torch.Tensor, to
             _, h = tanh_lagrangian_derivatives(list(model.net.parameters()), x[i:i + block], model.dim)
             out.append(torch.linalg.eigvalsh(h[:, :, model.dim:]).abs().min(1).values)
     low = torch.cat(out)
-    return low < GUARD, low
+    return low < model.guard, low
 
 
 class LNN(nn.Module):
@@ -131,9 +129,11 @@ class LNN(nn.Module):
     target = "derivative"
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (64, 64, 64), generator: torch.Generator,
-                 dt: float | None = None):
+                 dt: float | None = None, guard: float):
         super().__init__()
-        self.dim = dim
+        if not guard >= 0:
+            raise ValueError(f"guard={guard!r} is invalid for an lnn: allowed a number >= 0")
+        self.dim, self.guard = dim, float(guard)
         self.net = tanh_mlp((2 * dim, *hidden, 1), generator)
 
     def lagrangian(self, x: torch.Tensor) -> torch.Tensor:
@@ -141,16 +141,16 @@ class LNN(nn.Module):
         return self.net(x).squeeze(-1)
 
     def vector_field(self, x: torch.Tensor) -> torch.Tensor:
-        return lnn_field(list(self.net.parameters()), x, self.dim)
+        return lnn_field(list(self.net.parameters()), x, self.dim, self.guard)
 
     forward = vector_field
 
     def vector_field_autograd(self, x: torch.Tensor) -> torch.Tensor:
         """The field by :func:`lagrangian_field` on this network (the reference)."""
-        return lagrangian_field(lambda z: self.net(z.unsqueeze(0)).squeeze(), x, self.dim)
+        return lagrangian_field(lambda z: self.net(z.unsqueeze(0)).squeeze(), x, self.dim, self.guard)
 
     def _predict(self, params, x):
-        return lnn_field(params, x, self.dim)
+        return lnn_field(params, x, self.dim, self.guard)
 
     def kernel(self):
         return autodiff.torch_kernel(self._predict)

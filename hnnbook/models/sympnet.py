@@ -142,6 +142,20 @@ class GSympNet(_SympNet):
     def _map(self, params, x):
         return g_sympnet_map(params, x, self.dim)
 
+    def numpy_kernel(self):
+        """The closed-form gradient of :mod:`hnnbook.models.npsympnet` (the CPU training path)."""
+        from hnnbook.models import npsympnet
+
+        ws, dim, dt = npsympnet.GWorkspace(self.dim, self.hidden), self.dim, self.dt
+
+        def loss_and_grad(P, G, x, y):
+            return npsympnet.g_loss_and_grad(P, G, x, y, dim, dt, ws)
+
+        def forward(P, x):
+            return (npsympnet.g_forward(P, x, dim, ws) - x) / dt
+
+        return loss_and_grad, forward
+
 
 class LASympNet(_SympNet):
     """An LA-SympNet: per entry m of ``hidden``, a linear module of m sublayers and an activation

@@ -1,0 +1,139 @@
+"""The G-SympNet's loss gradient in closed form, in NumPy: its CPU training path.
+
+A gradient module updates one half of the state by a function of the other half,
+
+    u = z Kᵀ + b,   s = tanh(u),   w <- w + (s ⊙ a) K        (z, w: q, p "up" or p, q "low"),
+
+and, given ∂loss/∂w = ḡ_w (∂loss/∂z so far ḡ_z), its backward pass is
+
+    h = ḡ_w Kᵀ,   ∂a = Σ_rows h ⊙ s,   g = h ⊙ a ⊙ (1 − s²),   ∂b = Σ_rows g,
+    ∂K = gᵀ z + diag(a) sᵀ ḡ_w,   ḡ_z <- ḡ_z + g K.
+
+The thin products with the state's d columns on the inside (``z Kᵀ``, ``ḡ_w Kᵀ``: k = d ≤ 3) are
+Numba loops fused with the elementwise passes around them; the products that reduce over the
+batch or the width go to OpenBLAS; tanh is NumPy's. Autograd on the same map
+(:func:`hnnbook.models.autodiff.numpy_kernel`) spends most of its step in ``torch.mm`` on those thin
+shapes and in temporaries (``benchmarks/price.py`` measures both). The map and the difference-form
+loss are those of :mod:`hnnbook.models.sympnet`; tests assert the gradient equals autograd's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hnnbook.models.npkernels import _jit
+
+
+@_jit
+def _pre(z, Kt, b, u):
+    """``u = z Kᵀ + b`` with ``Kt = Kᵀ`` (d, n): for each row, ``b + Σ_k z_k Kt[k]`` in k order."""
+    B, d = z.shape
+    n = Kt.shape[1]
+    for i in range(B):
+        for j in range(n):
+            u[i, j] = b[j]
+        for k in range(d):
+            zk = z[i, k]
+            for j in range(n):
+                u[i, j] += zk * Kt[k, j]
+
+
+@_jit
+def _back(gw, Kt, s, a, g, da, db):
+    """``h = ḡ_w Kᵀ`` row by row into ``g``, then ``da = Σ h ⊙ s``, ``g = h ⊙ a ⊙ (1 − s²)``,
+    ``db = Σ g`` (one pass over the (B, n) arrays)."""
+    B, d = gw.shape
+    n = Kt.shape[1]
+    da[:] = 0.0
+    db[:] = 0.0
+    for i in range(B):
+        for j in range(n):
+            g[i, j] = 0.0
+        for k in range(d):
+            gk = gw[i, k]
+            for j in range(n):
+                g[i, j] += gk * Kt[k, j]
+        for j in range(n):
+            h = g[i, j]
+            sv = s[i, j]
+            da[j] += h * sv
+            v = (h * a[j]) * (1.0 - sv * sv)
+            g[i, j] = v
+            db[j] += v
+
+
+@_jit
+def _residual(q, p, x, y, dim, inv_dt, scale, gq, gp):
+    """``r = ((q, p) − x) / Δt − y``; returns ``Σ r²`` and writes ``scale · r / Δt`` (∂loss/∂(q, p))."""
+    total = 0.0
+    for i in range(x.shape[0]):
+        for c in range(dim):
+            v = (q[i, c] - x[i, c]) * inv_dt - y[i, c]
+            total += v * v
+            gq[i, c] = v * scale * inv_dt
+            v = (p[i, c] - x[i, dim + c]) * inv_dt - y[i, dim + c]
+            total += v * v
+            gp[i, c] = v * scale * inv_dt
+    return total
+
+
+class GWorkspace:
+    """Buffers for one G-SympNet (module widths ``hidden``, ``dim`` degrees of freedom), reused
+    by every call with the same batch size."""
+
+    def __init__(self, dim: int, hidden: tuple[int, ...]):
+        self.dim, self.hidden = dim, tuple(hidden)
+        self._B = -1
+
+    def rows(self, B: int) -> dict:
+        if B != self._B:
+            d = self.dim
+            self._B = B
+            self._w = {"s": [np.empty((B, n)) for n in self.hidden], "g": [np.empty((B, n)) for n in self.hidden],
+                       "z": [np.empty((B, d)) for _ in self.hidden], "q": np.empty((B, d)), "p": np.empty((B, d)),
+                       "gq": np.empty((B, d)), "gp": np.empty((B, d)), "tk": [np.empty((n, d)) for n in self.hidden]}
+        return self._w
+
+
+def _forward(P, x, dim: int, w: dict):
+    """Φ̂(x) into ``w["q"], w["p"]``, keeping each module's input half and tanh for the backward pass."""
+    q, p = w["q"], w["p"]
+    q[:] = x[:, :dim]
+    p[:] = x[:, dim:]
+    for i in range(len(P) // 3):
+        K, a, b = P[3 * i:3 * i + 3]
+        z, upd = (q, p) if i % 2 == 0 else (p, q)
+        zi, s = w["z"][i], w["s"][i]
+        zi[:] = z
+        _pre(z, np.ascontiguousarray(K.T), b, s)
+        np.tanh(s, out=s)
+        upd += np.dot(s * a, K)
+    return q, p
+
+
+def g_forward(P, x, dim: int, ws: GWorkspace) -> np.ndarray:
+    """The G-SympNet's map Φ̂(x) (a new array)."""
+    q, p = _forward(P, x, dim, ws.rows(x.shape[0]))
+    return np.concatenate([q, p], axis=1)
+
+
+def g_loss_and_grad(P, G, x, y, dim: int, dt: float, ws: GWorkspace) -> float:
+    """The difference-form loss ``mean ‖(Φ̂(x) − x)/Δt − y‖²`` on ``(x, y)``; writes ∂loss/∂θ into ``G``."""
+    B = x.shape[0]
+    w = ws.rows(B)
+    q, p = _forward(P, x, dim, w)
+    gq, gp = w["gq"], w["gp"]
+    loss = _residual(q, p, x, y, dim, 1.0 / dt, 2.0 / B, gq, gp) / B
+    for i in range(len(P) // 3 - 1, -1, -1):
+        K, a = P[3 * i], P[3 * i + 1]
+        gK, ga, gb = G[3 * i:3 * i + 3]
+        gz, gw = (gq, gp) if i % 2 == 0 else (gp, gq)
+        s, g, z = w["s"][i], w["g"][i], w["z"][i]
+        _back(gw, np.ascontiguousarray(K.T), s, a, g, ga, gb)
+        np.dot(g.T, z, out=gK)
+        tk = w["tk"][i]
+        np.dot(s.T, gw, out=tk)
+        tk *= a[:, None]
+        gK += tk
+        gz += np.dot(g, K)
+    return loss
