@@ -97,7 +97,7 @@ def test_sympnet_map_preserves_phase_space_area(kind):
 def test_baseline_parameter_counts(kind, dim, hidden, count):
     m = models.build(C.ModelConfig(kind=kind, hidden=hidden), dim, dt=0.01)
     assert models.count_parameters(m) == count
-    presets = C.baselines_pendulum().models if dim == 1 else C.baselines_kepler().models
+    presets = C.baselines_pendulum().models if dim == 1 else C.baselines_kepler(lnn=True).models
     assert C.ModelConfig(kind=kind, hidden=hidden) in presets
     if kind == "g_sympnet":
         assert sympnet.g_count(dim, hidden) == count
@@ -203,10 +203,12 @@ def test_lnn_guard_is_part_of_the_config_and_the_key():
 
 
 @pytest.mark.parametrize("kind, hidden, d", [("g_sympnet", (6, 5), 1), ("g_sympnet", (7, 5, 4), 3),
-                                             ("la_sympnet", (2, 3), 1), ("lnn", (8, 8), 2)])
+                                             ("la_sympnet", (2, 3), 1), ("lnn", (8, 8), 1), ("lnn", (8, 7, 6), 2),
+                                             ("lnn", (6, 5), 3)])
 def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden, d):
-    """The training gradient on NumPy views (the book's engine: the G-SympNet's closed form, autograd
-    for the others) equals plain autograd on the loss, with weights large enough that tanh bends."""
+    """The training gradient on NumPy views (the book's engine: the G-SympNet's and the LNN's
+    closed forms, autograd for the LA-SympNet) equals plain autograd on the torch model's loss, with
+    weights large enough that tanh bends."""
     m = models.build(C.ModelConfig(kind=kind, hidden=hidden), d, generator=_gen(), dt=0.01)
     if kind != "lnn":
         m = _big(m)

@@ -152,11 +152,18 @@ class LNN(nn.Module):
     def _predict(self, params, x):
         return lnn_field(params, x, self.dim, self.guard)
 
+    def _predict_numpy(self, params, x):
+        from hnnbook.models import nplnn
+
+        return euler_lagrange(*nplnn.LagrangianDerivatives.apply(x, self.dim, *params), x, self.dim, self.guard)
+
     def kernel(self):
         return autodiff.torch_kernel(self._predict)
 
     def numpy_kernel(self):
-        return autodiff.numpy_kernel(self._predict)
+        """The CPU training path: the derivatives and their gradient in closed form
+        (:mod:`hnnbook.models.nplnn`), the Euler–Lagrange solve by autograd."""
+        return autodiff.numpy_kernel(self._predict_numpy)
 
     def widths(self) -> list[int]:
         return widths(self.net)
