@@ -116,7 +116,7 @@ class _NumpyEngine:
         self.params, grads = npkernels.views(self.theta, shapes), npkernels.views(self.grad, shapes)
         loss_and_grad, self._forward = model.numpy_kernel()
         self._step = lambda x, y: loss_and_grad(self.params, grads, x, y)
-        target = getattr(model, "target", "derivative")
+        target = model.target
         self.x, self.y = (t.numpy() for t in data.pairs("train", train_cfg.n_train_trajectories, target=target))
         self.x_val, self.y_val = (t.numpy() for t in data.pairs("val", target=target))
         self._xb = np.empty((train_cfg.batch_size, self.x.shape[1]))
@@ -154,7 +154,7 @@ class _TorchEngine:
         self.params = kernels.views(self.theta, shapes)
         loss_and_grad, self._forward = model.kernel()
         self._step = gradient_step(loss_and_grad, shapes, train_cfg.engine == "torch_compiled")
-        target = getattr(model, "target", "derivative")
+        target = model.target
         self.x, self.y = (t.to(dev) for t in data.pairs("train", train_cfg.n_train_trajectories, target=target))
         self.x_val, self.y_val = (t.to(dev) for t in data.pairs("val", target=target))
         self._dev = dev

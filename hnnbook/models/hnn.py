@@ -22,6 +22,8 @@ class HNN(nn.Module):
 
     kind = "hnn"
     separable = False
+    #: Trained on the central-difference derivative targets (:meth:`hnnbook.data.Dataset.pairs`).
+    target = "derivative"
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (64, 64, 64), generator: torch.Generator):
         super().__init__()

@@ -14,6 +14,8 @@ class MLP(nn.Module):
 
     kind = "mlp"
     separable = False
+    #: Trained on the central-difference derivative targets (:meth:`hnnbook.data.Dataset.pairs`).
+    target = "derivative"
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (64, 64, 64), generator: torch.Generator):
         super().__init__()

@@ -35,6 +35,8 @@ class SeparableHNN(nn.Module):
 
     kind = "separable_hnn"
     separable = True
+    #: Trained on the central-difference derivative targets (:meth:`hnnbook.data.Dataset.pairs`).
+    target = "derivative"
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (45, 45, 45), generator: torch.Generator):
         super().__init__()
