@@ -1,4 +1,4 @@
-"""Why the Lagrangian network's singular-Hessian guard is as large as it is.
+"""How the Lagrangian network's singular-Hessian guard was chosen (``C.LNN_GUARD``).
 
 Usage: ``python benchmarks/lnn_guard.py [--epochs 15] [--out benchmarks/results]``
 
@@ -7,7 +7,10 @@ values of ``ModelConfig.guard`` and reports each one's validation losses: a netw
 PyTorch's default initialisation has ∂²L̂/∂q̇² of order 1e-2, so a small guard lets the first
 accelerations blow up and the training does not recover; a large one trains, but through its
 fallback (the fraction of validation states where the guard, not the Euler–Lagrange solve, sets
-the field is reported beside each loss). Validation data only, never the test set. Writes ``<out>/lnn_guard.json``. A measurement, not a test.
+the field is reported beside each loss). The book's guard is the largest that trains and leaves
+the field to the Euler–Lagrange solve; chapter 15 checks the same along the trained networks'
+rollouts. Validation data only, never the test set. Writes ``<out>/lnn_guard.json``. A
+measurement, not a test.
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
 
     assert list(registry.EXPERIMENTS) == ["pendulum", "sample_efficiency", "kepler", "separable", "henon_heiles",
                                           "integrator_grid", "data_draws", "roundoff", "double_pendulum", "chaos",
-                                          "baselines_pendulum"]
+                                          "baselines_pendulum", "baselines_kepler"]
     for name, exp in registry.EXPERIMENTS.items():
         assert exp.WHAT == name and callable(exp.run) and (exp.jobs(exp.preset()) or name == "chaos")
     with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed pendulum, "):
@@ -128,3 +128,16 @@ def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_
     rep = A.report(res)
     assert len(rep.claims.items) == 8 and all(s.holds for s in rep.claims.sanity[:2])
     assert 0.0 <= float(res["guarded_lnn"].min()) <= float(res["guarded_lnn"].max()) <= 1.0
+
+    from hnnbook.experiments import baselines_kepler
+
+    kcfg = C.baselines_kepler()
+    kcfg = dataclasses.replace(kcfg, data=dataclasses.replace(kcfg.data, n_trajectories=20, t_end=1.0),
+                               train=dataclasses.replace(kcfg.train, epochs=2), seeds=(42,), horizons=(0.5, 1.0))
+    kres = baselines_kepler.run(kcfg, root=tmp_path, progress=False)
+    assert [str(k) for k in kres["kinds"]] == ["mlp", "hnn", "separable_hnn", "g_sympnet", "la_sympnet", "lnn"]
+    assert int(kres["n_parameters_g_sympnet"]) == 34_680 and kres["symplectic_g_sympnet"].max() < 1e-12
+    assert int(kres["n_parameters_lnn"]) == 34_049 and float(kres["lnn_guard"]) == C.LNN_GUARD
+    both = A.report(res, kres)
+    assert len(both.claims.items) == 8 + 8 and "kepler_drift" in both.tables
+    assert both.values["kepler_test_orbits"] == 3 and len(both.claims.sanity) == 6

@@ -19,7 +19,7 @@ ROUNDOFF = 1e-10
 GUARDED_LIMIT = 0.01
 
 
-def _describe(kind: str, cfg) -> str:
+def _describe(kind: str, cfg, dim: int) -> str:
     m = next(m for m in cfg.models if m.kind == kind)
     h = m.hidden
     if kind == "g_sympnet":
@@ -27,14 +27,38 @@ def _describe(kind: str, cfg) -> str:
     if kind == "la_sympnet":
         return f"{len(h)} layers of {h[0]} linear sublayers + activation"
     if kind == "separable_hnn":
-        return f"2 × (1→{'→'.join(map(str, h))}→1)"
-    out = 2 if kind == "mlp" else 1
-    return f"2→{'→'.join(map(str, h))}→{out}"
+        return f"2 × ({dim}→{'→'.join(map(str, h))}→1)"
+    out = 2 * dim if kind == "mlp" else 1
+    return f"{2 * dim}→{'→'.join(map(str, h))}→{out}"
 
 
-def report(res) -> Report:
+#: What each system's first check repeats: the paper's headline drift ratio MLP/HNN at the last
+#: horizon, and where it comes from.
+HEADLINE = {
+    "pendulum": (paper.DRIFT["ratio_100"], "under matched RK4 the HNN reduces mean energy drift at T = 100 by 42× "
+                 "(against the MLP)", "the paper's headline, on the same models as chapter 03"),
+    "kepler": (paper.KEPLER["drift"][-1][2][0], "on Kepler the HNN's energy drift at T = 10 is 8.0 ± 1.0× smaller "
+               "than the MLP's", "the paper's Table 7 figure is the mean of per-seed ratios, ours here the ratio of "
+               "the seeds' means; chapter 09 checks the per-seed one on the same models"),
+}
+
+
+def _side(e) -> str:
+    """Where a ratio's 95 % interval lies against 1, in words for the chapter's prose."""
+    if e.lo > 1.0:
+        return "above one"
+    if e.hi < 1.0:
+        return "below one"
+    return "across one"
+
+
+def _part(res, system: str):
+    """Tables, checks, sanity checks and glued values of one system's baselines result."""
     cfg = res.config
+    dim = 1 if system == "pendulum" else 3
+    title = system.capitalize()
     kinds = [str(k) for k in res["kinds"]]
+    base = tuple(k for k in BASELINES if k in kinds)
     hs = [float(h) for h in res["horizons"]]
     i = len(hs) - 1
     drift = {k: per_seed(res[f"drift_{k}"]) for k in kinds}     # (S, H)
@@ -46,63 +70,59 @@ def report(res) -> Report:
     models = Table(
         ("model", "architecture", "parameters", "rolled out by", "evaluations / step", "best val. loss",
          "training time / model"),
-        tuple((name[k], _describe(k, cfg), f"{int(res[f'n_parameters_{k}']):,}", names.ROLLOUT[k],
+        tuple((name[k], _describe(k, cfg, dim), f"{int(res[f'n_parameters_{k}']):,}", names.ROLLOUT[k],
                f"{float(res[f'evals_{k}']):g}", pm(*mean_std(res[f"best_val_{k}"])),
                f"{np.median(secs[k]) / 60:.1f} min") for k in kinds),
-        "The models: parameters, rollout, best validation loss (mean ± std over seeds; the SympNets' is "
-        "the forward-difference loss of their map, the others' the central-difference loss of their "
-        "field) and the median training time per model on one core (from each model's sidecar; the "
-        "MLP, HNN and separable HNN were trained in earlier sessions, on other CPUs of the same kind)")
+        f"{title}: the models, their parameters, rollout, best validation loss (mean ± std over seeds; the "
+        "SympNets' is the forward-difference loss of their map, the others' the central-difference loss of "
+        "their field) and the median training time per model on one core (from each model's sidecar; "
+        "models trained in different sessions ran on different CPUs)")
     cols = tuple(f"T = {h:g}" for h in hs)
     drift_table = Table(("model", *cols), tuple((name[k], *(pm(*mean_std(drift[k][:, j])) for j in range(len(hs))))
                                                for k in kinds),
-                        "Maximum energy drift in the true H up to each horizon, mean ± std over seeds (RK4 "
-                        f"on the true field: {sci(res['ref_drift'].mean(0)[i])} at T = {hs[i]:g})")
+                        f"{title}: maximum energy drift in the true H up to each horizon, mean ± std over seeds "
+                        f"(RK4 on the true field: {sci(res['ref_drift'].mean(0)[i])} at T = {hs[i]:g})")
     mse_table = Table(("model", *cols), tuple((name[k], *(pm(*mean_std(mse[k][:, j])) for j in range(len(hs))))
                                              for k in kinds),
-                      "Trajectory MSE against the RK4 reference at each horizon, mean ± std over seeds")
+                      f"{title}: trajectory MSE against the RK4 reference at each horizon, mean ± std over seeds")
     n_total = res[f"diverged_{kinds[0]}"].size
     valid_table = Table(("model", "valid-prediction time", "rollouts diverged"),
                         tuple((name[k], pm(*mean_std(valid[k])),
                                f"{int(np.isfinite(res[f'diverged_{k}']).sum())} of {n_total}") for k in kinds),
-                        "Valid-prediction time (first ‖x̂ − x‖ > 0.1; the whole span T = "
+                        f"{title}: valid-prediction time (first ‖x̂ − x‖ > 0.1; the whole span T = "
                         f"{hs[i]:g} if never), mean ± std over seeds, and rollouts that diverged")
 
     oq = "the paper names these baselines (§7 (ii)) and reports no number for them"
-    pd = paper.DRIFT
-    claims = [Claim("under matched RK4 the HNN reduces mean energy drift at T = 100 by 42× (against the MLP)",
-                    f"ratio of mean drift MLP/HNN at T = {hs[i]:g}", pd["ratio_100"],
-                    ratio_est(drift["mlp"][:, i], drift["hnn"][:, i]), null=1.0, kind="ratio",
-                    note="the paper's headline, on the same models as chapter 03")]
-    for k in ("separable_hnn", *BASELINES):
-        claims.append(Claim(f"the HNN's energy advantage holds against the {name[k]}",
-                            f"ratio of mean drift {name[k]}/HNN at T = {hs[i]:g}", None,
-                            ratio_est(drift[k][:, i], drift["hnn"][:, i]), null=1.0, kind="ratio", note=oq))
-    for k in BASELINES:
-        claims.append(Claim(f"the HNN's trajectory accuracy holds against the {name[k]}",
-                            f"ratio of mean trajectory MSE {name[k]}/HNN at T = {hs[i]:g}", None,
-                            ratio_est(mse[k][:, i], mse["hnn"][:, i]), null=1.0, kind="ratio", note=oq))
+    value, text, note = HEADLINE[system]
+    at = f"at T = {hs[i]:g}, {system}"
+    claims = [Claim(text, f"ratio of mean drift MLP/HNN {at}", value,
+                    ratio_est(drift["mlp"][:, i], drift["hnn"][:, i]), null=1.0, kind="ratio", note=note)]
+    d_est = {k: ratio_est(drift[k][:, i], drift["hnn"][:, i]) for k in ("separable_hnn", *base)}
+    m_est = {k: ratio_est(mse[k][:, i], mse["hnn"][:, i]) for k in base}
+    for k in ("separable_hnn", *base):
+        claims.append(Claim(f"the HNN's energy advantage holds against the {name[k]} ({system})",
+                            f"ratio of mean drift {name[k]}/HNN {at}", None, d_est[k], null=1.0, kind="ratio",
+                            note=oq))
+    for k in base:
+        claims.append(Claim(f"the HNN's trajectory accuracy holds against the {name[k]} ({system})",
+                            f"ratio of mean trajectory MSE {name[k]}/HNN {at}", None, m_est[k], null=1.0,
+                            kind="ratio", note=oq))
 
-    guarded = res["guarded_lnn"]
-    defects = {k: float(res[f"symplectic_{k}"].max()) for k in BASELINES if f"symplectic_{k}" in res}
+    defects = {k: float(res[f"symplectic_{k}"].max()) for k in base if f"symplectic_{k}" in res}
     counts = {k: int(res[f"n_parameters_{k}"]) for k in kinds}
-    sanity = (
-        Sanity("(ours) every trained SympNet map is symplectic to round-off at the test initial conditions "
-               "(a property of the architecture: it cannot fail, so it checks the code)",
+    matched = [(b, a) for b, a in (("g_sympnet", "mlp"), ("lnn", "hnn")) if b in kinds]
+    sanity = [
+        Sanity(f"(ours, {system}) every trained SympNet map is symplectic to round-off at the test initial "
+               "conditions (a property of the architecture: it cannot fail, so it checks the code)",
                f"max |JᵀΩJ − Ω| ≤ {ROUNDOFF:g}", ", ".join(f"{name[k]} {v:.1e}" for k, v in defects.items()),
                all(v <= ROUNDOFF for v in defects.values())),
-        Sanity("(ours) the G-SympNet and the LNN are parameter-matched to the MLP and the HNN within 1 %",
-               "|count − matched count| / matched count", f"G-SympNet {counts['g_sympnet']:,} vs MLP "
-               f"{counts['mlp']:,}; LNN {counts['lnn']:,} vs HNN {counts['hnn']:,}",
-               abs(counts["g_sympnet"] - counts["mlp"]) <= 0.01 * counts["mlp"]
-               and abs(counts["lnn"] - counts["hnn"]) <= 0.01 * counts["hnn"]),
-        Sanity("(ours) the LNN is a Lagrangian model along its rollouts: its field there is the Euler–Lagrange "
-               "solution, not the singular-Hessian guard's (this one can fail: it checks our guard)",
-               f"guard active at under {GUARDED_LIMIT:.0%} of the rollout states, every seed",
-               f"active at {guarded.mean():.1%} of them (per seed {', '.join(f'{g:.0%}' for g in guarded)}); "
-               f"median smallest |∂²L̂/∂q̇²| {np.median(res['hessian_lnn']):.2g} against the guard "
-               f"{float(res['lnn_guard']):g}", bool((guarded < GUARDED_LIMIT).all())),
-    )
+        Sanity(f"(ours, {system}) the {' and the '.join(name[b] for b, _ in matched)} "
+               f"{'is' if len(matched) == 1 else 'are'} parameter-matched to the "
+               f"{' and the '.join(name[a] for _, a in matched)} within 1 %",
+               "|count − matched count| / matched count",
+               "; ".join(f"{name[b]} {counts[b]:,} vs {name[a]} {counts[a]:,}" for b, a in matched),
+               all(abs(counts[b] - counts[a]) <= 0.01 * counts[a] for b, a in matched)),
+    ]
     m = {k: float(drift[k][:, i].mean()) for k in kinds}
     values = {f"{k}_over_hnn": m[k] / m["hnn"] for k in kinds}
     values |= {f"mse_{k}_over_hnn": float(mse[k][:, i].mean() / mse["hnn"][:, i].mean()) for k in kinds}
@@ -110,10 +130,39 @@ def report(res) -> Report:
     values |= {f"minutes_{k}": float(np.median(secs[k]) / 60) for k in kinds}
     values |= {f"params_{k}": counts[k] for k in kinds}
     values |= {f"drift_{k}": m[k] for k in kinds}
-    values["lnn_guard"] = float(res["lnn_guard"])
-    values["lnn_guarded"] = float(res["guarded_lnn"].mean())
-    values["lnn_hessian"] = float(np.median(res["hessian_lnn"]))
+    values |= {f"diverged_{k}": int(np.isfinite(res[f"diverged_{k}"]).sum()) for k in kinds}
+    values["rollouts"] = n_total
+    for what, est in (("drift", d_est), ("mse", m_est)):
+        for k, e in est.items():
+            values[f"{what}_{k}_vs_hnn"] = e.text("ratio")
+            values[f"{what}_{k}_side"] = _side(e)
+    values["test_orbits"] = int(res[f"diverged_{kinds[0]}"].shape[1])
+    if "lnn" in kinds:
+        guarded = res["guarded_lnn"]
+        sanity.append(Sanity(
+            f"(ours, {system}) the LNN is a Lagrangian model along its rollouts: its field there is the "
+            "Euler–Lagrange solution, not the singular-Hessian guard's (this one can fail: it checks our guard)",
+            f"guard active at under {GUARDED_LIMIT:.0%} of the rollout states, every seed",
+            f"active at {guarded.mean():.1%} of them (per seed {', '.join(f'{g:.0%}' for g in guarded)}); "
+            f"median smallest |∂²L̂/∂q̇²| {np.median(res['hessian_lnn']):.2g} against the guard "
+            f"{float(res['lnn_guard']):g}", bool((guarded < GUARDED_LIMIT).all())))
+        values["lnn_guard"] = float(res["lnn_guard"])
+        values["lnn_guarded"] = float(guarded.mean())
+        values["lnn_hessian"] = float(np.median(res["hessian_lnn"]))
+        values["lnn_is_lagrangian"] = "holds" if (guarded < GUARDED_LIMIT).all() else "fails"
     values["best_drift"] = name[min(kinds, key=m.get)]
     values["best_valid"] = name[max(kinds, key=lambda k: valid[k].mean())]
-    return Report(SLUG, tables={"models": models, "drift": drift_table, "mse": mse_table, "valid": valid_table},
-                  claims=Claims(tuple(claims), sanity=sanity), values=values)
+    tables = {"models": models, "drift": drift_table, "mse": mse_table, "valid": valid_table}
+    return tables, claims, sanity, values
+
+
+def report(pendulum, kepler=None) -> Report:
+    """The chapter's report: the pendulum's tables and checks, then Kepler's (tables
+    ``kepler_<name>``, values ``kepler_<key>``) when its result is given."""
+    tables, claims, sanity, values = _part(pendulum, "pendulum")
+    if kepler is not None:
+        kt, kc, ks, kv = _part(kepler, "kepler")
+        tables |= {f"kepler_{k}": v for k, v in kt.items()}
+        claims, sanity = claims + kc, sanity + ks
+        values |= {f"kepler_{k}": v for k, v in kv.items()}
+    return Report(SLUG, tables=tables, claims=Claims(tuple(claims), sanity=tuple(sanity)), values=values)

@@ -105,13 +105,13 @@ KEPLER_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(867,) * 8), ModelConfi
                     ModelConfig(kind="lnn", hidden=(128, 128, 128)))
 
 
-def baselines_kepler() -> ExperimentConfig:
-    """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES` (priced by
-    ``benchmarks/price.py``; not yet trained, so not yet among the stored experiments)."""
+def baselines_kepler(*, lnn: bool = True) -> ExperimentConfig:
+    """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES`; ``lnn=False``
+    leaves out the LNN, the costliest of them to train (``benchmarks/price.py``)."""
     k = kepler()
+    chosen = KEPLER_BASELINES if lnn else tuple(m for m in KEPLER_BASELINES if m.kind != "lnn")
     return dataclasses.replace(k, name="baselines_kepler",
-                               models=(*k.models, ModelConfig(kind="separable_hnn", hidden=(90, 90, 90)),
-                                       *KEPLER_BASELINES))
+                               models=(*k.models, ModelConfig(kind="separable_hnn", hidden=(90, 90, 90)), *chosen))
 
 
 def separable() -> ExperimentConfig:

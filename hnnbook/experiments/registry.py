@@ -12,6 +12,7 @@ from pathlib import Path
 from hnnbook import config as C
 from hnnbook.experiments import (
     baselines,
+    baselines_kepler,
     chaos,
     data_draws,
     double_pendulum,
@@ -27,7 +28,8 @@ from hnnbook.experiments.skeleton import result_location
 
 #: Stored experiments in the order ``reproduce`` lists them.
 EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid,
-                                   data_draws, roundoff, double_pendulum, chaos, baselines)}
+                                   data_draws, roundoff, double_pendulum, chaos, baselines,
+                                   baselines_kepler)}
 
 
 def get(name: str):
