@@ -1,15 +1,15 @@
 """The price of a training step for every model kind the book trains, at its configured widths.
 
-Usage: ``python benchmarks/price.py [--repeats 7] [--out benchmarks/results]``
+Usage: ``python benchmarks/price.py [--repeats 7] [--kinds lnn,g_sympnet] [--out benchmarks/results]``
 
 For each (system, model) of the book's experiments: seconds of one loss-and-gradient evaluation on
 a batch of 512 float64 states, by the training engine's kernel (``model.numpy_kernel()``: the NumPy
-engine's closed form, or autograd with NumPy's BLAS and tanh for the SympNets and the LNN) and by
+engine's closed form; autograd with NumPy's BLAS and tanh for the LA-SympNet) and by
 the plain reference (``hnnbook.reference``: autograd through ``nn.Sequential``; ``torch.func``
 Hessians and a pseudo-inverse for the LNN; ``torch.tanh`` and ``@`` for the SympNets), interleaved
 round by round on one thread. With the steps per epoch of each experiment, it prices a training
-(300 epochs) before it is run. Writes ``<out>/price.jsonl`` and a table on stdout. Measurements,
-not tests.
+(300 epochs) before it is run. Writes ``<out>/price.jsonl`` (with ``--kinds``, only those kinds'
+rows are replaced) and a table on stdout. Measurements, not tests.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from hnnbook.models import npkernels
 def _experiments():
     """(label, experiment config) of every experiment that trains a model kind at its widths."""
     return [("pendulum", C.pendulum()), ("pendulum", C.baselines_pendulum()), ("kepler", C.kepler()),
-            ("kepler", C.baselines_kepler()),
+            ("kepler", C.baselines_kepler(lnn=True)),
             ("henon_heiles", C.henon_heiles()), ("double_pendulum", C.double_pendulum("regular"))]
 
 
@@ -92,12 +92,15 @@ def price(label: str, cfg, kind: str, repeats: int, calls: int = 5) -> dict:
 
 
 def main() -> None:
-    args = _common.parser(__doc__, 7).parse_args()
+    ap = _common.parser(__doc__, 7)
+    ap.add_argument("--kinds", default=None, help="comma-separated model kinds to price (default: all)")
+    args = ap.parse_args()
+    kinds = None if args.kinds is None else set(args.kinds.split(","))
     _common.one_thread()
     rows, seen = [], set()
     for label, cfg in _experiments():
         for m in cfg.models:
-            if (label, m.kind) not in seen:
+            if (label, m.kind) not in seen and (kinds is None or m.kind in kinds):
                 seen.add((label, m.kind))
                 rows.append(price(label, cfg, m.kind, args.repeats))
                 r = rows[-1]
@@ -105,7 +108,12 @@ def main() -> None:
                       f" {r['ratio']:6.2f}× [{r['ratio_iqr'][0]:.2f}, {r['ratio_iqr'][1]:.2f}]"
                       f"  {r['training_minutes']:6.1f} min / training", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "price.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    path = args.out / "price.jsonl"
+    if kinds is not None and path.exists():  # keep the other kinds' rows, in their order
+        new = {r["name"]: r for r in rows}
+        old = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+        rows = [new.pop(r["name"], r) for r in old] + list(new.values())
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
 
 
 if __name__ == "__main__":

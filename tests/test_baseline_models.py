@@ -97,7 +97,7 @@ def test_sympnet_map_preserves_phase_space_area(kind):
 def test_baseline_parameter_counts(kind, dim, hidden, count):
     m = models.build(C.ModelConfig(kind=kind, hidden=hidden), dim, dt=0.01)
     assert models.count_parameters(m) == count
-    presets = C.baselines_pendulum().models if dim == 1 else C.baselines_kepler().models
+    presets = C.baselines_pendulum().models if dim == 1 else C.baselines_kepler(lnn=True).models
     assert C.ModelConfig(kind=kind, hidden=hidden) in presets
     if kind == "g_sympnet":
         assert sympnet.g_count(dim, hidden) == count

@@ -69,14 +69,14 @@ def _part(res, system: str):
 
     models = Table(
         ("model", "architecture", "parameters", "rolled out by", "evaluations / step", "best val. loss",
-         "training time / model"),
+         "training time / model", "trained on"),
         tuple((name[k], _describe(k, cfg, dim), f"{int(res[f'n_parameters_{k}']):,}", names.ROLLOUT[k],
                f"{float(res[f'evals_{k}']):g}", pm(*mean_std(res[f"best_val_{k}"])),
-               f"{np.median(secs[k]) / 60:.1f} min") for k in kinds),
+               f"{np.median(secs[k]) / 60:.1f} min", ", ".join(str(c) for c in res[f"cpu_{k}"])) for k in kinds),
         f"{title}: the models, their parameters, rollout, best validation loss (mean ± std over seeds; the "
         "SympNets' is the forward-difference loss of their map, the others' the central-difference loss of "
-        "their field) and the median training time per model on one core (from each model's sidecar; "
-        "models trained in different sessions ran on different CPUs)")
+        "their field), the median training time per model on one core and the CPU it ran on (from each "
+        "model's sidecar)")
     cols = tuple(f"T = {h:g}" for h in hs)
     drift_table = Table(("model", *cols), tuple((name[k], *(pm(*mean_std(drift[k][:, j])) for j in range(len(hs))))
                                                for k in kinds),

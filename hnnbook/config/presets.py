@@ -105,9 +105,12 @@ KEPLER_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(867,) * 8), ModelConfi
                     ModelConfig(kind="lnn", hidden=(128, 128, 128)))
 
 
-def baselines_kepler(*, lnn: bool = True) -> ExperimentConfig:
-    """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES`; ``lnn=False``
-    leaves out the LNN, the costliest of them to train (``benchmarks/price.py``)."""
+def baselines_kepler(*, lnn: bool = False) -> ExperimentConfig:
+    """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES`.
+
+    The stored experiment (``lnn=False``) does not have the Kepler LNN yet: its training is the
+    book's costliest, ~25 min per model on one core (``benchmarks/price.py``), and its five seeds
+    are still being trained. ``lnn=True`` is the full set."""
     k = kepler()
     chosen = KEPLER_BASELINES if lnn else tuple(m for m in KEPLER_BASELINES if m.kind != "lnn")
     return dataclasses.replace(k, name="baselines_kepler",

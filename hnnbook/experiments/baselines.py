@@ -52,7 +52,8 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
     """Per model kind ``k``: ``drift_k``, ``mse_k`` (S, N, H), ``diverged_k`` (S, N), ``valid_k``
     (S, N) the valid-prediction time (first ``‖x̂ − x‖ > threshold``), ``curve_k`` (S, K) each
     seed's mean running drift over the test orbits every :data:`STRIDE` steps, ``evals_k`` field
-    evaluations (or map applications) per step, ``train_seconds_k``, ``best_val_k`` (S,),
+    evaluations (or map applications) per step, ``train_seconds_k``, ``cpu_k`` (the CPUs its
+    trainings ran on, from the sidecars), ``best_val_k`` (S,),
     ``n_parameters_k``, and for a SympNet ``symplectic_k`` (S,) its map's largest symplecticity
     defect at the test initial conditions. Also ``kinds``, ``horizons``, ``h0``, ``ref_drift``,
     ``t_fig`` and ``lnn_guard`` (the LNN's singular-Hessian guard); ``guarded_lnn`` (S,) the
@@ -79,6 +80,7 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
                                             for s in scored]),
                     f"evals_{k}": np.array(scored[0].evals_per_step),
                     f"train_seconds_{k}": np.array([t.meta["train_seconds"] for t in tms]),
+                    f"cpu_{k}": np.array(sorted({str(t.meta.get("platform", {}).get("cpu", "unknown")) for t in tms})),
                     f"best_val_{k}": np.array([t.best_val for t in tms]),
                     f"n_parameters_{k}": np.array(tms[0].meta["n_parameters"])}
             if k in MAPS:
