@@ -26,10 +26,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from hnnbook.models.npkernels import _jit
+from hnnbook.models.npkernels import jit
 
 
-@_jit
+@jit
 def _first(s, W, dim, J, T, s1, s2):
     """Layer 1 (Ĵ = W, T̂ = 0): σ₁, σ₂ from ``s``; ``J = σ₁ W``, ``T_vc = σ₂ W_{d+v} W_c``."""
     n, B = s.shape
@@ -49,7 +49,7 @@ def _first(s, W, dim, J, T, s1, s2):
                     T[u, b, v * K + c] = wv * W[u, c]
 
 
-@_jit
+@jit
 def _layer(s, Ja, Ta, dim, J, T, s1, s2):
     """Layer l > 1: ``J = σ₁ Ĵ``, ``T_vc = σ₂ Ĵ_{d+v} Ĵ_c + σ₁ T̂_vc``."""
     n, B = s.shape
@@ -69,7 +69,7 @@ def _layer(s, Ja, Ta, dim, J, T, s1, s2):
                     T[u, b, v * K + c] = jv * Ja[u, b, c] + a1 * Ta[u, b, v * K + c]
 
 
-@_jit
+@jit
 def _back_layer(gJ, gT, gs, s, s1, s2, Ja, Ta, dim, gJa, gTa, ga):
     """Through layer l > 1: ``∂Ĵ``, ``∂T̂`` and ``∂a`` from ``∂J``, ``∂T`` and ``∂s`` (module docstring)."""
     n, B = s.shape
@@ -98,7 +98,7 @@ def _back_layer(gJ, gT, gs, s, s1, s2, Ja, Ta, dim, gJa, gTa, ga):
             ga[u, b] = a1 * (gs[u, b] - 2.0 * sv * g1 + (6.0 * sv * sv - 2.0) * g2)
 
 
-@_jit
+@jit
 def _back_first(gJ, gT, gs, s, s1, s2, W, dim, ga, gW):
     """Through layer 1: ``∂a`` into ``ga`` and the direct part of ``∂W`` (through Ĵ = W) into ``gW``."""
     n, B = s.shape

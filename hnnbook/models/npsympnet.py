@@ -21,10 +21,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from hnnbook.models.npkernels import _jit
+from hnnbook.models.npkernels import jit
 
 
-@_jit
+@jit
 def _pre(z, Kt, b, u):
     """``u = z Kᵀ + b`` with ``Kt = Kᵀ`` (d, n): for each row, ``b + Σ_k z_k Kt[k]`` in k order."""
     B, d = z.shape
@@ -38,7 +38,7 @@ def _pre(z, Kt, b, u):
                 u[i, j] += zk * Kt[k, j]
 
 
-@_jit
+@jit
 def _back(gw, Kt, s, a, g, da, db):
     """``h = ḡ_w Kᵀ`` row by row into ``g``, then ``da = Σ h ⊙ s``, ``g = h ⊙ a ⊙ (1 − s²)``,
     ``db = Σ g`` (one pass over the (B, n) arrays)."""
@@ -62,7 +62,7 @@ def _back(gw, Kt, s, a, g, da, db):
             db[j] += v
 
 
-@_jit
+@jit
 def _residual(q, p, x, y, dim, inv_dt, scale, gq, gp):
     """``r = ((q, p) − x) / Δt − y``; returns ``Σ r²`` and writes ``scale · r / Δt`` (∂loss/∂(q, p))."""
     total = 0.0
