@@ -1,8 +1,8 @@
 """How the Lagrangian network's singular-Hessian guard was chosen (``C.LNN_GUARD``).
 
-Usage: ``python benchmarks/lnn_guard.py [--epochs 15] [--out benchmarks/results]``
+Usage: ``python benchmarks/lnn_guard.py [--system pendulum|kepler] [--epochs 15] [--guards 1e-3,1e-2] [--out benchmarks/results]``
 
-Trains the pendulum LNN (seed 42, the book's protocol otherwise) for a few epochs under several
+Trains the system's LNN (seed 42, the book's protocol and widths otherwise) for a few epochs under several
 values of ``ModelConfig.guard`` and reports each one's validation losses: a network at
 PyTorch's default initialisation has ∂²L̂/∂q̇² of order 1e-2, so a small guard lets the first
 accelerations blow up and the training does not recover; a large one trains, but through its
@@ -15,6 +15,7 @@ measurement, not a test.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 
@@ -29,27 +30,39 @@ from hnnbook.models import lnn
 GUARDS = (1e-6, 1e-3, 1e-2, 3e-2, 1e-1)
 
 
+#: The experiment whose data, protocol and LNN widths each system's scan uses.
+SYSTEMS = {"pendulum": C.baselines_pendulum, "kepler": lambda: C.baselines_kepler(lnn=True)}
+
+
 def main() -> None:
     ap = _common.parser(__doc__, 1)
     ap.add_argument("--epochs", type=int, default=15)
+    ap.add_argument("--system", choices=sorted(SYSTEMS), default="pendulum")
+    ap.add_argument("--guards", default=",".join(f"{g:g}" for g in GUARDS), help="comma-separated guards")
     args = ap.parse_args()
     _common.one_thread()
-    data, default, rows = generate(C.DataConfig()), C.LNN_GUARD, []
-    for g in GUARDS:
+    cfg = SYSTEMS[args.system]()
+    model = next(m for m in cfg.models if m.kind == "lnn")
+    guards = [float(g) for g in args.guards.split(",")]
+    data, default, rows = generate(cfg.data), C.LNN_GUARD, []
+    for g in guards:
         t = time.perf_counter()
-        r = training.train(data, C.ModelConfig(kind="lnn", guard=g), C.TrainConfig(epochs=args.epochs, seed=42),
-                           progress=None)
+        r = training.train(data, dataclasses.replace(model, guard=g),
+                           dataclasses.replace(cfg.train, epochs=args.epochs, seed=42), progress=None)
         v = r.history[:, 1]
-        active = float(lnn.guarded(r.model, data.pairs("val")[0])[0].double().mean())
+        active, low = lnn.guarded(r.model, data.pairs("val")[0])
         rows.append({"guard": g, "val_first": float(v[0]), "val_min": float(v.min()), "val_last": float(v[-1]),
-                     "guard_active": active, "seconds": time.perf_counter() - t})
+                     "guard_active": float(active.double().mean()), "median_min_eig": float(low.median()),
+                     "seconds": time.perf_counter() - t})
         print(f"guard = {g:g}: validation loss first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; "
-              f"guard active at {active:.0%} of the validation states", flush=True)
+              f"guard active at {rows[-1]['guard_active']:.0%} of the validation states "
+              f"(median smallest |eigenvalue| {rows[-1]['median_min_eig']:.2g})", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "lnn_guard.json").write_text(json.dumps({"epochs": args.epochs, "book_guard": default,
-                                                          "rows": rows}, indent=1) + "\n")
+    name = "lnn_guard.json" if args.system == "pendulum" else f"lnn_guard_{args.system}.json"
+    (args.out / name).write_text(json.dumps({"system": args.system, "epochs": args.epochs, "book_guard": default,
+                                             "rows": rows}, indent=1) + "\n")
     print(f"the book uses guard = {default:g}; lowest validation loss: "
-          f"{GUARDS[int(np.argmin([r['val_min'] for r in rows]))]:g}")
+          f"{guards[int(np.argmin([r['val_min'] for r in rows]))]:g}")
 
 
 if __name__ == "__main__":
