@@ -129,12 +129,10 @@ def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_
     assert len(rep.claims.items) == 8 and all(s.holds for s in rep.claims.sanity[:2])
     assert 0.0 <= float(res["guarded_lnn"].min()) <= float(res["guarded_lnn"].max()) <= 1.0
 
-    from hnnbook.experiments import baselines_kepler
-
     kcfg = C.baselines_kepler(lnn=True)
     kcfg = dataclasses.replace(kcfg, data=dataclasses.replace(kcfg.data, n_trajectories=20, t_end=1.0),
                                train=dataclasses.replace(kcfg.train, epochs=2), seeds=(42,), horizons=(0.5, 1.0))
-    kres = baselines_kepler.run(kcfg, root=tmp_path, progress=False)
+    kres = baselines.KEPLER.run(kcfg, root=tmp_path, progress=False)
     assert [str(k) for k in kres["kinds"]] == ["mlp", "hnn", "separable_hnn", "g_sympnet", "la_sympnet", "lnn"]
     assert int(kres["n_parameters_g_sympnet"]) == 34_680 and kres["symplectic_g_sympnet"].max() < 1e-12
     assert int(kres["n_parameters_lnn"]) == 34_049 and float(kres["lnn_guard"]) == C.LNN_GUARD

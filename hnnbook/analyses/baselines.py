@@ -131,6 +131,7 @@ def _part(res, system: str):
     values |= {f"params_{k}": counts[k] for k in kinds}
     values |= {f"drift_{k}": m[k] for k in kinds}
     values |= {f"diverged_{k}": int(np.isfinite(res[f"diverged_{k}"]).sum()) for k in kinds}
+    values |= {f"best_val_{k}": float(np.mean(res[f"best_val_{k}"])) for k in kinds}
     values["rollouts"] = n_total
     for what, est in (("drift", d_est), ("mse", m_est)):
         for k, e in est.items():

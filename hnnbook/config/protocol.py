@@ -60,6 +60,10 @@ class ModelConfig:
         elif self.guard is not None:
             v.fail(c, "guard", self.guard, f"None for kind {self.kind!r} (only an LNN has a singular-Hessian guard)")
 
+    def __repr__(self) -> str:
+        # ``guard`` only where it means something (an LNN), as in the key
+        return f"ModelConfig({', '.join(f'{k}={v!r}' for k, v in self.key_dict().items())})"
+
     def key_dict(self) -> dict:
         """The fields that change this model: ``guard`` only for an LNN (so the other kinds' keys
         are those they had before the field existed)."""

@@ -14,7 +14,6 @@ of every test set, the SympNet and LNN baselines), and the exact references.
 
 from hnnbook.experiments import (
     baselines,
-    baselines_kepler,
     chaos,
     compute_cost,
     data_draws,
@@ -37,6 +36,6 @@ from hnnbook.experiments.registry import EXPERIMENTS, expected_artifacts
 from hnnbook.experiments.skeleton import HeldOut, Result, Rollouts
 from hnnbook.experiments.trained import Job, experiment_jobs
 
-__all__ = ["EXPERIMENTS", "HeldOut", "Job", "Result", "Rollouts", "baselines", "baselines_kepler", "chaos", "compute_cost", "data_draws", "double_pendulum", "ensemble", "exact_reference",
+__all__ = ["EXPERIMENTS", "HeldOut", "Job", "Result", "Rollouts", "baselines", "chaos", "compute_cost", "data_draws", "double_pendulum", "ensemble", "exact_reference",
            "expected_artifacts", "experiment_jobs", "henon_heiles", "integrator_grid", "kepler", "pendulum",
            "protocol", "registry", "roundoff", "sample_efficiency", "separable", "skeleton", "trained"]

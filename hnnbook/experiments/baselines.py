@@ -1,8 +1,12 @@
-"""The baselines the paper names (§7, limitation (ii)) beside its own models, on the pendulum: MLP,
-HNN and separable HNN rolled out by RK4 (the matched integrator), the Lagrangian network by the same
-RK4, and the two SympNets by iterating their learned maps at the same step (the one place where no
-integrator can be shared: what is compared is the rollout from the same test initial conditions at
-the same Δt, for the same horizons)."""
+"""The baselines the paper names (§7, limitation (ii)) beside its own models, on the pendulum and on
+Kepler: MLP, HNN and separable HNN rolled out by RK4 (the matched integrator), the Lagrangian
+network by the same RK4, and the two SympNets by iterating their learned maps at the same step (the
+one place where no integrator can be shared: what is compared is the rollout from the same test
+initial conditions at the same Δt, for the same horizons).
+
+Two stored experiments share this evaluation: this module is ``baselines_pendulum``, and
+:class:`KEPLER` is ``baselines_kepler`` (Kepler's divergence radius), so neither imports another
+experiment."""
 
 from __future__ import annotations
 
@@ -16,6 +20,7 @@ from hnnbook import integrators, metrics
 from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, train_all
 from hnnbook.experiments.trained import Job, experiment_jobs
 from hnnbook.models import lnn
+from hnnbook.systems.kepler import R_MIN
 
 WHAT = "baselines_pendulum"
 preset = C.baselines_pendulum
@@ -93,3 +98,17 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
         return out
 
     return evaluate(what, cfg, trained, compute, root)
+
+
+class KEPLER:
+    """The stored experiment ``baselines_kepler``: :func:`run` on :func:`hnnbook.config.baselines_kepler`
+    with Kepler's divergence radius (a registry entry, like an experiment module)."""
+
+    WHAT = "baselines_kepler"
+    preset = staticmethod(C.baselines_kepler)
+    jobs = staticmethod(jobs)
+
+    @staticmethod
+    def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+        """The arrays of :func:`run`, on the Kepler test orbits."""
+        return run(cfg or C.baselines_kepler(), root=root, progress=progress, what=KEPLER.WHAT, r_min=R_MIN)

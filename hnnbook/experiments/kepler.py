@@ -11,13 +11,12 @@ from hnnbook import config as C
 from hnnbook import metrics
 from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, fit_mse, train_all
 from hnnbook.experiments.trained import Job, experiment_jobs
+from hnnbook.systems.kepler import R_MIN
 
 WHAT = "kepler"
 preset = C.kepler
 #: ``energy_<run>`` holds the true H along the first seed's rollout, ``L_<run>`` its angular momentum.
 LAYOUT = {"energy": "energy", "angular_momentum": "L", "dL": "dL"}
-#: A Kepler rollout closer than this to the origin, or with a coordinate beyond 1e3, has diverged.
-R_MIN = 0.05
 
 
 def jobs(cfg: C.ExperimentConfig) -> list[Job]:

@@ -1,6 +1,7 @@
 """The stored experiments, by name: what ``reproduce``, ``verify`` and the scorecard read.
 
-Each entry is a module that declares ``WHAT`` (its result's name in the store), ``preset()``
+Each entry is a module (or, for a second experiment sharing a module's evaluation, a class in it)
+that declares ``WHAT`` (its result's name in the store), ``preset()``
 (its config under the active profile), ``jobs(cfg)`` (its trainings) and ``run(cfg)``. The
 registry stands above the experiments; the skeleton they share stands below them.
 """
@@ -12,7 +13,6 @@ from pathlib import Path
 from hnnbook import config as C
 from hnnbook.experiments import (
     baselines,
-    baselines_kepler,
     chaos,
     data_draws,
     double_pendulum,
@@ -29,7 +29,7 @@ from hnnbook.experiments.skeleton import result_location
 #: Stored experiments in the order ``reproduce`` lists them.
 EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid,
                                    data_draws, roundoff, double_pendulum, chaos, baselines,
-                                   baselines_kepler)}
+                                   baselines.KEPLER)}
 
 
 def get(name: str):

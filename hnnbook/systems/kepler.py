@@ -15,6 +15,10 @@ import torch
 from hnnbook.config.data import MAX_SPEED_PERTURBATION, KeplerIC  # noqa: F401 (re-exported)
 from hnnbook.systems.base import SeparableSystem
 
+#: A Kepler rollout closer than this to the origin (or with a coordinate beyond 1e3) has diverged:
+#: the divergence radius every Kepler evaluation uses (chapters 09 and 15).
+R_MIN = 0.05
+
 
 @dataclass(frozen=True)
 class Kepler(SeparableSystem):
