@@ -30,28 +30,9 @@ from hnnbook.models.npkernels import jit
 
 
 @jit
-def _first(s, W, dim, J, T, s1, s2):
-    """Layer 1 (Ĵ = W, T̂ = 0): σ₁, σ₂ from ``s``; ``J = σ₁ W``, ``T_vc = σ₂ W_{d+v} W_c``."""
-    n, B = s.shape
-    K = 2 * dim
-    for u in range(n):
-        for b in range(B):
-            sv = s[u, b]
-            a1 = 1.0 - sv * sv
-            a2 = -2.0 * sv * a1
-            s1[u, b] = a1
-            s2[u, b] = a2
-            for c in range(K):
-                J[u, b, c] = a1 * W[u, c]
-            for v in range(dim):
-                wv = a2 * W[u, dim + v]
-                for c in range(K):
-                    T[u, b, v * K + c] = wv * W[u, c]
-
-
-@jit
 def _layer(s, Ja, Ta, dim, J, T, s1, s2):
-    """Layer l > 1: ``J = σ₁ Ĵ``, ``T_vc = σ₂ Ĵ_{d+v} Ĵ_c + σ₁ T̂_vc``."""
+    """``J = σ₁ Ĵ``, ``T_vc = σ₂ Ĵ_{d+v} Ĵ_c + σ₁ T̂_vc`` (layer 1: Ĵ = W and T̂ = 0, passed as
+    broadcast views)."""
     n, B = s.shape
     K = 2 * dim
     for u in range(n):
@@ -141,8 +122,9 @@ def derivatives(P, x: np.ndarray, dim: int):
         np.tanh(s, out=s)
         J, T = np.empty((n, B, K)), np.empty((n, B, dim * K))
         s1, s2 = np.empty((n, B)), np.empty((n, B))
-        if l == 0:
-            _first(s, W, dim, J, T, s1, s2)
+        if l == 0:  # the state's derivatives are the identity: Ĵ = W for every sample, T̂ = 0
+            _layer(s, np.broadcast_to(W[:, None, :], (n, B, K)), np.broadcast_to(0.0, (n, B, dim * K)),
+                   dim, J, T, s1, s2)
             tape.append((s_prev, None, None, s, s1, s2, None, None))
         else:
             m = W.shape[1]
