@@ -108,9 +108,10 @@ KEPLER_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(867,) * 8), ModelConfi
 def baselines_kepler(*, lnn: bool = False) -> ExperimentConfig:
     """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES`.
 
-    The stored experiment (``lnn=False``) does not have the Kepler LNN yet: its training is the
-    book's costliest, ~25 min per model on one core (``benchmarks/price.py``), and its five seeds
-    are still being trained. ``lnn=True`` is the full set."""
+    The stored experiment (``lnn=False``) does not have the Kepler LNN: under this protocol it does
+    not train into an Euler–Lagrange model (its singular-Hessian guard acts along its rollouts;
+    ``benchmarks/lnn_guard.py --system kepler`` and chapter 15), and at ~33 min per model on one
+    core it is the book's costliest training. ``lnn=True`` is the full set."""
     k = kepler()
     chosen = KEPLER_BASELINES if lnn else tuple(m for m in KEPLER_BASELINES if m.kind != "lnn")
     return dataclasses.replace(k, name="baselines_kepler",

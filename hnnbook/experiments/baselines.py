@@ -74,7 +74,7 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
         ts = HeldOut.of(cfg)
         out = {"kinds": np.array([m.kind for m in cfg.models]), "horizons": np.array(cfg.horizons),
                "h0": ts.energy(ts.ref[0]), "ref_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx),
-               "t_fig": ts.t_fig, "lnn_guard": np.array([m.guard for m in cfg.models if m.kind == "lnn"] or [np.nan])[0]}
+               "t_fig": ts.t_fig, "lnn_guard": np.array(next((m.guard for m in cfg.models if m.kind == "lnn"), np.nan))}
         for m in cfg.models:
             k = m.kind
             tms = [by[k, s] for s in cfg.seeds]

@@ -11,8 +11,10 @@ HNN), so a stored model loads without hnnbook.
 The baselines the paper names (§7 (ii)) keep the contract where they can: the LNN is a field
 like the others; a SympNet is a *map* (``is_map``): ``model(x)`` and ``flow_map(x)`` are its state
 one step Δt later, its ``vector_field`` refuses, and it is rolled out by
-:data:`hnnbook.integrators.LEARNED_MAP`. Both train by autograd (:mod:`hnnbook.models.autodiff`),
-on the step pairs a map learns (``target = "step"``) or the central-difference derivatives.
+:data:`hnnbook.integrators.LEARNED_MAP`. Every model declares the pairs it trains on
+(``target``: ``"step"`` for a map, the central-difference ``"derivative"`` for the rest). The
+G-SympNet and the LNN train through closed forms (:mod:`npsympnet`, :mod:`nplnn`), the
+LA-SympNet and the LNN's Euler–Lagrange solve through autograd (:mod:`hnnbook.models.autodiff`).
 
 Paper: §3.2 (Model A = MLP, Model B = HNN).
 """
@@ -53,7 +55,7 @@ def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = Non
         generator = torch.Generator().manual_seed(0)
     cls = CLASSES[cfg.kind]
     if cfg.kind == "lnn":
-        return cls(dim, hidden=cfg.hidden, generator=generator, dt=dt, guard=cfg.guard)
-    if cfg.kind in ("g_sympnet", "la_sympnet"):
+        return cls(dim, hidden=cfg.hidden, generator=generator, guard=cfg.guard)
+    if getattr(cls, "is_map", False):
         return cls(dim, hidden=cfg.hidden, generator=generator, dt=dt)
     return cls(dim, hidden=cfg.hidden, generator=generator)

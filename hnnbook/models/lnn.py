@@ -35,7 +35,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from hnnbook.models import autodiff
+from hnnbook.models import autodiff, nplnn
 from hnnbook.models.network import tanh_mlp, widths
 
 
@@ -129,7 +129,7 @@ class LNN(nn.Module):
     target = "derivative"
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (64, 64, 64), generator: torch.Generator,
-                 dt: float | None = None, guard: float):
+                 guard: float):
         super().__init__()
         if not guard >= 0:
             raise ValueError(f"guard={guard!r} is invalid for an lnn: allowed a number >= 0")
@@ -153,8 +153,6 @@ class LNN(nn.Module):
         return lnn_field(params, x, self.dim, self.guard)
 
     def _predict_numpy(self, params, x):
-        from hnnbook.models import nplnn
-
         return euler_lagrange(*nplnn.LagrangianDerivatives.apply(x, self.dim, *params), x, self.dim, self.guard)
 
     def kernel(self):
