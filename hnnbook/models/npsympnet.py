@@ -78,34 +78,42 @@ def _residual(q, p, x, y, dim, inv_dt, scale, gq, gp):
 
 
 class GWorkspace:
-    """Buffers for one G-SympNet (module widths ``hidden``, ``dim`` degrees of freedom), reused
-    by every call with the same batch size."""
+    """Buffers for one G-SympNet (module widths ``hidden``, ``dim`` degrees of freedom), reused by
+    every call; ``rows(B)`` returns views for a batch of ``B`` rows, grown on demand (like
+    :class:`hnnbook.models.npkernels.Workspace`), so the training batches and the validation
+    blocks share one allocation."""
 
     def __init__(self, dim: int, hidden: tuple[int, ...]):
         self.dim, self.hidden = dim, tuple(hidden)
-        self._B = -1
+        self._cap = 0
+        self._views: dict[int, dict] = {}
 
     def rows(self, B: int) -> dict:
-        if B != self._B:
+        if B > self._cap:
             d = self.dim
-            self._B = B
-            self._w = {"s": [np.empty((B, n)) for n in self.hidden], "g": [np.empty((B, n)) for n in self.hidden],
-                       "z": [np.empty((B, d)) for _ in self.hidden], "q": np.empty((B, d)), "p": np.empty((B, d)),
-                       "gq": np.empty((B, d)), "gp": np.empty((B, d)), "tk": [np.empty((n, d)) for n in self.hidden]}
-        return self._w
+            self._cap, self._views = B, {}
+            self._buf = {"s": [np.empty((B, n)) for n in self.hidden], "g": [np.empty((B, n)) for n in self.hidden],
+                         "z": [np.empty((B, d)) for _ in self.hidden], "q": np.empty((B, d)), "p": np.empty((B, d)),
+                         "gq": np.empty((B, d)), "gp": np.empty((B, d))}
+            self._fixed = {"tk": [np.empty((n, d)) for n in self.hidden], "kt": [np.empty((d, n)) for n in self.hidden]}
+        if B not in self._views:
+            self._views[B] = {k: [t[:B] for t in v] if isinstance(v, list) else v[:B] for k, v in self._buf.items()}
+            self._views[B] |= self._fixed
+        return self._views[B]
 
 
 def _forward(P, x, dim: int, w: dict):
-    """Φ̂(x) into ``w["q"], w["p"]``, keeping each module's input half and tanh for the backward pass."""
+    """Φ̂(x) into ``w["q"], w["p"]``, keeping each module's input half, tanh and Kᵀ for the backward pass."""
     q, p = w["q"], w["p"]
     q[:] = x[:, :dim]
     p[:] = x[:, dim:]
     for i in range(len(P) // 3):
         K, a, b = P[3 * i:3 * i + 3]
         z, upd = (q, p) if i % 2 == 0 else (p, q)
-        zi, s = w["z"][i], w["s"][i]
+        zi, s, kt = w["z"][i], w["s"][i], w["kt"][i]
         zi[:] = z
-        _pre(z, np.ascontiguousarray(K.T), b, s)
+        kt[:] = K.T
+        _pre(z, kt, b, s)
         np.tanh(s, out=s)
         upd += np.dot(s * a, K)
     return q, p
@@ -129,7 +137,7 @@ def g_loss_and_grad(P, G, x, y, dim: int, dt: float, ws: GWorkspace) -> float:
         gK, ga, gb = G[3 * i:3 * i + 3]
         gz, gw = (gq, gp) if i % 2 == 0 else (gp, gq)
         s, g, z = w["s"][i], w["g"][i], w["z"][i]
-        _back(gw, np.ascontiguousarray(K.T), s, a, g, ga, gb)
+        _back(gw, w["kt"][i], s, a, g, ga, gb)
         np.dot(g.T, z, out=gK)
         tk = w["tk"][i]
         np.dot(s.T, gw, out=tk)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from hnnbook.models import autodiff
+from hnnbook.models import autodiff, npsympnet
 
 #: Standard deviation of the initial A, K and a (Jin et al.'s reference code).
 INIT_STD = 0.01
@@ -144,8 +144,6 @@ class GSympNet(_SympNet):
 
     def numpy_kernel(self):
         """The closed-form gradient of :mod:`hnnbook.models.npsympnet` (the CPU training path)."""
-        from hnnbook.models import npsympnet
-
         ws, dim, dt = npsympnet.GWorkspace(self.dim, self.hidden), self.dim, self.dt
 
         def loss_and_grad(P, G, x, y):
