@@ -133,6 +133,10 @@ def _part(res, system: str):
     values |= {f"diverged_{k}": int(np.isfinite(res[f"diverged_{k}"]).sum()) for k in kinds}
     values |= {f"best_val_{k}": float(np.mean(res[f"best_val_{k}"])) for k in kinds}
     values["rollouts"] = n_total
+    values["train_pairs"] = cfg.data.split_counts[0] * (cfg.data.n_steps - 1)
+    la = next(m for m in cfg.models if m.kind == "la_sympnet").hidden
+    values["la_per_layer"] = la[0] * dim * dim + 3 * dim    # one layer: m sublayers of d² and 3d more
+    values["la_layers_to_match"] = round(counts["mlp"] / values["la_per_layer"])
     for what, est in (("drift", d_est), ("mse", m_est)):
         for k, e in est.items():
             values[f"{what}_{k}_vs_hnn"] = e.text("ratio")
