@@ -1,6 +1,6 @@
 """How the Lagrangian network's singular-Hessian guard was chosen (``C.LNN_GUARD``).
 
-Usage: ``python benchmarks/lnn_guard.py [--system pendulum|kepler] [--epochs 15] [--guards 1e-3,1e-2] [--out benchmarks/results]``
+Usage: ``python benchmarks/lnn_guard.py [--system pendulum|kepler] [--epochs 15] [--guards 1e-3,1e-2] [--lrs 1e-3] [--out benchmarks/results]``
 
 Trains the system's LNN (seed 42, the book's protocol and widths otherwise) for a few epochs under several
 values of ``ModelConfig.guard`` and reports each one's validation losses: a network at
@@ -39,30 +39,34 @@ def main() -> None:
     ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--system", choices=sorted(SYSTEMS), default="pendulum")
     ap.add_argument("--guards", default=",".join(f"{g:g}" for g in GUARDS), help="comma-separated guards")
+    ap.add_argument("--lrs", default=None, help="comma-separated Adam learning rates (default: the protocol's)")
     args = ap.parse_args()
     _common.one_thread()
     cfg = SYSTEMS[args.system]()
     model = next(m for m in cfg.models if m.kind == "lnn")
     guards = [float(g) for g in args.guards.split(",")]
+    lrs = [cfg.train.lr] if args.lrs is None else [float(x) for x in args.lrs.split(",")]
     data, default, rows = generate(cfg.data), C.LNN_GUARD, []
-    for g in guards:
+    for lr, g in ((lr, g) for lr in lrs for g in guards):
         t = time.perf_counter()
         r = training.train(data, dataclasses.replace(model, guard=g),
-                           dataclasses.replace(cfg.train, epochs=args.epochs, seed=42), progress=None)
+                           dataclasses.replace(cfg.train, epochs=args.epochs, seed=42, lr=lr), progress=None)
         v = r.history[:, 1]
         active, low = lnn.guarded(r.model, data.pairs("val")[0])
-        rows.append({"guard": g, "val_first": float(v[0]), "val_min": float(v.min()), "val_last": float(v[-1]),
-                     "guard_active": float(active.double().mean()), "median_min_eig": float(low.median()),
-                     "seconds": time.perf_counter() - t})
-        print(f"guard = {g:g}: validation loss first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; "
+        rows.append({"guard": g, "lr": lr, "val_first": float(v[0]), "val_min": float(v.min()),
+                     "val_last": float(v[-1]), "guard_active": float(active.double().mean()),
+                     "median_min_eig": float(low.median()), "seconds": time.perf_counter() - t})
+        print(f"lr = {lr:g}, guard = {g:g}: validation loss first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; "
               f"guard active at {rows[-1]['guard_active']:.0%} of the validation states "
               f"(median smallest |eigenvalue| {rows[-1]['median_min_eig']:.2g})", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    name = "lnn_guard.json" if args.system == "pendulum" else f"lnn_guard_{args.system}.json"
+    name = "lnn_guard" + ("" if args.system == "pendulum" else f"_{args.system}")
+    name += ("" if args.lrs is None else "_lr") + ".json"
     (args.out / name).write_text(json.dumps({"system": args.system, "epochs": args.epochs, "book_guard": default,
+                                             "book_lr": cfg.train.lr,
                                              "rows": rows}, indent=1) + "\n")
     print(f"the book uses guard = {default:g}; lowest validation loss: "
-          f"{guards[int(np.argmin([r['val_min'] for r in rows]))]:g}")
+          f"{rows[int(np.argmin([r['val_min'] for r in rows]))]}")
 
 
 if __name__ == "__main__":

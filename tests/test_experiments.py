@@ -140,3 +140,20 @@ def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_
     both = A.report(res, kres)
     assert len(both.claims.items) == 8 + 8 and "kepler_drift" in both.tables
     assert both.values["kepler_test_orbits"] == 3 and len(both.claims.sanity) == 6
+
+
+def test_the_lnn_guard_is_checked_only_on_states_before_each_orbit_diverged():
+    """A diverged orbit's states are not the model's dynamics (and may be NaN): the guard check
+    keeps every GUARD_STRIDE-th state of each orbit up to its divergence step, in rollout order."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from hnnbook.experiments import baselines
+
+    k = baselines.GUARD_STRIDE
+    traj = np.arange(5 * k * 2 * 2, dtype=float).reshape(5 * k, 2, 2)
+    traj[3 * k:, 1] = np.nan                                  # orbit 1 diverged at step 3k
+    kept = baselines._before_divergence(SimpleNamespace(traj=traj, first=np.array([5 * k, 3 * k])))
+    expected = [traj[s, n] for s in range(0, 5 * k, k) for n in (0, 1) if n == 0 or s < 3 * k]
+    assert np.isfinite(kept).all() and np.array_equal(kept, np.array(expected))

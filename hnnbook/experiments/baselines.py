@@ -52,6 +52,14 @@ def symplectic_defect(model, x: torch.Tensor) -> float:
     return worst
 
 
+def _before_divergence(s) -> np.ndarray:
+    """Every :data:`GUARD_STRIDE`-th state of a scored rollout ``(K, 2d)``, each orbit's only before
+    it diverged (a diverged state is no state of the model's dynamics, and may be NaN)."""
+    steps = np.arange(0, s.traj.shape[0], GUARD_STRIDE)
+    keep = steps[:, None] < s.first[None, :]
+    return np.ascontiguousarray(s.traj[steps][keep])
+
+
 def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None,
         threshold: float = 0.1, what: str = WHAT, r_min: float | None = None) -> Result:
     """Per model kind ``k``: ``drift_k``, ``mse_k`` (S, N, H), ``diverged_k`` (S, N), ``valid_k``
@@ -62,7 +70,7 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
     ``n_parameters_k``, and for a SympNet ``symplectic_k`` (S,) its map's largest symplecticity
     defect at the test initial conditions. Also ``kinds``, ``horizons``, ``h0``, ``ref_drift``,
     ``t_fig`` and ``lnn_guard`` (the LNN's singular-Hessian guard); ``guarded_lnn`` (S,) the
-    fraction of each LNN's rollout states (every :data:`GUARD_STRIDE` steps) where that guard set
+    fraction of each LNN's rollout states (every :data:`GUARD_STRIDE` steps, before any divergence) where that guard set
     the field, and ``hessian_lnn`` (S,) the median there of the smallest |eigenvalue| of
     ∂²L̂/∂q̇². ``what`` names the stored result and ``r_min`` is the divergence radius of a
     system with a singularity (Kepler's), so another system's baselines reuse this evaluation."""
@@ -91,7 +99,7 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
             if k in MAPS:
                 out[f"symplectic_{k}"] = np.array([symplectic_defect(t.model, ts.x0) for t in tms])
             if k == "lnn":  # where along its own rollouts the guard, not the Euler–Lagrange solve, set the field
-                states = [torch.from_numpy(s.traj[::GUARD_STRIDE].reshape(-1, s.traj.shape[-1]).copy()) for s in scored]
+                states = [torch.from_numpy(_before_divergence(s)) for s in scored]
                 checked = [lnn.guarded(t.model, x) for t, x in zip(tms, states, strict=True)]
                 out["guarded_lnn"] = np.array([float(g.double().mean()) for g, _ in checked])
                 out["hessian_lnn"] = np.array([float(low.median()) for _, low in checked])
