@@ -32,7 +32,7 @@ def _experiments():
     """(label, experiment config) of every experiment that trains a model kind at its widths."""
     return [("pendulum", C.pendulum()), ("pendulum", C.baselines_pendulum()), ("kepler", C.kepler()),
             ("kepler", C.baselines_kepler(lnn=True)),
-            ("henon_heiles", C.henon_heiles()), ("double_pendulum", C.double_pendulum("regular"))]
+            ("henon_heiles", C.henon_heiles()), ("double_pendulum", C.baselines_double_pendulum("regular"))]
 
 
 def _plain_loss(kind, model, x, y):

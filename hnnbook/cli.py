@@ -321,10 +321,11 @@ def _main(argv: list[str] | None) -> int:
     C.profile()  # a bad HNNBOOK_PROFILE is one line, before any work
     store.root()  # so is a store the profile may not use
     if args.command == "list":
+        width = max(map(len, registry.EXPERIMENTS))
         for name, exp in registry.EXPERIMENTS.items():
             js = exp.jobs(exp.preset())
             done = sum(j.done() for j in js)
-            print(f"{name:18s} {len(js):3d} trainings ({done} stored)  {(exp.__doc__ or '').strip().splitlines()[0]}")
+            print(f"{name:{width}s} {len(js):3d} trainings ({done} stored)  {(exp.__doc__ or '').strip().splitlines()[0]}")
     if args.command == "jupyter-settings":
         try:
             path = install_jupyterlab_settings()

@@ -33,7 +33,9 @@ CHAPTERS = (
     ("Double pendulum (beyond)", A.double_pendulum, lambda: (E.double_pendulum.run(C.double_pendulum_bands()),
                                                               E.chaos.run(C.chaos()))),
     ("Baselines (beyond)", A.baselines, lambda: (E.baselines.run(C.baselines_pendulum()),
-                                                 E.baselines.KEPLER.run(C.baselines_kepler()))),
+                                                 E.baselines.KEPLER.run(C.baselines_kepler()),
+                                                 {b: E.baselines.DOUBLE_PENDULUM[b].run()
+                                                  for b in C.DOUBLE_PENDULUM_BANDS})),
     ("Statistics (beyond)", A.statistics, lambda: (_pendulum(), E.kepler.run(C.kepler()),
                                                    E.data_draws.run(C.data_draws()), E.roundoff.run(C.roundoff()))),
 )

@@ -90,6 +90,8 @@ def test_sympnet_map_preserves_phase_space_area(kind):
     ("g_sympnet", 3, (867,) * 8, 34_680),         # the Kepler MLP's 34,694: 14 fewer
     ("la_sympnet", 1, (4,) * 16, 118),
     ("la_sympnet", 3, (4,) * 16, 762),
+    ("g_sympnet", 2, (278,) * 8, 8_896),          # the double pendulum MLP's 8,900: 4 fewer
+    ("la_sympnet", 2, (4,) * 16, 372),
     ("separable_hnn", 3, (90, 90, 90), 33_662),   # the Kepler HNN's 34,049: 1.1 % fewer
     ("lnn", 1, (64, 64, 64), 8_577),              # the HNN's architecture
     ("lnn", 3, (128, 128, 128), 34_049),
@@ -97,7 +99,8 @@ def test_sympnet_map_preserves_phase_space_area(kind):
 def test_baseline_parameter_counts(kind, dim, hidden, count):
     m = models.build(C.ModelConfig(kind=kind, hidden=hidden), dim, dt=0.01)
     assert models.count_parameters(m) == count
-    presets = C.baselines_pendulum().models if dim == 1 else C.baselines_kepler(lnn=True).models
+    presets = {1: C.baselines_pendulum, 2: lambda: C.baselines_double_pendulum("regular"),
+               3: lambda: C.baselines_kepler(lnn=True)}[dim]().models
     assert C.ModelConfig(kind=kind, hidden=hidden) in presets
     if kind == "g_sympnet":
         assert sympnet.g_count(dim, hidden) == count
@@ -107,7 +110,7 @@ def test_baseline_parameter_counts(kind, dim, hidden, count):
 
 def test_g_matched_width_is_closest():
     n = sympnet.g_matched_width(8_642, 1, 8)
-    assert n == 360
+    assert n == 360 and sympnet.g_matched_width(8_900, 2, 8) == 278
     assert all(abs(sympnet.g_count(1, (n,) * 8) - 8_642) <= abs(sympnet.g_count(1, (k,) * 8) - 8_642)
                for k in range(300, 420))
 

@@ -33,7 +33,8 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
 
     assert list(registry.EXPERIMENTS) == ["pendulum", "sample_efficiency", "kepler", "separable", "henon_heiles",
                                           "integrator_grid", "data_draws", "roundoff", "double_pendulum", "chaos",
-                                          "baselines_pendulum", "baselines_kepler"]
+                                          "baselines_pendulum", "baselines_kepler", "baselines_double_pendulum_regular",
+                                          "baselines_double_pendulum_chaotic"]
     for name, exp in registry.EXPERIMENTS.items():
         assert exp.WHAT == name and callable(exp.run) and (exp.jobs(exp.preset()) or name == "chaos")
     with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed pendulum, "):
@@ -140,6 +141,19 @@ def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_
     both = A.report(res, kres)
     assert len(both.claims.items) == 8 + 8 and "kepler_drift" in both.tables
     assert both.values["kepler_test_orbits"] == 3 and len(both.claims.sanity) == 6
+
+    dcfg = C.baselines_double_pendulum("chaotic")
+    dcfg = dataclasses.replace(dcfg, data=dataclasses.replace(dcfg.data, n_trajectories=20, t_end=1.0),
+                               train=dataclasses.replace(dcfg.train, epochs=2), seeds=(42,), horizons=(0.5, 1.0))
+    dres = baselines.DOUBLE_PENDULUM["chaotic"].run(dcfg, root=tmp_path, progress=False)
+    assert [str(k) for k in dres["kinds"]] == ["mlp", "hnn", "separable_hnn", "g_sympnet", "la_sympnet"]
+    assert int(dres["n_parameters_g_sympnet"]) == 8_896 and dres["symplectic_la_sympnet"].max() < 1e-12
+    lo, hi = C.DOUBLE_PENDULUM_BANDS["chaotic"]
+    assert lo - 1e-9 <= float(dres["h0"].min()) and float(dres["h0"].max()) <= hi + 1e-9
+    three = A.report(res, kres, {"chaotic": dres})
+    # no paper headline on the double pendulum: the separable HNN and each SympNet's drift, the SympNets' MSE
+    assert len(three.claims.items) == 8 + 8 + 5 and "dp_chaotic_drift" in three.tables
+    assert len(three.claims.sanity) == 6 + 2 and three.values["dp_chaotic_h0_max"] <= hi + 1e-9
 
 
 def test_the_lnn_guard_is_checked_only_on_states_before_each_orbit_diverged():

@@ -3,9 +3,13 @@ beside the MLP, the HNN and the separable HNN under one protocol."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 
-from hnnbook import names, paper
+from hnnbook import config as C
+from hnnbook import names, paper, store, systems
 from hnnbook.analyses.tables import per_seed, ratio_est
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci
 from hnnbook.metrics import mean_std
@@ -17,6 +21,34 @@ BASELINES = ("g_sympnet", "la_sympnet", "lnn")
 ROUNDOFF = 1e-10
 #: The largest fraction of an LNN's rollout states at which its guard may act (our threshold).
 GUARDED_LIMIT = 0.01
+
+
+#: The committed outputs of ``benchmarks/lnn_guard.py``: the guard scans on each system and the
+#: learning-rate scan on Kepler (measurements, read as they are: nothing here trains).
+SCANS = ("lnn_guard.json", "lnn_guard_kepler.json", "lnn_guard_kepler_lr.json")
+
+
+def guard_scans(folder: Path | None = None) -> Table:
+    """The LNN's guard and learning-rate scans (:data:`SCANS`, in ``benchmarks/results``): per run
+    the system, Adam's rate, the guard, the validation loss after the first epoch and at its best,
+    the fraction of validation states where the guard set the field and the median smallest
+    |eigenvalue| of ∂²L̂/∂q̇² there (a scan that did not record it shows —)."""
+    folder = folder or store.REPO / "benchmarks" / "results"
+    rows, epochs = [], set()
+    for name in SCANS:
+        d = json.loads((folder / name).read_text())
+        epochs.add(d["epochs"])
+        system = d.get("system", "pendulum")
+        for r in d["rows"]:
+            eig = r.get("median_min_eig")
+            rows.append((system, f"{r.get('lr', d.get('book_lr', C.TrainConfig().lr)):g}", f"{r['guard']:g}",
+                         f"{r['val_first']:.3g}", f"{r['val_min']:.3g}", f"{r['guard_active']:.0%}",
+                         "—" if eig is None else f"{eig:.2g}"))
+    return Table(("system", "learning rate", "guard g", "val. loss, epoch 1", "best val. loss", "guard active",
+                  "median min |eig M|"), tuple(rows),
+                 f"The LNN's guard and learning-rate scans (benchmarks/lnn_guard.py: seed 42, "
+                 f"{', '.join(map(str, sorted(epochs)))} epochs, validation data only; files {', '.join(SCANS)} in "
+                 "benchmarks/results): the book's protocol is learning rate 0.001 and guard 0.01")
 
 
 def _describe(kind: str, cfg, dim: int) -> str:
@@ -53,10 +85,11 @@ def _side(e) -> str:
 
 
 def _part(res, system: str):
-    """Tables, checks, sanity checks and glued values of one system's baselines result."""
+    """Tables, checks, sanity checks and glued values of one system's baselines result (``system``
+    names it in the text: ``"pendulum"``, ``"kepler"``, ``"double pendulum, regular band"``)."""
     cfg = res.config
-    dim = 1 if system == "pendulum" else 3
-    title = system.capitalize()
+    dim = systems.get(cfg.data.system).dim
+    title = system[0].upper() + system[1:]
     kinds = [str(k) for k in res["kinds"]]
     base = tuple(k for k in BASELINES if k in kinds)
     hs = [float(h) for h in res["horizons"]]
@@ -93,10 +126,12 @@ def _part(res, system: str):
                         f"{hs[i]:g} if never), mean ± std over seeds, and rollouts that diverged")
 
     oq = "the paper names these baselines (§7 (ii)) and reports no number for them"
-    value, text, note = HEADLINE[system]
     at = f"at T = {hs[i]:g}, {system}"
-    claims = [Claim(text, f"ratio of mean drift MLP/HNN {at}", value,
-                    ratio_est(drift["mlp"][:, i], drift["hnn"][:, i]), null=1.0, kind="ratio", note=note)]
+    claims = []
+    if system in HEADLINE:
+        value, text, note = HEADLINE[system]
+        claims.append(Claim(text, f"ratio of mean drift MLP/HNN {at}", value,
+                            ratio_est(drift["mlp"][:, i], drift["hnn"][:, i]), null=1.0, kind="ratio", note=note))
     d_est = {k: ratio_est(drift[k][:, i], drift["hnn"][:, i]) for k in ("separable_hnn", *base)}
     m_est = {k: ratio_est(mse[k][:, i], mse["hnn"][:, i]) for k in base}
     for k in ("separable_hnn", *base):
@@ -137,6 +172,7 @@ def _part(res, system: str):
     la = next(m for m in cfg.models if m.kind == "la_sympnet").hidden
     values["la_per_layer"] = la[0] * dim * dim + 3 * dim    # one layer: m sublayers of d² and 3d more
     values["la_layers_to_match"] = round(counts["mlp"] / values["la_per_layer"])
+    values["h0_min"], values["h0_max"] = float(np.min(res["h0"])), float(np.max(res["h0"]))
     for what, est in (("drift", d_est), ("mse", m_est)):
         for k, e in est.items():
             values[f"{what}_{k}_vs_hnn"] = e.text("ratio")
@@ -161,13 +197,17 @@ def _part(res, system: str):
     return tables, claims, sanity, values
 
 
-def report(pendulum, kepler=None) -> Report:
+def report(pendulum, kepler=None, double_pendulum=None) -> Report:
     """The chapter's report: the pendulum's tables and checks, then Kepler's (tables
-    ``kepler_<name>``, values ``kepler_<key>``) when its result is given."""
+    ``kepler_<name>``, values ``kepler_<key>``) and the double pendulum's per band ``b``
+    (``double_pendulum`` a dict band -> result; tables and values ``dp_<b>_<name>``), each when its
+    result is given."""
     tables, claims, sanity, values = _part(pendulum, "pendulum")
-    if kepler is not None:
-        kt, kc, ks, kv = _part(kepler, "kepler")
-        tables |= {f"kepler_{k}": v for k, v in kt.items()}
+    others = [("kepler", "kepler", kepler)] if kepler is not None else []
+    others += [(f"dp_{b}", f"double pendulum, {b} band", r) for b, r in (double_pendulum or {}).items()]
+    for prefix, system, res in others:
+        kt, kc, ks, kv = _part(res, system)
+        tables |= {f"{prefix}_{k}": v for k, v in kt.items()}
         claims, sanity = claims + kc, sanity + ks
-        values |= {f"kepler_{k}": v for k, v in kv.items()}
+        values |= {f"{prefix}_{k}": v for k, v in kv.items()}
     return Report(SLUG, tables=tables, claims=Claims(tuple(claims), sanity=tuple(sanity)), values=values)

@@ -17,11 +17,13 @@ Paper: §3 (data, models, training protocol, seeds), §4.3 (horizons).
 from hnnbook.config.data import IC, SYSTEMS, DataConfig, DoublePendulumIC, HenonHeilesIC, KeplerIC, PendulumIC
 from hnnbook.config.presets import (
     DOUBLE_PENDULUM_BANDS,
+    DOUBLE_PENDULUM_BASELINES,
     KEPLER_BASELINES,
     PENDULUM_BASELINES,
     PROFILES,
     QUICK,
     apply_profile,
+    baselines_double_pendulum,
     baselines_kepler,
     baselines_pendulum,
     chaos,
@@ -57,7 +59,7 @@ from hnnbook.config.protocol import (
 from hnnbook.config.serial import from_dict, to_dict, to_json
 from hnnbook.config.validate import SEED_LIMIT
 
-__all__ = ["KEPLER_BASELINES", "PENDULUM_BASELINES", "baselines_kepler", "baselines_pendulum", "BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "IC", "LNN_GUARD", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
+__all__ = ["DOUBLE_PENDULUM_BASELINES", "baselines_double_pendulum", "KEPLER_BASELINES", "PENDULUM_BASELINES", "baselines_kepler", "baselines_pendulum", "BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "IC", "LNN_GUARD", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
            "SYSTEMS", "DataConfig", "DoublePendulumIC", "DrawsConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
            "PendulumIC", "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "double_pendulum", "DOUBLE_PENDULUM_BANDS", "from_dict", "henon_heiles", "integrator_grid",
            "kepler", "pendulum", "profile", "roundoff", "sample_efficiency", "separable", "to_dict", "to_json"]

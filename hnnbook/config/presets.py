@@ -84,7 +84,7 @@ def kepler() -> ExperimentConfig:
 #: The baselines the paper names (limitation (ii)), on the pendulum. G-SympNet: 8 gradient modules
 #: of width 360, 8,640 parameters (the MLP's 8,642: the closest count 8 modules allow). LA-SympNet:
 #: 16 layers of 4 linear sublayers and an activation module, 118 parameters: at d = 1 a layer holds
-#: 7, so the MLP's count would take about 1,234 layers (our choice, stated in chapter 15). LNN: the
+#: 7, so the MLP's count would take about 1,235 layers (our choice, stated in chapter 15). LNN: the
 #: HNN's 2→64³→1 network, 8,577 parameters.
 PENDULUM_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(360,) * 8), ModelConfig(kind="la_sympnet", hidden=(4,) * 16),
                       ModelConfig(kind="lnn"))
@@ -105,13 +105,13 @@ KEPLER_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(867,) * 8), ModelConfi
                     ModelConfig(kind="lnn", hidden=(128, 128, 128)))
 
 
-def baselines_kepler(*, lnn: bool = False) -> ExperimentConfig:
+def baselines_kepler(*, lnn: bool = True) -> ExperimentConfig:
     """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES`.
 
-    The stored experiment (``lnn=False``) does not have the Kepler LNN: under this protocol it does
-    not train into an Euler–Lagrange model (its singular-Hessian guard acts along its rollouts;
-    ``benchmarks/lnn_guard.py --system kepler`` and chapter 15), and at ~33 min per model on one
-    core it is the book's costliest training. ``lnn=True`` is the full set."""
+    Under this protocol the Kepler LNN does not train into an Euler–Lagrange model (its
+    singular-Hessian guard acts along its rollouts; ``benchmarks/lnn_guard.py --system kepler`` and
+    chapter 15), and at ~33 min per model on one core it is the book's costliest training:
+    ``lnn=False`` leaves it out."""
     k = kepler()
     chosen = KEPLER_BASELINES if lnn else tuple(m for m in KEPLER_BASELINES if m.kind != "lnn")
     return dataclasses.replace(k, name="baselines_kepler",
@@ -172,6 +172,22 @@ def double_pendulum(band: str) -> ExperimentConfig:
     return apply_profile(ExperimentConfig(
         name=f"double_pendulum_{band}", data=DataConfig(system="double_pendulum", dp_e_min=e_min, dp_e_max=e_max),
         models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
+
+
+#: The SympNets on the double pendulum (d = 2), matched to its MLP's 8,900: the G-SympNet's 8
+#: modules of width 278 (8 x 278 x (d + 2) = 8,896), the LA-SympNet's 16 layers of 4 sublayers (our
+#: choice, as on the other systems; not matched). No LNN: the double pendulum's momenta are not its
+#: velocities, so an LNN would need the Legendre map first (:mod:`hnnbook.models.lnn`).
+DOUBLE_PENDULUM_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(278,) * 8),
+                             ModelConfig(kind="la_sympnet", hidden=(4,) * 16))
+
+
+def baselines_double_pendulum(band: str) -> ExperimentConfig:
+    """The double pendulum's models in one band (those of :func:`double_pendulum`, the committed
+    models of chapter 14) and the SympNets of :data:`DOUBLE_PENDULUM_BASELINES`."""
+    dp = double_pendulum(band)
+    return dataclasses.replace(dp, name=f"baselines_double_pendulum_{band}",
+                               models=(*dp.models, *DOUBLE_PENDULUM_BASELINES))
 
 
 def double_pendulum_bands() -> BandsConfig:

@@ -4,12 +4,15 @@ network by the same RK4, and the two SympNets by iterating their learned maps at
 one place where no integrator can be shared: what is compared is the rollout from the same test
 initial conditions at the same Δt, for the same horizons).
 
-Two stored experiments share this evaluation: this module is ``baselines_pendulum``, and
-:class:`KEPLER` is ``baselines_kepler`` (Kepler's divergence radius), so neither imports another
-experiment."""
+Four stored experiments share this evaluation: this module is ``baselines_pendulum``;
+:data:`KEPLER` (``baselines_kepler``, with Kepler's divergence radius) and the two bands of
+:data:`DOUBLE_PENDULUM` are :class:`Stored` entries beside it, so none imports another experiment."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -108,15 +111,34 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
     return evaluate(what, cfg, trained, compute, root)
 
 
-class KEPLER:
-    """The stored experiment ``baselines_kepler``: :func:`run` on :func:`hnnbook.config.baselines_kepler`
-    with Kepler's divergence radius (a registry entry, like an experiment module)."""
+@dataclass(frozen=True)
+class Stored:
+    """A second stored experiment on :func:`run`'s evaluation (a registry entry, like an experiment
+    module): ``WHAT`` its result's name, ``preset()`` its config, ``r_min`` the divergence radius of
+    its system (Kepler's), or None."""
 
-    WHAT = "baselines_kepler"
-    preset = staticmethod(C.baselines_kepler)
-    jobs = staticmethod(jobs)
+    WHAT: str
+    preset: Callable[[], C.ExperimentConfig]
+    r_min: float | None = None
+    #: What ``python -m hnnbook list`` says it is (its ``__doc__``, as a module's docstring).
+    doc: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "__doc__", self.doc or type(self).__doc__)
 
     @staticmethod
-    def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
-        """The arrays of :func:`run`, on the Kepler test orbits."""
-        return run(cfg or C.baselines_kepler(), root=root, progress=progress, what=KEPLER.WHAT, r_min=R_MIN)
+    def jobs(cfg: C.ExperimentConfig) -> list[Job]:
+        return experiment_jobs(cfg)
+
+    def run(self, cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+        """The arrays of :func:`run`, on this experiment's test orbits."""
+        return run(cfg or self.preset(), root=root, progress=progress, what=self.WHAT, r_min=self.r_min)
+
+
+#: ``baselines_kepler``: the baselines on Kepler (:func:`hnnbook.config.baselines_kepler`).
+KEPLER = Stored("baselines_kepler", C.baselines_kepler, R_MIN,
+                doc="The baselines on Kepler: MLP, HNN, separable HNN, SympNets and LNN at the Kepler widths.")
+#: ``baselines_double_pendulum_<band>``: the SympNets on the double pendulum, one per energy band.
+DOUBLE_PENDULUM = {band: Stored(f"baselines_double_pendulum_{band}", partial(C.baselines_double_pendulum, band),
+                          doc=f"The SympNets on the double pendulum ({band} band) beside chapter 14's models.")
+                   for band in C.DOUBLE_PENDULUM_BANDS}

@@ -1,6 +1,6 @@
 """The stored experiments, by name: what ``reproduce``, ``verify`` and the scorecard read.
 
-Each entry is a module (or, for a second experiment sharing a module's evaluation, a class in it)
+Each entry is a module (or, for another experiment sharing a module's evaluation, an object in it)
 that declares ``WHAT`` (its result's name in the store), ``preset()``
 (its config under the active profile), ``jobs(cfg)`` (its trainings) and ``run(cfg)``. The
 registry stands above the experiments; the skeleton they share stands below them.
@@ -29,7 +29,7 @@ from hnnbook.experiments.skeleton import result_location
 #: Stored experiments in the order ``reproduce`` lists them.
 EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid,
                                    data_draws, roundoff, double_pendulum, chaos, baselines,
-                                   baselines.KEPLER)}
+                                   baselines.KEPLER, *baselines.DOUBLE_PENDULUM.values())}
 
 
 def get(name: str):

@@ -24,7 +24,7 @@ def baselines_drift(res):
         ax.plot(t[1:], mid, color=COLOR[k], ls=LINESTYLE[k], marker=MARKER[k], ms=4, markevery=(0.02 * j, 0.12),
                 label=f"{MODEL[k]} ({ROLLOUT[k].replace('its learned map', 'own map')})")
     ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
-           title=f"{res.config.data.system.capitalize()}: energy drift vs time, median over "
+           title=f"{res.config.name.removeprefix('baselines_').replace('_', ' ').capitalize()}: energy drift vs time, median over "
                  f"{res['curve_hnn'].shape[0]} seeds (band: their range)")
     ax.legend(fontsize=8, ncol=2, loc="upper left")
     fig.tight_layout()
