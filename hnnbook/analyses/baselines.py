@@ -25,14 +25,16 @@ GUARDED_LIMIT = 0.01
 
 #: The committed outputs of ``benchmarks/lnn_guard.py``: the guard scans on each system and the
 #: learning-rate scan on Kepler (measurements, read as they are: nothing here trains).
-SCANS = ("lnn_guard.json", "lnn_guard_kepler.json", "lnn_guard_kepler_lr.json")
+SCANS = ("lnn_guard.json", "lnn_guard_kepler.json", "lnn_guard_kepler_lr.json", "lnn_init.json")
 
 
 def guard_scans(folder: Path | None = None) -> Table:
-    """The LNN's guard and learning-rate scans (:data:`SCANS`, in ``benchmarks/results``): per run
-    the system, Adam's rate, the guard, the validation loss after the first epoch and at its best,
-    the fraction of validation states where the guard set the field and the median smallest
-    |eigenvalue| of ∂²L̂/∂q̇² there (a scan that did not record it shows —)."""
+    """The LNN's guard, learning-rate and initialisation scans (:data:`SCANS`, in
+    ``benchmarks/results``): per run the system, Adam's rate, the initial weights' scale (first
+    layer a, hidden layers h; ``default`` is PyTorch's), the guard, the validation loss after the
+    first epoch and at its best, the fraction of validation states where the guard set the field and
+    the median smallest |eigenvalue| of ∂²L̂/∂q̇² there (a scan that did not record it shows —).
+    The initialisation scan's unscaled runs repeat the guard scan's and are left out."""
     folder = folder or store.REPO / "benchmarks" / "results"
     rows, epochs = [], set()
     for name in SCANS:
@@ -40,15 +42,20 @@ def guard_scans(folder: Path | None = None) -> Table:
         epochs.add(d["epochs"])
         system = d.get("system", "pendulum")
         for r in d["rows"]:
+            if r.get("a", 1.0) == r.get("h", 1.0) == 1.0 and "a" in r:
+                continue
             eig = r.get("median_min_eig")
-            rows.append((system, f"{r.get('lr', d.get('book_lr', C.TrainConfig().lr)):g}", f"{r['guard']:g}",
+            init = f"a = {r['a']:g}, h = {r['h']:g}" if "a" in r else "default"
+            rows.append((system, f"{r.get('lr', d.get('book_lr', C.TrainConfig().lr)):g}", init, f"{r['guard']:g}",
                          f"{r['val_first']:.3g}", f"{r['val_min']:.3g}", f"{r['guard_active']:.0%}",
                          "—" if eig is None else f"{eig:.2g}"))
-    return Table(("system", "learning rate", "guard g", "val. loss, epoch 1", "best val. loss", "guard active",
+    return Table(("system", "learning rate", "initial weights", "guard g", "val. loss, epoch 1", "best val. loss", "guard active",
                   "median min |eig M|"), tuple(rows),
-                 f"The LNN's guard and learning-rate scans (benchmarks/lnn_guard.py: seed 42, "
+                 f"The LNN's guard, learning-rate and initialisation scans (benchmarks/lnn_guard.py and "
+                 f"lnn_init.py: seed 42, "
                  f"{', '.join(map(str, sorted(epochs)))} epochs, validation data only; files {', '.join(SCANS)} in "
-                 "benchmarks/results): the book's protocol is learning rate 0.001 and guard 0.01")
+                 "benchmarks/results): the book's protocol is learning rate 0.001, the default initialisation "
+                 "and guard 0.01")
 
 
 def _describe(kind: str, cfg, dim: int) -> str:

@@ -1,0 +1,97 @@
+"""Whether a larger initialisation lets the Kepler LNN train as an Euler–Lagrange model.
+
+Usage: ``python benchmarks/lnn_init.py [--epochs 15] [--scales 1:1,3:2] [--guards 1e-3,1e-2] [--out benchmarks/results]``
+
+Cranmer et al. train their LNN from an initialisation tuned so that the first accelerations are of
+order one; the book's LNN starts from PyTorch's default. The Euler–Lagrange accelerations do not
+change when L̂ is multiplied by a constant, so the output layer's scale only moves M = ∂²L̂/∂q̇²
+against the guard; what changes the dynamics is the scale of the first layer's weights (``a``) and
+of the hidden layers' (``h``). For each ``a:h`` of ``--scales`` this script reports, at
+initialisation on the validation states, the fraction where M is definite, the median |q̈| and its
+99th percentile (the targets' median is under one), and after ``--epochs`` of training (seed 42, the
+book's protocol otherwise) under each guard, the validation losses and where the guard acts.
+Validation data only. Writes ``<out>/lnn_init.json``. A measurement, not a test: the scaled
+initialisation is not a book setting.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+
+import _common  # benchmarks/_common.py
+import torch
+
+from hnnbook import config as C
+from hnnbook import training
+from hnnbook.data import generate
+from hnnbook.models import lnn
+
+
+def scaled(a: float, h: float):
+    """``tanh_mlp`` with the first layer's weights times ``a`` and the hidden layers' times ``h``."""
+    plain = lnn.tanh_mlp
+
+    def build(ws, generator):
+        net = plain(ws, generator)
+        weights = [p for n, p in net.named_parameters() if n.endswith("weight")]
+        with torch.no_grad():
+            weights[0].mul_(a)
+            for w in weights[1:-1]:
+                w.mul_(h)
+        return net
+    return build
+
+
+def at_init(model, x: torch.Tensor) -> dict:
+    """M's definiteness and the accelerations' size at the states ``x``, exact solve."""
+    with torch.no_grad():
+        g, hess = lnn.tanh_lagrangian_derivatives(list(model.net.parameters()), x, model.dim)
+        ev = torch.linalg.eigvalsh(hess[:, :, model.dim:])
+        acc = lnn.euler_lagrange(g, hess, x, model.dim, 0.0)[:, model.dim:].norm(dim=1)
+    return {"definite": float(((ev > 0).all(1) | (ev < 0).all(1)).double().mean()),
+            "median_acc": float(acc.median()), "acc_99": float(acc.quantile(0.99)),
+            "median_min_eig": float(ev.abs().min(1).values.median())}
+
+
+def main() -> None:
+    ap = _common.parser(__doc__, 1)
+    ap.add_argument("--epochs", type=int, default=15)
+    ap.add_argument("--scales", default="1:1,3:2", help="comma-separated a:h pairs")
+    ap.add_argument("--guards", default="1e-3,1e-2", help="comma-separated guards")
+    args = ap.parse_args()
+    _common.one_thread()
+    cfg = C.baselines_kepler()
+    model_cfg = next(m for m in cfg.models if m.kind == "lnn")
+    data = generate(cfg.data)
+    x_val = data.pairs("val")[0]
+    plain, rows = lnn.tanh_mlp, []
+    try:
+        for a, h in (tuple(map(float, s.split(":"))) for s in args.scales.split(",")):
+            lnn.tanh_mlp = scaled(a, h)
+            start = at_init(lnn.LNN(3, hidden=model_cfg.hidden, generator=torch.Generator().manual_seed(42),
+                                    guard=model_cfg.guard), x_val)
+            for g in (float(s) for s in args.guards.split(",")):
+                t = time.perf_counter()
+                r = training.train(data, dataclasses.replace(model_cfg, guard=g),
+                                   dataclasses.replace(cfg.train, epochs=args.epochs, seed=42), progress=None)
+                v = r.history[:, 1]
+                active, low = lnn.guarded(r.model, x_val)
+                rows.append({"a": a, "h": h, "guard": g, "init": start, "val_first": float(v[0]),
+                             "val_min": float(v.min()), "val_last": float(v[-1]),
+                             "guard_active": float(active.double().mean()), "median_min_eig": float(low.median()),
+                             "seconds": time.perf_counter() - t})
+                print(f"a = {a:g}, h = {h:g}: at init M definite at {start['definite']:.0%}, median |q̈| "
+                      f"{start['median_acc']:.3g} (99 %: {start['acc_99']:.3g}); guard {g:g}: validation loss "
+                      f"first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; guard active at "
+                      f"{rows[-1]['guard_active']:.0%}", flush=True)
+    finally:
+        lnn.tanh_mlp = plain
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "lnn_init.json").write_text(json.dumps({"system": "kepler", "epochs": args.epochs,
+                                                        "rows": rows}, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
