@@ -57,3 +57,26 @@ def test_analyses_import_no_data_models_or_experiment_internals():
                      else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
             for n in names:
                 assert not n.startswith(banned), f"{path.name} imports {n}"
+
+
+def test_the_lnn_scans_table_reads_every_scan_as_measured(tmp_path):
+    """Each scan file's rows, in order, with the protocol's rate where a scan recorded none, an
+    initialisation column only where the scan scaled it, and — where a column was not recorded."""
+    import json
+
+    from hnnbook.analyses import baselines as A
+
+    row = {"guard": 0.01, "val_first": 1.5, "val_min": 0.25, "val_last": 0.3, "guard_active": 0.5}
+    files = {"lnn_guard.json": {"epochs": 15, "rows": [row]},
+             "lnn_guard_kepler.json": {"system": "kepler", "epochs": 15, "rows": [row | {"median_min_eig": 0.002}]},
+             "lnn_guard_kepler_lr.json": {"system": "kepler", "epochs": 15, "book_lr": 1e-3,
+                                          "rows": [row | {"lr": 1e-4}]},
+             "lnn_init.json": {"system": "kepler", "epochs": 20,
+                               "rows": [row | {"a": 3.0, "h": 2.0, "init": {"definite": 0.16}}]}}
+    for name, d in files.items():
+        (tmp_path / name).write_text(json.dumps(d))
+    t = A.guard_scans(tmp_path)
+    assert [r[:3] for r in t.rows] == [("pendulum", "0.001", "default"), ("kepler", "0.001", "default"),
+                                       ("kepler", "0.0001", "default"), ("kepler", "0.001", "a = 3, h = 2")]
+    assert [r[-2:] for r in t.rows] == [("—", "—"), ("0.002", "—"), ("—", "—"), ("—", "16%")]
+    assert t.rows[0][3:7] == ("0.01", "1.5", "0.25", "50%") and "15, 20 epochs" in t.caption

@@ -33,8 +33,9 @@ def guard_scans(folder: Path | None = None) -> Table:
     ``benchmarks/results``): per run the system, Adam's rate, the initial weights' scale (first
     layer a, hidden layers h; ``default`` is PyTorch's), the guard, the validation loss after the
     first epoch and at its best, the fraction of validation states where the guard set the field and
-    the median smallest |eigenvalue| of ∂²L̂/∂q̇² there (a scan that did not record it shows —).
-    The initialisation scan's unscaled runs repeat the guard scan's and are left out."""
+    the median smallest |eigenvalue| of ∂²L̂/∂q̇² there, and where M is definite at initialisation
+    (a scan that did not record a column shows —). The initialisation scan's unscaled runs repeat
+    the guard scan's (the same numbers: a check of the scan)."""
     folder = folder or store.REPO / "benchmarks" / "results"
     rows, epochs = [], set()
     for name in SCANS:
@@ -42,15 +43,14 @@ def guard_scans(folder: Path | None = None) -> Table:
         epochs.add(d["epochs"])
         system = d.get("system", "pendulum")
         for r in d["rows"]:
-            if r.get("a", 1.0) == r.get("h", 1.0) == 1.0 and "a" in r:
-                continue
             eig = r.get("median_min_eig")
             init = f"a = {r['a']:g}, h = {r['h']:g}" if "a" in r else "default"
             rows.append((system, f"{r.get('lr', d.get('book_lr', C.TrainConfig().lr)):g}", init, f"{r['guard']:g}",
                          f"{r['val_first']:.3g}", f"{r['val_min']:.3g}", f"{r['guard_active']:.0%}",
-                         "—" if eig is None else f"{eig:.2g}"))
+                         "—" if eig is None else f"{eig:.2g}",
+                         f"{r['init']['definite']:.0%}" if "init" in r else "—"))
     return Table(("system", "learning rate", "initial weights", "guard g", "val. loss, epoch 1", "best val. loss", "guard active",
-                  "median min |eig M|"), tuple(rows),
+                  "median min |eig M|", "M definite at init"), tuple(rows),
                  f"The LNN's guard, learning-rate and initialisation scans (benchmarks/lnn_guard.py and "
                  f"lnn_init.py: seed 42, "
                  f"{', '.join(map(str, sorted(epochs)))} epochs, validation data only; files {', '.join(SCANS)} in "
