@@ -113,7 +113,7 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
 
 @dataclass(frozen=True)
 class Stored:
-    """A second stored experiment on :func:`run`'s evaluation (a registry entry, like an experiment
+    """Another stored experiment on :func:`run`'s evaluation (a registry entry, like an experiment
     module): ``WHAT`` its result's name, ``preset()`` its config, ``r_min`` the divergence radius of
     its system (Kepler's), or None."""
 
@@ -126,9 +126,7 @@ class Stored:
     def __post_init__(self):
         object.__setattr__(self, "__doc__", self.doc or type(self).__doc__)
 
-    @staticmethod
-    def jobs(cfg: C.ExperimentConfig) -> list[Job]:
-        return experiment_jobs(cfg)
+    jobs = staticmethod(jobs)
 
     def run(self, cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
         """The arrays of :func:`run`, on this experiment's test orbits."""
