@@ -10,7 +10,10 @@ derivatives, forward and twice backward). A G-SympNet's products are thin (one s
 state columns): 6 of 512 x n x d per module, timed at that shape. The LA-SympNet's arrays are
 too small for a product floor to mean anything, so it is counted apart (``no_floor``). Each
 product shape is timed with NumPy's OpenBLAS on one thread (the products the NumPy engine
-calls), and the floor is compared with the CPU seconds the sidecars record. The ratio says how much a faster
+calls), and the floor is compared with the CPU seconds the sidecars record (a model trained by
+another engine is its own group). Where one kind was trained at several pair counts (the
+sample-efficiency sweep), a line fitted through its times splits off what a training costs
+whatever its size: per-epoch validation, data, start-up. The ratio says how much a faster
 implementation of the same arithmetic could still gain; the floor over two cores bounds the
 wall time of a cold ``reproduce`` from below.
 
@@ -61,6 +64,30 @@ def step_products(meta: dict) -> list[tuple[int, tuple[int, int, int]]]:
     return []
 
 
+def fixed_cost(metas: list[dict]) -> dict:
+    """Per (system, kind) of the NumPy engine trained on a subset of its trajectories at several
+    pair counts (the sample-efficiency sweep, trained side by side in one session, so under the
+    same load; the full-data models were trained in many sessions, under varying load, and would
+    bend the line): the least-squares line ``train_seconds = fixed + per_pair · pairs`` over its models. The
+    intercept is what a training costs whatever its size (per-epoch validation on the full
+    validation split, data, start-up), and ``fixed_share`` its share at the largest pair count."""
+    by = defaultdict(list)
+    for m in metas:
+        tr = m["config"]["train"]
+        if tr.get("engine", "numpy") == "numpy" and tr.get("n_train_trajectories") is not None:
+            by[f"{m['system']}/{m['kind']}"].append((m["n_train_pairs"], m["train_seconds"]))
+    out = {}
+    for k, pts in sorted(by.items()):
+        n, t = np.array(pts, dtype=float).T
+        if len(set(n)) < 2:
+            continue
+        per_pair, fixed = np.polyfit(n, t, 1)
+        big = t[n == n.max()].mean()
+        out[k] = {"fixed_s": float(fixed), "per_pair_ms": float(per_pair * 1e3), "largest_pairs": int(n.max()),
+                  "fixed_share": float(fixed / big), "models": len(pts)}
+    return out
+
+
 def main() -> None:
     ap = _common.parser(__doc__, 7)
     ap.add_argument("--store", type=Path, default=Path(__file__).parents[1] / "data")
@@ -74,7 +101,8 @@ def main() -> None:
     for m in metas:
         steps = m["config"]["train"]["epochs"] * -(-m["n_train_pairs"] // 512)
         products = step_products(m)
-        g = (groups if products else no_floor)[f"{m['system']}/{m['kind']}"]
+        engine = m["config"]["train"].get("engine", "numpy")
+        g = (groups if products else no_floor)[f"{m['system']}/{m['kind']}" + ("" if engine == "numpy" else f"/{engine}")]
         g["models"] += 1
         g["actual_s"] += m["train_seconds"]
         if products:
@@ -83,7 +111,8 @@ def main() -> None:
     out = {"product_us": {"x".join(map(str, k)): s * 1e6 for k, s in per_product.items()}, "groups": dict(groups),
            "no_floor": dict(no_floor), "models": sum(g["models"] for g in groups.values()),
            "floor_cpu_min": floor / 60, "actual_cpu_min": actual / 60,
-           "actual_over_floor": actual / floor, "floor_wall_min_2_cores": floor / 120}
+           "actual_over_floor": actual / floor, "floor_wall_min_2_cores": floor / 120,
+           "fixed_cost": fixed_cost(metas)}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "floor.json").write_text(json.dumps(out, indent=1) + "\n")
     print("one product: " + ", ".join(f"{'x'.join(map(str, k))}: {s * 1e6:.0f} µs" for k, s in per_product.items()))
@@ -95,6 +124,9 @@ def main() -> None:
           f"(floor on 2 cores: {floor / 120:.1f} min wall)")
     for k, g in sorted(no_floor.items()):
         print(f"{k:26s} {g['models']:3d} {'(no floor)':>9s} {g['actual_s'] / 60:7.1f}min")
+    for k, f in out["fixed_cost"].items():
+        print(f"{k}: {f['fixed_s']:.1f} s per training whatever its size (fit over {f['models']} models), "
+              f"{f['fixed_share']:.0%} of one at {f['largest_pairs']:,} pairs")
 
 
 if __name__ == "__main__":
