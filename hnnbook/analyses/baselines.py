@@ -198,7 +198,9 @@ def _part(res, system: str):
         values["lnn_guarded"] = float(guarded.mean())
         values["lnn_hessian"] = float(np.median(res["hessian_lnn"]))
         values["lnn_is_lagrangian"] = "holds" if (guarded < GUARDED_LIMIT).all() else "fails"
-    values["best_drift"] = name[min(kinds, key=m.get)]
+    best = min(kinds, key=m.get)
+    values["best_drift"] = name[best]
+    values["best_drift_valid"] = float(valid[best].mean())   # whether the lowest drift came with a fit
     values["best_valid"] = name[max(kinds, key=lambda k: valid[k].mean())]
     tables = {"models": models, "drift": drift_table, "mse": mse_table, "valid": valid_table}
     return tables, claims, sanity, values
