@@ -48,7 +48,10 @@ def training_step(kind: str, repeats: int, steps: int = 137) -> dict:
 
     The two sides are interleaved round by round (ours, then the reference, ``repeats`` rounds),
     so a change in the machine's load hits both alike; each round gives a ratio, and the row
-    reports the median ratio with the interquartile range of the rounds' ratios beside it.
+    reports the median ratio with the interquartile range of the rounds' ratios beside it, and a
+    min-of-k ratio (``ratio_min``: each side's fastest 3-epoch and 1-epoch runs over the rounds,
+    differenced once): another process's load only lengthens a run, so these minima approach the
+    unloaded times from above, and the ratio of two minima is steadier than a median of differences.
     """
     data = hb.data.generate(C.DataConfig())
     n = steps * 512
@@ -69,15 +72,22 @@ def training_step(kind: str, repeats: int, steps: int = 137) -> dict:
 
     for run in sides.values():  # warm-up: compile, caches
         run(1)
-    per = {k: [] for k in sides}
+    raw = {k: {3: [], 1: []} for k in sides}   # each round's t(3 epochs) and t(1 epoch), per side
     for _ in range(repeats):
         for k, run in sides.items():
-            per[k].append((timed(lambda r=run: r(3)) - timed(lambda r=run: r(1))) / (2 * n_steps))
+            for e in (3, 1):
+                raw[k][e].append(timed(lambda r=run, e=e: r(e)))
+    per = {k: [(t3 - t1) / (2 * n_steps) for t3, t1 in zip(raw[k][3], raw[k][1], strict=True)] for k in sides}
+    # min of k: another process's load only ever adds time, so each side's least-disturbed run of
+    # 3 and of 1 epochs, over the rounds, is its best estimate; differenced once, not per round
+    best = {k: (min(raw[k][3]) - min(raw[k][1])) / (2 * n_steps) for k in sides}
     ratios = [r / o for o, r in zip(per["ours"], per["reference"], strict=True)]
     q1, q3 = np.quantile(ratios, [0.25, 0.75])
     return {"name": f"train_step_{kind}", "ours_s": statistics.median(per["ours"]),
             "reference_s": statistics.median(per["reference"]), "ratio": statistics.median(ratios),
-            "ratio_iqr": [float(q1), float(q3)], "rounds": repeats}
+            "ratio_iqr": [float(q1), float(q3)], "rounds": repeats,
+            "ours_min_s": best["ours"], "reference_min_s": best["reference"],
+            "ratio_min": best["reference"] / best["ours"]}
 
 
 def inference_step(kind: str, batch: int, repeats: int, calls: int = 2000) -> list[dict]:
@@ -130,10 +140,12 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     (args.out / "machine.json").write_text(json.dumps(machine(), indent=1) + "\n")
-    print(f"{'benchmark':28s} {'ours':>12s} {'reference':>12s} {'ratio':>7s}  ratio IQR over rounds")
+    print(f"{'benchmark':28s} {'ours':>12s} {'reference':>12s} {'ratio':>7s}  ratio IQR over rounds  min of k")
     for r in rows:
         iqr = "[{:.2f}, {:.2f}]".format(*r["ratio_iqr"]) if "ratio_iqr" in r else ""
-        print(f"{r['name']:28s} {r['ours_s'] * 1e6:10.1f}µs {r['reference_s'] * 1e6:10.1f}µs {r['ratio']:6.2f}×  {iqr}")
+        mink = f"{r['ratio_min']:6.2f}×" if "ratio_min" in r else ""
+        print(f"{r['name']:28s} {r['ours_s'] * 1e6:10.1f}µs {r['reference_s'] * 1e6:10.1f}µs {r['ratio']:6.2f}×  "
+              f"{iqr:21s}  {mink}")
 
 
 if __name__ == "__main__":
