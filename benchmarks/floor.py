@@ -15,7 +15,9 @@ another engine is its own group). Where one kind was trained at several pair cou
 sample-efficiency sweep), a line fitted through its times splits off what a training costs
 whatever its size: per-epoch validation, data, start-up. The ratio says how much a faster
 implementation of the same arithmetic could still gain; the floor over two cores bounds the
-wall time of a cold ``reproduce`` from below.
+wall time of a cold ``reproduce`` from below. The products are timed on the machine at hand and
+the sidecars were recorded wherever each model trained, so the ratio is also given per CPU the
+sidecars name (``by_cpu``); only the row of this machine's CPU compares like with like.
 
 Output: ``<out>/floor.json`` and a summary on stdout.
 """
@@ -93,11 +95,15 @@ def main() -> None:
     ap.add_argument("--store", type=Path, default=Path(__file__).parents[1] / "data")
     args = ap.parse_args()
     _common.one_thread()
+    from hnnbook import host
+
+    here = host.describe()["cpu"]  # the products are timed here; a sidecar of another CPU compares across machines
     metas = [json.loads(p.read_text()) for p in sorted((args.store / "models").rglob("*.json"))]
     shapes = {shape for m in metas for _, shape in step_products(m)}
     per_product = {shape: product_seconds(*shape, args.repeats) for shape in sorted(shapes)}
     groups = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "actual_s": 0.0})
     no_floor = defaultdict(lambda: {"models": 0, "actual_s": 0.0})
+    by_cpu = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "actual_s": 0.0})
     for m in metas:
         steps = m["config"]["train"]["epochs"] * -(-m["n_train_pairs"] // 512)
         products = step_products(m)
@@ -107,12 +113,16 @@ def main() -> None:
         g["actual_s"] += m["train_seconds"]
         if products:
             g["floor_s"] += steps * sum(c * per_product[shape] for c, shape in products)
+            c = by_cpu[m.get("platform", {}).get("cpu", "unknown")]
+            c["models"] += 1
+            c["actual_s"] += m["train_seconds"]
+            c["floor_s"] += steps * sum(n * per_product[shape] for n, shape in products)
     floor, actual = sum(g["floor_s"] for g in groups.values()), sum(g["actual_s"] for g in groups.values())
     out = {"product_us": {"x".join(map(str, k)): s * 1e6 for k, s in per_product.items()}, "groups": dict(groups),
            "no_floor": dict(no_floor), "models": sum(g["models"] for g in groups.values()),
            "floor_cpu_min": floor / 60, "actual_cpu_min": actual / 60,
            "actual_over_floor": actual / floor, "floor_wall_min_2_cores": floor / 120,
-           "fixed_cost": fixed_cost(metas)}
+           "fixed_cost": fixed_cost(metas), "here": here, "by_cpu": dict(by_cpu)}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "floor.json").write_text(json.dumps(out, indent=1) + "\n")
     print("one product: " + ", ".join(f"{'x'.join(map(str, k))}: {s * 1e6:.0f} µs" for k, s in per_product.items()))
@@ -122,6 +132,9 @@ def main() -> None:
               f"{g['actual_s'] / g['floor_s']:5.2f}×")
     print(f"{'all':26s} {out['models']:3d} {floor / 60:7.1f}min {actual / 60:7.1f}min {actual / floor:5.2f}×  "
           f"(floor on 2 cores: {floor / 120:.1f} min wall)")
+    for cpu, g in sorted(by_cpu.items()):
+        print(f"  trained on {cpu}{' (this CPU)' if cpu == here else ''}: {g['models']} models, "
+              f"{g['actual_s'] / g['floor_s']:.2f}× the floor timed here")
     for k, g in sorted(no_floor.items()):
         print(f"{k:26s} {g['models']:3d} {'(no floor)':>9s} {g['actual_s'] / 60:7.1f}min")
     for k, f in out["fixed_cost"].items():
