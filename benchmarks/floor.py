@@ -108,15 +108,14 @@ def main() -> None:
         steps = m["config"]["train"]["epochs"] * -(-m["n_train_pairs"] // 512)
         products = step_products(m)
         engine = m["config"]["train"].get("engine", "numpy")
-        g = (groups if products else no_floor)[f"{m['system']}/{m['kind']}" + ("" if engine == "numpy" else f"/{engine}")]
-        g["models"] += 1
-        g["actual_s"] += m["train_seconds"]
-        if products:
-            g["floor_s"] += steps * sum(c * per_product[shape] for c, shape in products)
-            c = by_cpu[m.get("platform", {}).get("cpu", "unknown")]
-            c["models"] += 1
-            c["actual_s"] += m["train_seconds"]
-            c["floor_s"] += steps * sum(n * per_product[shape] for n, shape in products)
+        key = f"{m['system']}/{m['kind']}" + ("" if engine == "numpy" else f"/{engine}")
+        floor_s = steps * sum(n * per_product[shape] for n, shape in products)
+        for acc in ((groups[key], by_cpu[m.get("platform", {}).get("cpu", "unknown")]) if products
+                    else (no_floor[key],)):
+            acc["models"] += 1
+            acc["actual_s"] += m["train_seconds"]
+            if products:
+                acc["floor_s"] += floor_s
     floor, actual = sum(g["floor_s"] for g in groups.values()), sum(g["actual_s"] for g in groups.values())
     out = {"product_us": {"x".join(map(str, k)): s * 1e6 for k, s in per_product.items()}, "groups": dict(groups),
            "no_floor": dict(no_floor), "models": sum(g["models"] for g in groups.values()),

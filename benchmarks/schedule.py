@@ -3,7 +3,7 @@
 Usage: ``python benchmarks/schedule.py [--workers 2] [--out benchmarks/results]``
 
 A cold ``reproduce`` hands every training of every stored experiment to a pool of workers in the
-order of ``cli.pending_jobs`` (its rough cost model, longest first). This replays that queue with
+order of ``cli.queued_jobs`` (its rough cost model, longest first). This replays that queue with
 each training's duration as its sidecar recorded it (CPU seconds on one core, so a replay, not a
 measurement of the pool) and compares the makespan with two bounds: the ideal (total / workers)
 and the true longest-first order. If the three agree, the workers' imbalance at the end of the queue
@@ -21,18 +21,6 @@ from hnnbook import cli, store
 from hnnbook.experiments import registry
 
 
-def every_job() -> list:
-    """Every training of every stored experiment, once, as ``reproduce`` would list them cold."""
-    seen, out = set(), []
-    for name in registry.EXPERIMENTS:
-        exp = registry.get(name)
-        for j in exp.jobs(exp.preset()):
-            if j not in seen:
-                seen.add(j)
-                out.append(j)
-    return out
-
-
 def makespan(order: list, seconds: dict, workers: int) -> float:
     """Wall seconds of a greedy pool that starts each job of ``order`` on the first free worker."""
     free = [0.0] * workers
@@ -46,7 +34,7 @@ def main() -> None:
     ap = _common.parser(__doc__, 1)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    jobs = every_job()
+    jobs = cli.queued_jobs(list(registry.EXPERIMENTS))  # reproduce's cold queue, in its order
     seconds, missing = {}, []
     for j in jobs:
         side = store.sidecar_path(j.location()[0])
@@ -58,7 +46,7 @@ def main() -> None:
     total = sum(seconds.values())
     out = {"trainings": len(jobs), "missing": missing, "workers": args.workers, "cpu_min": total / 60,
            "ideal_min": total / args.workers / 60,
-           "reproduce_order_min": makespan(sorted(jobs, key=cli._cost, reverse=True), seconds, args.workers) / 60,
+           "reproduce_order_min": makespan(jobs, seconds, args.workers) / 60,
            "longest_first_min": makespan(sorted(jobs, key=seconds.get, reverse=True), seconds, args.workers) / 60}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "schedule.json").write_text(json.dumps(out, indent=1) + "\n")

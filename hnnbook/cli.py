@@ -123,18 +123,24 @@ def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
                                      "their sidecar")
 
 
-def pending_jobs(names: list[str], device: str = "cpu") -> list:
-    """The trainings the named experiments need that are not in the store, longest first."""
+def queued_jobs(names: list[str], device: str = "cpu") -> list:
+    """Every training the named experiments need, once each, longest first: the queue of a cold
+    ``reproduce`` (``benchmarks/schedule.py`` replays it)."""
     todo, seen = [], set()
     for name in names:
         exp = registry.get(name)
         for j in exp.jobs(exp.preset()):
             if device != j.train.device:  # off the CPU only the torch engine runs
                 j = dataclasses.replace(j, train=dataclasses.replace(j.train, device=device, engine="torch"))
-            if j not in seen and not j.done():
+            if j not in seen:
                 seen.add(j)
                 todo.append(j)
     return sorted(todo, key=_cost, reverse=True)
+
+
+def pending_jobs(names: list[str], device: str = "cpu") -> list:
+    """The trainings the named experiments need that are not in the store, longest first."""
+    return [j for j in queued_jobs(names, device) if not j.done()]
 
 
 def connect(scheduler: str):
