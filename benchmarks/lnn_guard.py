@@ -34,6 +34,19 @@ GUARDS = (1e-6, 1e-3, 1e-2, 3e-2, 1e-1)
 SYSTEMS = {"pendulum": C.baselines_pendulum, "kepler": lambda: C.baselines_kepler(lnn=True)}
 
 
+def scan_run(data, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, x_val) -> dict:
+    """Train one LNN and measure it: its validation losses (first epoch, best, last), where its
+    guard sets the field at the validation states ``x_val``, the median smallest |eigenvalue| of
+    ∂²L̂/∂q̇² there, and the seconds it took (``lnn_init.py`` scans with it too)."""
+    t = time.perf_counter()
+    r = training.train(data, model_cfg, train_cfg, progress=None)
+    v = r.history[:, 1]
+    active, low = lnn.guarded(r.model, x_val)
+    return {"val_first": float(v[0]), "val_min": float(v.min()), "val_last": float(v[-1]),
+            "guard_active": float(active.double().mean()), "median_min_eig": float(low.median()),
+            "seconds": time.perf_counter() - t}
+
+
 def main() -> None:
     ap = _common.parser(__doc__, 1)
     ap.add_argument("--epochs", type=int, default=15)
@@ -47,16 +60,14 @@ def main() -> None:
     guards = [float(g) for g in args.guards.split(",")]
     lrs = [cfg.train.lr] if args.lrs is None else [float(x) for x in args.lrs.split(",")]
     data, default, rows = generate(cfg.data), C.LNN_GUARD, []
+    x_val = data.pairs("val")[0]
     for lr, g in ((lr, g) for lr in lrs for g in guards):
-        t = time.perf_counter()
-        r = training.train(data, dataclasses.replace(model, guard=g),
-                           dataclasses.replace(cfg.train, epochs=args.epochs, seed=42, lr=lr), progress=None)
-        v = r.history[:, 1]
-        active, low = lnn.guarded(r.model, data.pairs("val")[0])
-        rows.append({"guard": g, "lr": lr, "val_first": float(v[0]), "val_min": float(v.min()),
-                     "val_last": float(v[-1]), "guard_active": float(active.double().mean()),
-                     "median_min_eig": float(low.median()), "seconds": time.perf_counter() - t})
-        print(f"lr = {lr:g}, guard = {g:g}: validation loss first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; "
+        rows.append({"guard": g, "lr": lr} | scan_run(
+            data, dataclasses.replace(model, guard=g),
+            dataclasses.replace(cfg.train, epochs=args.epochs, seed=42, lr=lr), x_val))
+        r = rows[-1]
+        print(f"lr = {lr:g}, guard = {g:g}: validation loss first {r['val_first']:.3g}, best {r['val_min']:.3g}, "
+              f"last {r['val_last']:.3g}; "
               f"guard active at {rows[-1]['guard_active']:.0%} of the validation states "
               f"(median smallest |eigenvalue| {rows[-1]['median_min_eig']:.2g})", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -18,13 +18,12 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import time
 
 import _common  # benchmarks/_common.py
 import torch
+from lnn_guard import scan_run  # benchmarks/lnn_guard.py
 
 from hnnbook import config as C
-from hnnbook import training
 from hnnbook.data import generate
 from hnnbook.models import lnn
 
@@ -73,19 +72,14 @@ def main() -> None:
             start = at_init(lnn.LNN(3, hidden=model_cfg.hidden, generator=torch.Generator().manual_seed(42),
                                     guard=model_cfg.guard), x_val)
             for g in (float(s) for s in args.guards.split(",")):
-                t = time.perf_counter()
-                r = training.train(data, dataclasses.replace(model_cfg, guard=g),
-                                   dataclasses.replace(cfg.train, epochs=args.epochs, seed=42), progress=None)
-                v = r.history[:, 1]
-                active, low = lnn.guarded(r.model, x_val)
-                rows.append({"a": a, "h": h, "guard": g, "init": start, "val_first": float(v[0]),
-                             "val_min": float(v.min()), "val_last": float(v[-1]),
-                             "guard_active": float(active.double().mean()), "median_min_eig": float(low.median()),
-                             "seconds": time.perf_counter() - t})
+                rows.append({"a": a, "h": h, "guard": g, "init": start} | scan_run(
+                    data, dataclasses.replace(model_cfg, guard=g),
+                    dataclasses.replace(cfg.train, epochs=args.epochs, seed=42), x_val))
+                r = rows[-1]
                 print(f"a = {a:g}, h = {h:g}: at init M definite at {start['definite']:.0%}, median |q̈| "
                       f"{start['median_acc']:.3g} (99 %: {start['acc_99']:.3g}); guard {g:g}: validation loss "
-                      f"first {v[0]:.3g}, best {v.min():.3g}, last {v[-1]:.3g}; guard active at "
-                      f"{rows[-1]['guard_active']:.0%}", flush=True)
+                      f"first {r['val_first']:.3g}, best {r['val_min']:.3g}, last {r['val_last']:.3g}; guard "
+                      f"active at {r['guard_active']:.0%}", flush=True)
     finally:
         lnn.tanh_mlp = plain
     args.out.mkdir(parents=True, exist_ok=True)
