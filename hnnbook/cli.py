@@ -126,16 +126,13 @@ def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
 def queued_jobs(names: list[str], device: str = "cpu") -> list:
     """Every training the named experiments need, once each, longest first: the queue of a cold
     ``reproduce`` (``benchmarks/schedule.py`` replays it)."""
-    todo, seen = [], set()
+    jobs = []
     for name in names:
         exp = registry.get(name)
-        for j in exp.jobs(exp.preset()):
-            if device != j.train.device:  # off the CPU only the torch engine runs
-                j = dataclasses.replace(j, train=dataclasses.replace(j.train, device=device, engine="torch"))
-            if j not in seen:
-                seen.add(j)
-                todo.append(j)
-    return sorted(todo, key=_cost, reverse=True)
+        jobs += exp.jobs(exp.preset())
+    jobs = [j if j.train.device == device  # off the CPU only the torch engine runs
+            else dataclasses.replace(j, train=dataclasses.replace(j.train, device=device, engine="torch")) for j in jobs]
+    return sorted(dict.fromkeys(jobs), key=_cost, reverse=True)  # each once, in first-seen order before the sort
 
 
 def pending_jobs(names: list[str], device: str = "cpu") -> list:
