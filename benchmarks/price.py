@@ -4,7 +4,7 @@ Usage: ``python benchmarks/price.py [--repeats 7] [--kinds lnn,g_sympnet] [--out
 
 For each (system, model) of the book's experiments: seconds of one loss-and-gradient evaluation on
 a batch of 512 float64 states, by the training engine's kernel (``model.numpy_kernel()``: the NumPy
-engine's closed form; autograd with NumPy's BLAS and tanh for the LA-SympNet) and by
+engine's closed forms; the compiled row-by-row map and reverse pass for the LA-SympNet) and by
 the plain reference (``hnnbook.reference``: autograd through ``nn.Sequential``; ``torch.func``
 Hessians and a pseudo-inverse for the LNN; ``torch.tanh`` and ``@`` for the SympNets), interleaved
 round by round on one thread. With the steps per epoch of each experiment, it prices a training

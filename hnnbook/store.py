@@ -8,8 +8,9 @@ Contract:
   key instead is ``tests/test_numerics.py``, golden values of a short training of every model
   kind and a short rollout of every integrator, which fails when a change moves the arithmetic
   beyond round-off until :data:`NUMERICS` is bumped (and the artifacts are regenerated). Hits
-  are bit-identical to a fresh computation on the platform that made them (see
-  :mod:`hnnbook.host` for what a platform is).
+  are bit-identical to a fresh computation on the platform and by the kernel revision that made
+  them (see :mod:`hnnbook.host` for what a platform is, :func:`hnnbook.models.kernel_revision` for
+  a kernel rewritten within round-off); elsewhere they agree with it to round-off.
 - Every write goes to a temporary file in the same folder, is flushed and fsync'ed, then
   renamed over the target (``os.replace``), so a killed writer never leaves a half-file.
 - Loads never unpickle: weights with ``torch.load(weights_only=True)``, arrays with

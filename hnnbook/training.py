@@ -238,4 +238,6 @@ def train(data: Dataset, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, *, 
         "train_seconds": time.perf_counter() - t0, "torch": torch.__version__, "numpy": np.__version__,
         "device": train_cfg.device, "engine": train_cfg.engine, "platform": host.describe(),
     }
+    if train_cfg.engine == "numpy":
+        meta["kernel_revision"] = models.kernel_revision(model)
     return TrainedModel(model=model, history=history, best_epoch=best_epoch, meta=meta)

@@ -206,7 +206,8 @@ def test_lnn_guard_is_part_of_the_config_and_the_key():
 
 
 @pytest.mark.parametrize("kind, hidden, d", [("g_sympnet", (6, 5), 1), ("g_sympnet", (7, 5, 4), 3),
-                                             ("la_sympnet", (2, 3), 1), ("lnn", (8, 8), 1), ("lnn", (8, 7, 6), 2),
+                                             ("la_sympnet", (2, 3), 1), ("la_sympnet", (3, 2, 2), 2),
+                                             ("la_sympnet", (1, 4), 3), ("lnn", (8, 8), 1), ("lnn", (8, 7, 6), 2),
                                              ("lnn", (6, 5), 3)])
 def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden, d):
     """The training gradient on NumPy views (the book's engine: the G-SympNet's and the LNN's
@@ -232,6 +233,23 @@ def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden, d):
     assert loss == pytest.approx(float(ref.detach()), rel=1e-12)
     np.testing.assert_allclose(grad, ref_flat.numpy(), rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(fw(npkernels.views(theta, shapes), x.numpy()), pred.detach().numpy(), rtol=1e-12)
+
+
+def test_la_kernel_on_separate_arrays_equals_it_on_views_of_one_vector():
+    """The LA-SympNet kernel reads the engine's flat vector behind its views; handed separate arrays
+    (no common vector) it copies them in and its gradient out, with the same result."""
+    m = _big(models.build(C.ModelConfig(kind="la_sympnet", hidden=(2, 3)), 2, generator=_gen(), dt=0.01))
+    x, y = (torch.randn(16, 4, dtype=torch.float64, generator=_gen(i)).numpy() for i in (1, 2))
+    shapes = [tuple(p.shape) for p in m.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in m.parameters()]).numpy().copy()
+    lg, fw = m.numpy_kernel()
+    grad = np.zeros_like(theta)
+    loss = lg(npkernels.views(theta, shapes), npkernels.views(grad, shapes), x, y)
+    P = [v.copy() for v in npkernels.views(theta, shapes)]
+    G = [np.full(s, np.nan) for s in shapes]
+    assert lg(P, G, x, y) == loss
+    np.testing.assert_array_equal(np.concatenate([g.ravel() for g in G]), grad)
+    np.testing.assert_array_equal(fw(P, x), fw(npkernels.views(theta, shapes), x))
 
 
 def test_step_targets_are_forward_differences_at_the_same_states(small_data):

@@ -102,6 +102,33 @@ def _committed_fake(platform):
 PEERS = dict(peer_best=[3e-7, 2.5e-7, 4e-7, 3.5e-7, 5e-7], peer_test=[1e-6, 8e-7, 1.2e-6, 9e-7, 1.5e-6])
 
 
+def test_a_revised_kernel_is_promised_round_off_not_bits():
+    """A model trained by an earlier revision of its kernel (same platform) is held to round-off,
+    and the finding names the revision; the current revision on the same platform is held to bits."""
+    here = host.describe()
+    c = _committed_fake(here)
+    state = {k: v.clone() for k, v in c.model.state_dict().items()}
+    c.model.kernel_revision = 2
+    c.meta["kernel_revision"] = 2
+    assert reproduction.judge("x", c, state, c.history.copy(), 1e-6, here=here, **PEERS).promise == "bits"
+    c.meta["kernel_revision"] = 1
+    r = reproduction.judge("x", c, state, c.history * (1 + 3e-15), 1e-6, here=here, **PEERS)
+    assert r.promise == "round-off" and r.ok and r.why == ("kernel_revision: 1 -> 2",)
+    del c.meta["kernel_revision"]  # sidecars written before revisions were recorded: revision 1
+    assert reproduction.judge("x", c, state, c.history.copy(), 1e-6, here=here, **PEERS).promise == "round-off"
+
+
+def test_sidecar_records_the_kernel_revision_of_the_numpy_engine(small_data):
+    from hnnbook import config as C
+    from hnnbook import training
+
+    for kind, hidden, rev in (("mlp", (8,), 1), ("la_sympnet", (2,), 2), ("g_sympnet", (6, 5), 2)):
+        t = training.train(small_data, C.ModelConfig(kind=kind, hidden=hidden), C.TrainConfig(epochs=1, seed=1))
+        assert t.meta["kernel_revision"] == rev
+    t = training.train(small_data, C.ModelConfig(kind="mlp", hidden=(8,)), C.TrainConfig(epochs=1, seed=1, engine="torch"))
+    assert "kernel_revision" not in t.meta
+
+
 def test_judge_gives_each_outcome_of_both_promises():
     """Same platform: equal bits hold, one changed weight breaks. Other platform: round-off-sized
     loss differences and in-band metrics hold; a 1e-9 loss difference or an out-of-band metric breaks."""

@@ -13,8 +13,9 @@ like the others; a SympNet is a *map* (``is_map``): ``model(x)`` and ``flow_map(
 one step Δt later, its ``vector_field`` refuses, and it is rolled out by
 :data:`hnnbook.integrators.LEARNED_MAP`. Every model declares the pairs it trains on
 (``target``: ``"step"`` for a map, the central-difference ``"derivative"`` for the rest). The
-G-SympNet and the LNN train through closed forms (:mod:`npsympnet`, :mod:`nplnn`), the
-LA-SympNet and the LNN's Euler–Lagrange solve through autograd (:mod:`hnnbook.models.autodiff`).
+SympNets and the LNN train through closed forms (:mod:`npsympnet`, :mod:`nplnn`), the LNN's
+Euler–Lagrange solve through autograd (:mod:`hnnbook.models.autodiff`). A kernel rewritten within
+round-off carries a revision (:func:`kernel_revision`), recorded with each model trained by it.
 
 Paper: §3.2 (Model A = MLP, Model B = HNN).
 """
@@ -32,7 +33,16 @@ from hnnbook.models.network import count_parameters, widths
 from hnnbook.models.separable import SeparableHNN, matched_width
 from hnnbook.models.sympnet import GSympNet, LASympNet
 
-__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "matched_width", "widths"]
+__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "kernel_revision", "matched_width", "widths"]
+
+
+def kernel_revision(model) -> int:
+    """The revision of ``model``'s NumPy training kernel (its class's ``kernel_revision``; 1 where it
+    was never revised). A rewrite that moves a kernel's arithmetic only within round-off (another
+    order of the same sums) bumps it; one that moves it further bumps :data:`hnnbook.store.NUMERICS`.
+    The sidecar records it, and a retraining by another revision is promised round-off agreement,
+    not bits, like one on another CPU (:func:`hnnbook.reproduction.judge`)."""
+    return int(getattr(model, "kernel_revision", 1))
 
 
 #: The model class of each :data:`hnnbook.config.MODEL_KINDS` entry.

@@ -1,17 +1,21 @@
-"""The G-SympNet's loss gradient in closed form, in NumPy: its CPU training path.
+"""The SympNets' loss gradients in closed form, in NumPy: their CPU training path (the LA-SympNet's
+is at the end of the module).
 
 A gradient module updates one half of the state by a function of the other half,
 
-    u = z Kᵀ + b,   s = tanh(u),   w <- w + (s ⊙ a) K        (z, w: q, p "up" or p, q "low"),
+    u = z Kᵀ + b,   s = tanh(u),   w <- w + s (diag(a) K)    (z, w: q, p "up" or p, q "low"),
 
 and, given ∂loss/∂w = ḡ_w (∂loss/∂z so far ḡ_z), its backward pass is
 
     h = ḡ_w Kᵀ,   ∂a = Σ_rows h ⊙ s,   g = h ⊙ a ⊙ (1 − s²),   ∂b = Σ_rows g,
     ∂K = gᵀ z + diag(a) sᵀ ḡ_w,   ḡ_z <- ḡ_z + g K.
 
-The thin products with the state's d columns on the inside (``z Kᵀ``, ``ḡ_w Kᵀ``: k = d ≤ 3) are
-Numba loops fused with the elementwise passes around them; the products that reduce over the
-batch or the width go to OpenBLAS; tanh is NumPy's. Autograd on the same map
+The thin products with the state's d columns on the inside (``z Kᵀ``, ``ḡ_w Kᵀ``: k = d ≤ 3) and
+the two that sum over the batch into ∂K are Numba loops fused with the elementwise passes around
+them; the products that reduce over the width go to OpenBLAS; tanh is NumPy's. (Revision 2 of the
+kernel, :attr:`hnnbook.models.sympnet.GSympNet.kernel_revision`: revision 1 multiplied ``s ⊙ a``
+before its product and summed ∂K by OpenBLAS; the same arithmetic in another order, 10–25 %
+slower, ``benchmarks/README.md``.) Autograd on the same map
 (:func:`hnnbook.models.autodiff.numpy_kernel`) spends most of its step in ``torch.mm`` on those thin
 shapes and in temporaries (``benchmarks/price.py`` measures both). The map and the difference-form
 loss are those of :mod:`hnnbook.models.sympnet`; tests assert the gradient equals autograd's.
@@ -39,13 +43,17 @@ def _pre(z, Kt, b, u):
 
 
 @jit
-def _back(gw, Kt, s, a, g, da, db):
-    """``h = ḡ_w Kᵀ`` row by row into ``g``, then ``da = Σ h ⊙ s``, ``g = h ⊙ a ⊙ (1 − s²)``,
-    ``db = Σ g`` (one pass over the (B, n) arrays)."""
+def _back(gw, z, Kt, s, a, g, da, db, gK, gKt, tkt):
+    """One pass over the (B, n) arrays: ``h = ḡ_w Kᵀ`` row by row into ``g``, then ``da = Σ h ⊙ s``,
+    ``g = h ⊙ a ⊙ (1 − s²)``, ``db = Σ g``, and, while the row is in cache, the two products that
+    reduce over the batch, ``gᵀ z`` and ``sᵀ ḡ_w``, accumulated transposed (``gKt``, ``tkt``: (d, n),
+    so the inner loop runs along the width); finally ``∂K = gᵀ z + diag(a) sᵀ ḡ_w``."""
     B, d = gw.shape
     n = Kt.shape[1]
     da[:] = 0.0
     db[:] = 0.0
+    gKt[:] = 0.0
+    tkt[:] = 0.0
     for i in range(B):
         for j in range(n):
             g[i, j] = 0.0
@@ -60,6 +68,15 @@ def _back(gw, Kt, s, a, g, da, db):
             v = (h * a[j]) * (1.0 - sv * sv)
             g[i, j] = v
             db[j] += v
+        for k in range(d):
+            zk = z[i, k]
+            gk = gw[i, k]
+            for j in range(n):
+                gKt[k, j] += g[i, j] * zk
+                tkt[k, j] += s[i, j] * gk
+    for j in range(n):
+        for k in range(d):
+            gK[j, k] = gKt[k, j] + tkt[k, j] * a[j]
 
 
 @jit
@@ -95,7 +112,8 @@ class GWorkspace:
             self._buf = {"s": [np.empty((B, n)) for n in self.hidden], "g": [np.empty((B, n)) for n in self.hidden],
                          "z": [np.empty((B, d)) for _ in self.hidden], "q": np.empty((B, d)), "p": np.empty((B, d)),
                          "gq": np.empty((B, d)), "gp": np.empty((B, d))}
-            self._fixed = {"tk": [np.empty((n, d)) for n in self.hidden], "kt": [np.empty((d, n)) for n in self.hidden]}
+            self._fixed = {k: [np.empty((d, n)) for n in self.hidden] for k in ("kt", "gkt", "tkt")}
+            self._fixed["ak"] = [np.empty((n, d)) for n in self.hidden]
         if B not in self._views:
             self._views[B] = {k: [t[:B] for t in v] if isinstance(v, list) else v[:B] for k, v in self._buf.items()}
             self._views[B] |= self._fixed
@@ -110,12 +128,13 @@ def _forward(P, x, dim: int, w: dict):
     for i in range(len(P) // 3):
         K, a, b = P[3 * i:3 * i + 3]
         z, upd = (q, p) if i % 2 == 0 else (p, q)
-        zi, s, kt = w["z"][i], w["s"][i], w["kt"][i]
+        zi, s, kt, ak = w["z"][i], w["s"][i], w["kt"][i], w["ak"][i]
         zi[:] = z
         kt[:] = K.T
+        np.multiply(K, a[:, None], out=ak)
         _pre(z, kt, b, s)
         np.tanh(s, out=s)
-        upd += np.dot(s * a, K)
+        upd += np.dot(s, ak)
     return q, p
 
 
@@ -137,11 +156,167 @@ def g_loss_and_grad(P, G, x, y, dim: int, dt: float, ws: GWorkspace) -> float:
         gK, ga, gb = G[3 * i:3 * i + 3]
         gz, gw = (gq, gp) if i % 2 == 0 else (gp, gq)
         s, g, z = w["s"][i], w["g"][i], w["z"][i]
-        _back(gw, w["kt"][i], s, a, g, ga, gb)
-        np.dot(g.T, z, out=gK)
-        tk = w["tk"][i]
-        np.dot(s.T, gw, out=tk)
-        tk *= a[:, None]
-        gK += tk
+        _back(gw, z, w["kt"][i], s, a, g, ga, gb, gK, w["gkt"][i], w["tkt"][i])
         gz += np.dot(g, K)
     return loss
+
+
+# --- The LA-SympNet ------------------------------------------------------------------------------
+#
+# An LA-SympNet's arrays are (B, d) with d ≤ 3 and its matrices d x d: autograd spends its step on
+# the ~2,000 operations' dispatch, not on arithmetic. Here the whole map and its reverse pass run
+# row by row in one compiled loop. Each operation is one of
+#
+#     LIN_UP   p <- p + q S,  S = A + Aᵀ       LIN_LOW  q <- q + p S
+#     BIAS     q <- q + b_q,  p <- p + b_p
+#     ACT_UP   p <- p + a ⊙ tanh(q)             ACT_LOW  q <- q + a ⊙ tanh(p)
+#
+# with its parameters at an offset of the flat parameter vector; the reverse pass reads the
+# input half each shear saw (kept in ``zs``) and, for the activations, its tanh (``ts``):
+#
+#     shear by z S:    ∂A += z ḡ_wᵀ + ḡ_w zᵀ,   ḡ_z += S ḡ_w
+#     shear by a⊙t:    ∂a += ḡ_w ⊙ t,          ḡ_z += ḡ_w ⊙ a ⊙ (1 − t²)
+#     bias:            ∂b += ḡ.
+
+LIN_UP, LIN_LOW, BIAS, ACT_UP, ACT_LOW = range(5)
+
+
+def la_layout(dim: int, hidden: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """``(ops, offsets)``: the LA-SympNet's operations in map order and where each one's
+    parameters start in the flat vector (the order of :class:`hnnbook.models.sympnet.LASympNet`'s
+    parameters: per layer ``A_1..A_m, b_q, b_p, a``, then the final module's ``A_1..A_m, b_q, b_p``)."""
+    ops, offs, at = [], [], 0
+    for layer, m in enumerate((*hidden, hidden[-1])):
+        for j in range(m):
+            ops.append(LIN_UP if j % 2 == 0 else LIN_LOW)
+            offs.append(at)
+            at += dim * dim
+        ops.append(BIAS)
+        offs.append(at)
+        at += 2 * dim
+        if layer < len(hidden):
+            ops.append(ACT_UP if layer % 2 == 0 else ACT_LOW)
+            offs.append(at)
+            at += dim
+    return np.array(ops, dtype=np.int64), np.array(offs, dtype=np.int64)
+
+
+@jit
+def _la_rows(theta, ops, offs, x, y, dim, dt, zs, ts, out, grad):
+    """The map on every row of ``x``. With ``grad`` empty: writes ``(Φ̂(x) − x) / Δt`` into ``out``.
+    Otherwise returns ``Σ ‖(Φ̂(x) − x) / Δt − y‖²`` and writes its gradient ÷ B into ``grad``."""
+    B, d = x.shape[0], dim
+    backward = grad.size > 0
+    if backward:
+        grad[:] = 0.0
+    q, p, gq, gp = np.empty(d), np.empty(d), np.empty(d), np.empty(d)
+    total = 0.0
+    for r in range(B):
+        for c in range(d):
+            q[c] = x[r, c]
+            p[c] = x[r, d + c]
+        for o in range(ops.size):
+            k, off = ops[o], offs[o]
+            if k == BIAS:
+                for c in range(d):
+                    q[c] += theta[off + c]
+                    p[c] += theta[off + d + c]
+                continue
+            z, w = (q, p) if k == LIN_UP or k == ACT_UP else (p, q)
+            for c in range(d):
+                zs[r, o, c] = z[c]
+            if k == LIN_UP or k == LIN_LOW:
+                for c2 in range(d):
+                    acc = 0.0
+                    for c1 in range(d):
+                        acc += z[c1] * (theta[off + c1 * d + c2] + theta[off + c2 * d + c1])
+                    w[c2] += acc
+            else:
+                for c in range(d):
+                    t = np.tanh(z[c])
+                    ts[r, o, c] = t
+                    w[c] += t * theta[off + c]
+        for c in range(d):
+            vq = (q[c] - x[r, c]) / dt
+            vp = (p[c] - x[r, d + c]) / dt
+            if not backward:
+                out[r, c], out[r, d + c] = vq, vp
+                continue
+            vq, vp = vq - y[r, c], vp - y[r, d + c]
+            total += vq * vq + vp * vp
+            gq[c] = 2.0 * vq / (B * dt)
+            gp[c] = 2.0 * vp / (B * dt)
+        if not backward:
+            continue
+        for o in range(ops.size - 1, -1, -1):
+            k, off = ops[o], offs[o]
+            if k == BIAS:
+                for c in range(d):
+                    grad[off + c] += gq[c]
+                    grad[off + d + c] += gp[c]
+                continue
+            gz, gw = (gq, gp) if k == LIN_UP or k == ACT_UP else (gp, gq)
+            if k == LIN_UP or k == LIN_LOW:
+                for c1 in range(d):
+                    z1 = zs[r, o, c1]
+                    acc = 0.0
+                    for c2 in range(d):
+                        grad[off + c1 * d + c2] += z1 * gw[c2] + zs[r, o, c2] * gw[c1]
+                        acc += (theta[off + c1 * d + c2] + theta[off + c2 * d + c1]) * gw[c2]
+                    gz[c1] += acc
+            else:
+                for c in range(d):
+                    t = ts[r, o, c]
+                    grad[off + c] += gw[c] * t
+                    gz[c] += gw[c] * theta[off + c] * (1.0 - t * t)
+    return total
+
+
+class LAKernel:
+    """The LA-SympNet's ``(loss_and_grad, forward)`` on the NumPy engine's parameter views.
+
+    The views are those of one flat vector (:func:`hnnbook.models.npkernels.views`); the kernel
+    reads that vector itself (``P[0].base``), and concatenates the views only where they are not
+    one (tests' hand-built lists). Buffers grow with the batch and are reused."""
+
+    def __init__(self, dim: int, hidden: tuple[int, ...], dt: float):
+        self.dim, self.dt = dim, float(dt)
+        self.ops, self.offs = la_layout(dim, tuple(hidden))
+        self._cap, self._no_grad, self._no_out = 0, np.empty(0), np.empty((0, 2 * dim))
+
+    def _buffers(self, B):
+        if B > self._cap:
+            n = self.ops.size
+            self._cap, self._zs, self._ts = B, np.empty((B, n, self.dim)), np.empty((B, n, self.dim))
+        return self._zs[:B], self._ts[:B]
+
+    @staticmethod
+    def _flat(views):
+        base = views[0].base
+        size = sum(v.size for v in views)
+        if (base is not None and base.ndim == 1 and base.size == size and base.flags.c_contiguous
+                and all(v.base is base for v in views)
+                and views[0].__array_interface__["data"][0] == base.__array_interface__["data"][0]):
+            return base, True
+        return np.concatenate([v.ravel() for v in views]), False
+
+    def loss_and_grad(self, P, G, x, y) -> float:
+        theta, _ = self._flat(P)
+        grad, shared = self._flat(G)
+        if not shared:
+            grad = np.empty_like(grad)
+        zs, ts = self._buffers(x.shape[0])
+        total = _la_rows(theta, self.ops, self.offs, x, y, self.dim, self.dt, zs, ts, self._no_out, grad)
+        if not shared:
+            at = 0
+            for g in G:
+                g.reshape(-1)[:] = grad[at:at + g.size]
+                at += g.size
+        return total / x.shape[0]
+
+    def forward(self, P, x) -> np.ndarray:
+        theta, _ = self._flat(P)
+        zs, ts = self._buffers(x.shape[0])
+        out = np.empty_like(x)
+        _la_rows(theta, self.ops, self.offs, x, x, self.dim, self.dt, zs, ts, out, self._no_grad)
+        return out

@@ -130,6 +130,8 @@ class GSympNet(_SympNet):
     """A G-SympNet: one gradient module per entry of ``hidden`` (its width n), alternately up and low."""
 
     kind = "g_sympnet"
+    #: 2: ``a`` folded into K in the forward product, ``∂K``'s batch sums fused into the backward pass.
+    kernel_revision = 2
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (360,) * 8, generator: torch.Generator,
                  dt: float | None = None):
@@ -160,6 +162,8 @@ class LASympNet(_SympNet):
     module, then a final linear module of ``hidden[-1]`` sublayers."""
 
     kind = "la_sympnet"
+    #: 2: the compiled row-by-row map and reverse pass (1 was autograd through NumPy's tanh).
+    kernel_revision = 2
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (4,) * 32, generator: torch.Generator,
                  dt: float | None = None):
@@ -174,6 +178,12 @@ class LASympNet(_SympNet):
 
     def _map(self, params, x):
         return la_sympnet_map(params, x, self.dim, self.hidden)
+
+    def numpy_kernel(self):
+        """The compiled row-by-row map and reverse pass of :class:`hnnbook.models.npsympnet.LAKernel`
+        (the CPU training path; autograd's dispatch is most of its step at these sizes)."""
+        k = npsympnet.LAKernel(self.dim, self.hidden, self.dt)
+        return k.loss_and_grad, k.forward
 
 
 def g_count(dim: int, hidden: tuple[int, ...]) -> int:
