@@ -8,7 +8,10 @@ For every committed model (``data/models/**.json``) it counts the steps of its t
 and for an LNN 3 (1 + 2d + 2d²) per hidden-to-hidden layer (its unit values, first and second
 derivatives, forward and twice backward). A G-SympNet's products are thin (one side is the d
 state columns): 6 of 512 x n x d per module, timed at that shape. The LA-SympNet's arrays are
-too small for a product floor to mean anything, so it is counted apart (``no_floor``). Each
+too small for a product floor to mean anything, so it is counted apart (``no_floor``). A second
+floor adds the tanh evaluations a step cannot avoid either (one per hidden unit and row, by NumPy's
+tanh at that width): for the G-SympNet, whose thin products are one multiply-add per tanh, they are
+most of its floor (``floor_with_tanh_s``, ``actual_over_floor_with_tanh``). Each
 product shape is timed with NumPy's OpenBLAS on one thread (the products the NumPy engine
 calls), and the floor is compared with the CPU seconds the sidecars record (a model trained by
 another engine is its own group). Where one kind was trained at several pair counts (the
@@ -49,6 +52,31 @@ def product_seconds(m: int, k: int, n: int, repeats: int, calls: int = 200) -> f
             np.dot(a, w.T, out=out)
         times.append((time.perf_counter() - t) / calls)
     return statistics.median(times)
+
+
+def tanh_seconds(n: int, repeats: int, calls: int = 200) -> float:
+    """Median seconds of NumPy's tanh over a (512, n) float64 array, in place."""
+    a = np.random.default_rng(0).standard_normal((512, n))
+    out = np.empty_like(a)
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for _ in range(calls):
+            np.tanh(a, out=out)
+        times.append((time.perf_counter() - t) / calls)
+    return statistics.median(times)
+
+
+def step_tanh_widths(meta: dict) -> list[int]:
+    """The hidden widths whose units each take one tanh per row in a training step."""
+    kind, w = meta["kind"], meta["widths"]
+    if kind == "separable_hnn":
+        return list(w["kinetic"][1:-1]) + list(w["potential"][1:-1])
+    if kind in ("mlp", "hnn", "lnn"):
+        return list(w[1:-1])
+    if kind == "g_sympnet":
+        return list(w["hidden"])
+    return []
 
 
 def step_products(meta: dict) -> list[tuple[int, tuple[int, int, int]]]:
@@ -101,36 +129,42 @@ def main() -> None:
     metas = [json.loads(p.read_text()) for p in sorted((args.store / "models").rglob("*.json"))]
     shapes = {shape for m in metas for _, shape in step_products(m)}
     per_product = {shape: product_seconds(*shape, args.repeats) for shape in sorted(shapes)}
-    groups = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "actual_s": 0.0})
+    per_tanh = {n: tanh_seconds(n, args.repeats) for n in sorted({n for m in metas for n in step_tanh_widths(m)})}
+    groups = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "floor_with_tanh_s": 0.0, "actual_s": 0.0})
     no_floor = defaultdict(lambda: {"models": 0, "actual_s": 0.0})
-    by_cpu = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "actual_s": 0.0})
+    by_cpu = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "floor_with_tanh_s": 0.0, "actual_s": 0.0})
     for m in metas:
         steps = m["config"]["train"]["epochs"] * -(-m["n_train_pairs"] // 512)
         products = step_products(m)
         engine = m["config"]["train"].get("engine", "numpy")
         key = f"{m['system']}/{m['kind']}" + ("" if engine == "numpy" else f"/{engine}")
         floor_s = steps * sum(n * per_product[shape] for n, shape in products)
+        tanh_s = steps * sum(per_tanh[n] for n in step_tanh_widths(m))
         for acc in ((groups[key], by_cpu[m.get("platform", {}).get("cpu", "unknown")]) if products
                     else (no_floor[key],)):
             acc["models"] += 1
             acc["actual_s"] += m["train_seconds"]
             if products:
                 acc["floor_s"] += floor_s
+                acc["floor_with_tanh_s"] += floor_s + tanh_s
     floor, actual = sum(g["floor_s"] for g in groups.values()), sum(g["actual_s"] for g in groups.values())
+    floor_tanh = sum(g["floor_with_tanh_s"] for g in groups.values())
     out = {"product_us": {"x".join(map(str, k)): s * 1e6 for k, s in per_product.items()}, "groups": dict(groups),
            "no_floor": dict(no_floor), "models": sum(g["models"] for g in groups.values()),
            "floor_cpu_min": floor / 60, "actual_cpu_min": actual / 60,
            "actual_over_floor": actual / floor, "floor_wall_min_2_cores": floor / 120,
+           "tanh_us": {str(n): s * 1e6 for n, s in per_tanh.items()}, "floor_with_tanh_cpu_min": floor_tanh / 60,
+           "actual_over_floor_with_tanh": actual / floor_tanh,
            "fixed_cost": fixed_cost(metas), "here": here, "by_cpu": dict(by_cpu)}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "floor.json").write_text(json.dumps(out, indent=1) + "\n")
     print("one product: " + ", ".join(f"{'x'.join(map(str, k))}: {s * 1e6:.0f} µs" for k, s in per_product.items()))
-    print(f"{'models':26s} {'n':>3s} {'floor':>9s} {'actual':>9s} {'ratio':>6s}")
+    print(f"{'models':26s} {'n':>3s} {'floor':>9s} {'actual':>9s} {'ratio':>6s}  (with tanh)")
     for k, g in sorted(groups.items()):
         print(f"{k:26s} {g['models']:3d} {g['floor_s'] / 60:7.1f}min {g['actual_s'] / 60:7.1f}min "
-              f"{g['actual_s'] / g['floor_s']:5.2f}×")
+              f"{g['actual_s'] / g['floor_s']:5.2f}×  {g['actual_s'] / g['floor_with_tanh_s']:5.2f}×")
     print(f"{'all':26s} {out['models']:3d} {floor / 60:7.1f}min {actual / 60:7.1f}min {actual / floor:5.2f}×  "
-          f"(floor on 2 cores: {floor / 120:.1f} min wall)")
+          f"{actual / floor_tanh:5.2f}×  (floor on 2 cores: {floor / 120:.1f} min wall)")
     for cpu, g in sorted(by_cpu.items()):
         print(f"  trained on {cpu}{' (this CPU)' if cpu == here else ''}: {g['models']} models, "
               f"{g['actual_s'] / g['floor_s']:.2f}× the floor timed here")

@@ -235,6 +235,28 @@ def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden, d):
     np.testing.assert_allclose(fw(npkernels.views(theta, shapes), x.numpy()), pred.detach().numpy(), rtol=1e-12)
 
 
+def test_g_sympnet_kernel_over_several_row_blocks_equals_autograd():
+    """A batch longer than the kernel's row block (two whole blocks and a partial one) gives
+    autograd's loss, gradient and map: the sums over blocks are the whole batch's."""
+    from hnnbook.models import npsympnet
+
+    B = 2 * npsympnet.ROW_BLOCK + 37
+    m = _big(models.build(C.ModelConfig(kind="g_sympnet", hidden=(7, 5, 4)), 2, generator=_gen(), dt=0.01))
+    x = torch.randn(B, 4, dtype=torch.float64, generator=_gen(1))
+    y = torch.randn(B, 4, dtype=torch.float64, generator=_gen(2))
+    shapes = [tuple(p.shape) for p in m.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in m.parameters()]).numpy().copy()
+    grad = np.zeros_like(theta)
+    lg, fw = m.numpy_kernel()
+    loss = lg(npkernels.views(theta, shapes), npkernels.views(grad, shapes), x.numpy(), y.numpy())
+    pred = (m.flow_map(x) - x) / 0.01
+    ref = ((pred - y) ** 2).sum() / B
+    ref_flat = torch.cat([g.reshape(-1) for g in torch.autograd.grad(ref, list(m.parameters()))])
+    assert loss == pytest.approx(float(ref.detach()), rel=1e-12)
+    np.testing.assert_allclose(grad, ref_flat.numpy(), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fw(npkernels.views(theta, shapes), x.numpy()), pred.detach().numpy(), rtol=1e-12)
+
+
 def test_la_kernel_on_separate_arrays_equals_it_on_views_of_one_vector():
     """The LA-SympNet kernel reads the engine's flat vector behind its views; handed separate arrays
     (no common vector) it copies them in and its gradient out, with the same result."""

@@ -12,10 +12,11 @@ and, given ∂loss/∂w = ḡ_w (∂loss/∂z so far ḡ_z), its backward pass i
 
 The thin products with the state's d columns on the inside (``z Kᵀ``, ``ḡ_w Kᵀ``: k = d ≤ 3) and
 the two that sum over the batch into ∂K are Numba loops fused with the elementwise passes around
-them; the products that reduce over the width go to OpenBLAS; tanh is NumPy's. (Revision 2 of the
+them; the products that reduce over the width go to OpenBLAS; tanh is NumPy's; the batch goes
+through in blocks of :data:`ROW_BLOCK` rows, so a block's tapes stay in cache. (Revision 2 of the
 kernel, :attr:`hnnbook.models.sympnet.GSympNet.kernel_revision`: revision 1 multiplied ``s ⊙ a``
-before its product and summed ∂K by OpenBLAS; the same arithmetic in another order, 10–25 %
-slower, ``benchmarks/README.md``.) Autograd on the same map
+before its product, summed ∂K by OpenBLAS and took the batch whole; the same arithmetic in
+another order, 1.3–2× slower, ``benchmarks/revisions.py``.) Autograd on the same map
 (:func:`hnnbook.models.autodiff.numpy_kernel`) spends most of its step in ``torch.mm`` on those thin
 shapes and in temporaries (``benchmarks/price.py`` measures both). The map and the difference-form
 loss are those of :mod:`hnnbook.models.sympnet`; tests assert the gradient equals autograd's.
@@ -43,17 +44,19 @@ def _pre(z, Kt, b, u):
 
 
 @jit
-def _back(gw, z, Kt, s, a, g, da, db, gK, gKt, tkt):
-    """One pass over the (B, n) arrays: ``h = ḡ_w Kᵀ`` row by row into ``g``, then ``da = Σ h ⊙ s``,
-    ``g = h ⊙ a ⊙ (1 − s²)``, ``db = Σ g``, and, while the row is in cache, the two products that
+def _back(gw, z, Kt, s, a, g, da, db, gKt, tkt, first):
+    """One pass over the (B, n) arrays: ``h = ḡ_w Kᵀ`` row by row into ``g``, then ``da += Σ h ⊙ s``,
+    ``g = h ⊙ a ⊙ (1 − s²)``, ``db += Σ g``, and, while the row is in cache, the two products that
     reduce over the batch, ``gᵀ z`` and ``sᵀ ḡ_w``, accumulated transposed (``gKt``, ``tkt``: (d, n),
-    so the inner loop runs along the width); finally ``∂K = gᵀ z + diag(a) sᵀ ḡ_w``."""
+    so the inner loop runs along the width). The sums start from zero at the ``first`` row block
+    and continue over the next ones, row after row."""
     B, d = gw.shape
     n = Kt.shape[1]
-    da[:] = 0.0
-    db[:] = 0.0
-    gKt[:] = 0.0
-    tkt[:] = 0.0
+    if first:
+        da[:] = 0.0
+        db[:] = 0.0
+        gKt[:] = 0.0
+        tkt[:] = 0.0
     for i in range(B):
         for j in range(n):
             g[i, j] = 0.0
@@ -74,8 +77,13 @@ def _back(gw, z, Kt, s, a, g, da, db, gK, gKt, tkt):
             for j in range(n):
                 gKt[k, j] += g[i, j] * zk
                 tkt[k, j] += s[i, j] * gk
-    for j in range(n):
-        for k in range(d):
+
+
+@jit
+def _grad_K(gKt, tkt, a, gK):
+    """``∂K = gᵀ z + diag(a) sᵀ ḡ_w`` from the batch sums of :func:`_back`."""
+    for j in range(gK.shape[0]):
+        for k in range(gK.shape[1]):
             gK[j, k] = gKt[k, j] + tkt[k, j] * a[j]
 
 
@@ -120,6 +128,12 @@ class GWorkspace:
         return self._views[B]
 
 
+#: Rows of a batch taken through the map and back at a time: the module tapes of a block (8 x
+#: 128 x 360 float64 at the pendulum's widths) stay in the core's cache between the forward and
+#: the backward pass, where a whole 512-row batch's do not (``benchmarks/revisions.py``).
+ROW_BLOCK = 128
+
+
 def _forward(P, x, dim: int, w: dict):
     """Φ̂(x) into ``w["q"], w["p"]``, keeping each module's input half, tanh and Kᵀ for the backward pass."""
     q, p = w["q"], w["p"]
@@ -138,27 +152,38 @@ def _forward(P, x, dim: int, w: dict):
     return q, p
 
 
-def g_forward(P, x, dim: int, ws: GWorkspace) -> np.ndarray:
-    """The G-SympNet's map Φ̂(x) (a new array)."""
-    q, p = _forward(P, x, dim, ws.rows(x.shape[0]))
-    return np.concatenate([q, p], axis=1)
+def g_forward(P, x, dim: int, ws: GWorkspace, block: int | None = None) -> np.ndarray:
+    """The G-SympNet's map Φ̂(x) (a new array), in blocks of ``block`` rows (each row's arithmetic
+    does not depend on the block; default :data:`ROW_BLOCK`)."""
+    block = block or ROW_BLOCK
+    out = np.empty_like(x)
+    for r0 in range(0, x.shape[0], block):
+        q, p = _forward(P, x[r0:r0 + block], dim, ws.rows(min(block, x.shape[0] - r0)))
+        out[r0:r0 + q.shape[0], :dim], out[r0:r0 + q.shape[0], dim:] = q, p
+    return out
 
 
-def g_loss_and_grad(P, G, x, y, dim: int, dt: float, ws: GWorkspace) -> float:
-    """The difference-form loss ``mean ‖(Φ̂(x) − x)/Δt − y‖²`` on ``(x, y)``; writes ∂loss/∂θ into ``G``."""
+def g_loss_and_grad(P, G, x, y, dim: int, dt: float, ws: GWorkspace, block: int = ROW_BLOCK) -> float:
+    """The difference-form loss ``mean ‖(Φ̂(x) − x)/Δt − y‖²`` on ``(x, y)``; writes ∂loss/∂θ into ``G``.
+    The batch goes through in blocks of ``block`` rows, the parameter gradient summed over them."""
     B = x.shape[0]
-    w = ws.rows(B)
-    q, p = _forward(P, x, dim, w)
-    gq, gp = w["gq"], w["gp"]
-    loss = _residual(q, p, x, y, dim, 1.0 / dt, 2.0 / B, gq, gp) / B
-    for i in range(len(P) // 3 - 1, -1, -1):
-        K, a = P[3 * i], P[3 * i + 1]
-        gK, ga, gb = G[3 * i:3 * i + 3]
-        gz, gw = (gq, gp) if i % 2 == 0 else (gp, gq)
-        s, g, z = w["s"][i], w["g"][i], w["z"][i]
-        _back(gw, z, w["kt"][i], s, a, g, ga, gb, gK, w["gkt"][i], w["tkt"][i])
-        gz += np.dot(g, K)
-    return loss
+    total = 0.0
+    for r0 in range(0, B, block):
+        xb, yb = x[r0:r0 + block], y[r0:r0 + block]
+        w = ws.rows(xb.shape[0])
+        q, p = _forward(P, xb, dim, w)
+        gq, gp = w["gq"], w["gp"]
+        total += _residual(q, p, xb, yb, dim, 1.0 / dt, 2.0 / B, gq, gp)
+        for i in range(len(P) // 3 - 1, -1, -1):
+            K, a = P[3 * i], P[3 * i + 1]
+            ga, gb = G[3 * i + 1:3 * i + 3]
+            gz, gw = (gq, gp) if i % 2 == 0 else (gp, gq)
+            s, g, z = w["s"][i], w["g"][i], w["z"][i]
+            _back(gw, z, w["kt"][i], s, a, g, ga, gb, w["gkt"][i], w["tkt"][i], r0 == 0)
+            gz += np.dot(g, K)
+    for i in range(len(P) // 3):  # the batch sums live in the workspace's fixed buffers, shared by every block
+        _grad_K(w["gkt"][i], w["tkt"][i], P[3 * i + 1], G[3 * i])
+    return total / B
 
 
 # --- The LA-SympNet ------------------------------------------------------------------------------

@@ -130,7 +130,8 @@ class GSympNet(_SympNet):
     """A G-SympNet: one gradient module per entry of ``hidden`` (its width n), alternately up and low."""
 
     kind = "g_sympnet"
-    #: 2: ``a`` folded into K in the forward product, ``∂K``'s batch sums fused into the backward pass.
+    #: 2: ``a`` folded into K in the forward product, ``∂K``'s batch sums fused into the backward
+    #: pass, the batch in row blocks (:data:`hnnbook.models.npsympnet.ROW_BLOCK`).
     kernel_revision = 2
 
     def __init__(self, dim: int, *, hidden: tuple[int, ...] = (360,) * 8, generator: torch.Generator,

@@ -1,0 +1,105 @@
+"""A kernel revision against the one before it, in one process: what the rewrite bought.
+
+Usage: ``python benchmarks/revisions.py [--repeats 9] [--before 823e951~1] [--out benchmarks/results]``
+
+For the SympNets at the book's widths (pendulum, Kepler, double pendulum), the training step
+(one loss-and-gradient evaluation on 512 float64 states, one thread) of the current kernel and of
+its previous revision, interleaved round by round, with their largest gradient difference (the
+revisions change only round-off). The G-SympNet's revision 1 is ``hnnbook/models/npsympnet.py`` at
+git revision ``--before``, written to a temporary module (Numba compiles it there); the
+LA-SympNet's is autograd through NumPy's tanh (:func:`hnnbook.models.autodiff.numpy_kernel`,
+still in the package). Output: ``<out>/revisions.jsonl`` and a table on stdout.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import _common
+import numpy as np
+import torch
+
+import hnnbook as hb
+from hnnbook import config as C
+from hnnbook import host, models
+from hnnbook.models import autodiff, npkernels
+
+
+def _old_g_module(rev: str):
+    src = subprocess.run(["git", "show", f"{rev}:hnnbook/models/npsympnet.py"], capture_output=True, text=True,
+                         check=True, cwd=Path(__file__).parents[1]).stdout
+    folder = Path(tempfile.mkdtemp(prefix="hnnbook_rev_"))
+    (folder / "npsympnet_before.py").write_text(src)
+    sys.path.insert(0, str(folder))
+    return importlib.import_module("npsympnet_before")
+
+
+def _sides(kind, model, old_g):
+    new, _ = model.numpy_kernel()
+    if kind == "la_sympnet":
+        old, _ = autodiff.numpy_kernel(model._predict)
+    else:
+        ws, dim, dt = old_g.GWorkspace(model.dim, model.hidden), model.dim, model.dt
+        old = lambda P, G, x, y: old_g.g_loss_and_grad(P, G, x, y, dim, dt, ws)  # noqa: E731
+    return {"before": old, "now": new}
+
+
+def measure(label, cfg, kind, old_g, repeats, calls=10) -> dict:
+    m_cfg = next(m for m in cfg.models if m.kind == kind)
+    dim = hb.systems.get(cfg.data.system).dim
+    model = models.build(m_cfg, dim, generator=torch.Generator().manual_seed(0), dt=cfg.data.dt)
+    rng = np.random.default_rng(1)
+    x, y = rng.standard_normal((512, 2 * dim)) * 0.5, rng.standard_normal((512, 2 * dim))
+    shapes = [tuple(p.shape) for p in model.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).numpy().copy()
+    P = npkernels.views(theta, shapes)
+    grads = {k: np.zeros_like(theta) for k in ("before", "now")}
+    views = {k: npkernels.views(g, shapes) for k, g in grads.items()}
+    fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old_g).items()}
+    for f in fns.values():
+        f()
+    diff = float(np.max(np.abs(grads["now"] - grads["before"])) / np.max(np.abs(grads["before"])))
+    per = {k: [] for k in fns}
+    for _ in range(repeats):
+        for k, f in fns.items():
+            t = time.perf_counter()
+            for _ in range(calls):
+                f()
+            per[k].append((time.perf_counter() - t) / calls)
+    ratios = [b / n for b, n in zip(per["before"], per["now"], strict=True)]
+    return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.hidden),
+            "revision": models.kernel_revision(model), "before_s": statistics.median(per["before"]),
+            "now_s": statistics.median(per["now"]), "speedup": statistics.median(ratios),
+            "speedup_iqr": [float(q) for q in np.quantile(ratios, [0.25, 0.75])],
+            "max_rel_gradient_difference": diff, "cpu": host.describe()["cpu"]}
+
+
+def main() -> None:
+    ap = _common.parser(__doc__, 9)
+    ap.add_argument("--before", default="823e951~1", help="git revision holding the G-SympNet's revision 1")
+    args = ap.parse_args()
+    _common.one_thread()
+    old_g = _old_g_module(args.before)
+    rows = []
+    for label, cfg in (("pendulum", C.baselines_pendulum()), ("kepler", C.baselines_kepler()),
+                       ("double_pendulum", C.baselines_double_pendulum("regular"))):
+        for kind in ("g_sympnet", "la_sympnet"):
+            r = measure(label, cfg, kind, old_g, args.repeats)
+            rows.append(r)
+            print(f"{r['name']:36s} r{r['revision'] - 1} {r['before_s'] * 1e3:8.2f} ms  r{r['revision']} "
+                  f"{r['now_s'] * 1e3:8.2f} ms  {r['speedup']:5.2f}× [{r['speedup_iqr'][0]:.2f}, "
+                  f"{r['speedup_iqr'][1]:.2f}]  max gradient difference {r['max_rel_gradient_difference']:.1e}",
+                  flush=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "revisions.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+
+
+if __name__ == "__main__":
+    main()
