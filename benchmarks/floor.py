@@ -22,6 +22,10 @@ wall time of a cold ``reproduce`` from below. The products are timed on the mach
 the sidecars were recorded wherever each model trained, so the ratio is also given per CPU the
 sidecars name (``by_cpu``); only the row of this machine's CPU compares like with like.
 
+With ``--store`` pointed at the store of a cold ``reproduce`` run here (``HNNBOOK_STORE=DIR python -m
+hnnbook reproduce ...``) and ``--wall-seconds`` its wall time, the ratio is that of a fresh run on
+one machine, and its wall time is set beside the floor on 2 cores.
+
 Output: ``<out>/floor.json`` and a summary on stdout.
 """
 
@@ -121,6 +125,9 @@ def fixed_cost(metas: list[dict]) -> dict:
 def main() -> None:
     ap = _common.parser(__doc__, 7)
     ap.add_argument("--store", type=Path, default=Path(__file__).parents[1] / "data")
+    ap.add_argument("--wall-seconds", type=float, default=None,
+                    help="wall time of the cold reproduce that trained the store's models (with its evaluations), "
+                         "to set beside the floor on 2 cores")
     args = ap.parse_args()
     _common.one_thread()
     from hnnbook import host
@@ -155,7 +162,9 @@ def main() -> None:
            "actual_over_floor": actual / floor, "floor_wall_min_2_cores": floor / 120,
            "tanh_us": {str(n): s * 1e6 for n, s in per_tanh.items()}, "floor_with_tanh_cpu_min": floor_tanh / 60,
            "actual_over_floor_with_tanh": actual / floor_tanh,
-           "fixed_cost": fixed_cost(metas), "here": here, "by_cpu": dict(by_cpu)}
+           "fixed_cost": fixed_cost(metas), "here": here, "by_cpu": dict(by_cpu), "store": str(args.store)}
+    if args.wall_seconds is not None:
+        out |= {"wall_min": args.wall_seconds / 60, "wall_over_floor_2_cores": args.wall_seconds / (floor / 2)}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "floor.json").write_text(json.dumps(out, indent=1) + "\n")
     print("one product: " + ", ".join(f"{'x'.join(map(str, k))}: {s * 1e6:.0f} µs" for k, s in per_product.items()))
@@ -165,6 +174,8 @@ def main() -> None:
               f"{g['actual_s'] / g['floor_s']:5.2f}×  {g['actual_s'] / g['floor_with_tanh_s']:5.2f}×")
     print(f"{'all':26s} {out['models']:3d} {floor / 60:7.1f}min {actual / 60:7.1f}min {actual / floor:5.2f}×  "
           f"{actual / floor_tanh:5.2f}×  (floor on 2 cores: {floor / 120:.1f} min wall)")
+    if args.wall_seconds is not None:
+        print(f"the cold run took {args.wall_seconds / 60:.1f} min wall: {out['wall_over_floor_2_cores']:.2f}× the floor on 2 cores")
     for cpu, g in sorted(by_cpu.items()):
         print(f"  trained on {cpu}{' (this CPU)' if cpu == here else ''}: {g['models']} models, "
               f"{g['actual_s'] / g['floor_s']:.2f}× the floor timed here")
