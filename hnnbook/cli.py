@@ -255,7 +255,7 @@ def notes(root: Path | None = None) -> list[str]:
         what = {"temporary": "leftover of an interrupted write", "lock": "unused lock file"}.get(
             kind, "an artifact no current experiment uses")
         out.append(f"{p}: {what}; `python -m hnnbook reproduce --prune` removes it")
-    return out
+    return out + trained.older_kernels(root)
 
 
 def _version() -> str:

@@ -160,3 +160,22 @@ def test_load_checks_the_checksum(store_dir):
     torch.save(state, path)
     with pytest.raises(store.StoreError, match=f"{path}: checksum differs"):
         trained.load(path)
+
+
+def test_older_kernels_names_each_kind_trained_by_an_earlier_revision(tmp_path):
+    """A NumPy-engine sidecar without a revision (written before revisions were recorded) is
+    revision 1: a note for the SympNets (now 2), none for the MLP (still 1), a torch-engine model or
+    a SympNet already of revision 2."""
+    import json
+
+    from hnnbook.experiments import trained
+
+    folder = tmp_path / "models" / "pendulum"
+    folder.mkdir(parents=True)
+    for i, meta in enumerate([{"kind": "g_sympnet"}, {"kind": "g_sympnet"}, {"kind": "g_sympnet", "kernel_revision": 2},
+                              {"kind": "mlp"}, {"kind": "la_sympnet", "engine": "torch"}, {"kind": "la_sympnet"}]):
+        (folder / f"m{i}.json").write_text(json.dumps(meta))
+    lines = trained.older_kernels(tmp_path)
+    assert len(lines) == 2
+    assert "2 g_sympnet model(s) trained by kernel revision 1 (now 2)" in lines[0]
+    assert "1 la_sympnet model(s) trained by kernel revision 1 (now 2)" in lines[1]

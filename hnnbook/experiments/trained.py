@@ -95,6 +95,24 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
     return model, history
 
 
+def older_kernels(root: Path) -> list[str]:
+    """One line per model kind with stored models trained by an earlier revision of its NumPy
+    kernel than the current one (:func:`hnnbook.models.kernel_revision`): still current, but a
+    retraining agrees with them to round-off, not bits."""
+    counts: dict[tuple[str, int, int], int] = {}
+    for side in sorted((root / "models").rglob("*.json")):
+        meta = json.loads(side.read_text())
+        cls = models.CLASSES.get(meta.get("kind"))
+        if cls is None or meta.get("engine", "numpy") != "numpy":
+            continue
+        then, now = meta.get("kernel_revision", 1), models.kernel_revision(cls)
+        if then != now:
+            counts[(meta["kind"], then, now)] = counts.get((meta["kind"], then, now), 0) + 1
+    return [f"{root / 'models'}: {n} {kind} model(s) trained by kernel revision {then} (now {now}); a retraining "
+            "agrees with them to round-off, not bits (benchmarks/README.md, 'Kernel revisions')"
+            for (kind, then, now), n in sorted(counts.items())]
+
+
 def load(path: Path) -> TrainedModel:
     """A stored model from its weights file and sidecar, both checked (:func:`check_sidecar`).
 
