@@ -8,7 +8,9 @@ largest relative difference of the first :data:`hnnbook.reproduction.ROUNDOFF_EP
 and whether its best validation MSE lies in the 99 % prediction band of the committed seeds
 (:func:`hnnbook.reproduction.prediction_band`), beside the kernel revision and CPU of both. The
 promise of ``verify --retrain`` (bits on the same platform and kernel revision, round-off elsewhere),
-checked here on every kind a run trained, not only the pendulum's MLP and HNN. Writes
+checked here on every kind a run trained, not only the pendulum's MLP and HNN. For each result
+(``results/*.npz``) with a committed twin, the arrays that are not bit-equal (timings and CPU names
+always differ between runs). Writes
 ``<out>/fresh_vs_committed.json`` and a table on stdout.
 """
 
@@ -59,6 +61,17 @@ def main() -> None:
         print(f"{g:28s} {len(rows):2d} {out[g]['weights_equal']:>5d}/{len(rows)} {out[g]['first_losses_max_rel']:10.1e} "
               f"{inside:>5d}/{len(rows)}  {r0['kernel_revision'][0]} -> {r0['kernel_revision'][1]}  "
               f"{r0['cpu'][0]} -> {r0['cpu'][1]}")
+    results = {}
+    for npz in sorted((args.store / "results").glob("*.npz")):
+        twin = args.committed / "results" / npz.name
+        if twin.exists():
+            with np.load(npz, allow_pickle=False) as a, np.load(twin, allow_pickle=False) as b:
+                differ = [k for k in b.files if k not in a.files or not np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f")]
+                results[npz.name] = {"arrays": len(b.files), "not_bit_equal": differ}
+            shown = [k for k in differ if not k.startswith(("train_seconds_", "cpu_"))]
+            print(f"{npz.name}: {len(b.files)} arrays, {len(differ)} not bit-equal"
+                  + (f" (beyond timings and CPU names: {', '.join(shown)})" if shown else ""))
+    out = {"models": out, "results": results}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "fresh_vs_committed.json").write_text(json.dumps(out, indent=1) + "\n")
 
