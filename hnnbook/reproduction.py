@@ -132,9 +132,9 @@ def judge(label: str, committed, state: dict, history: np.ndarray, fresh_test: f
         here: this platform (:func:`hnnbook.host.describe`).
     """
     promised, why = host.bit_promise(committed.meta.get("platform"), here)
-    revision = (committed.meta.get("kernel_revision", 1), models.kernel_revision(committed.model))
-    if committed.meta.get("engine", "numpy") == "numpy" and revision[0] != revision[1]:
-        promised, why = False, [*why, f"kernel_revision: {revision[0]} -> {revision[1]}"]
+    changed = models.revision_change(committed.meta, committed.model)
+    if changed:
+        promised, why = False, [*why, f"kernel_revision: {changed[0]} -> {changed[1]}"]
     if promised:
         bad = [k for k, v in committed.model.state_dict().items() if not bool((v == state[k]).all())]
         same_hist = history.tolist() == committed.history.tolist()

@@ -176,16 +176,17 @@ def _part(res, system: str):
     values |= {f"best_val_{k}": float(np.mean(res[f"best_val_{k}"])) for k in kinds}
     values["rollouts"] = n_total
     values["train_pairs"] = cfg.data.split_counts[0] * (cfg.data.n_steps - 1)
-    la = next(m for m in cfg.models if m.kind == "la_sympnet").hidden
+    hidden = {m.kind: m.hidden for m in cfg.models}
+    la = hidden["la_sympnet"]
     values["la_per_layer"] = la[0] * dim * dim + 3 * dim    # one layer: m sublayers of d² and 3d more
     values["la_layers_to_match"] = round(counts["mlp"] / values["la_per_layer"])
     values["h0_min"], values["h0_max"] = float(np.min(res["h0"])), float(np.max(res["h0"]))
     # the protocol and architectures the prose names, from the config (so a changed setting changes the text)
-    widths = {m.kind: "/".join(str(n) for n in dict.fromkeys(m.hidden)) for m in cfg.models}
+    widths = {k: "/".join(str(n) for n in dict.fromkeys(h)) for k, h in hidden.items()}
     values |= {"horizon": hs[i], "seeds": len(cfg.seeds), "seed_first": min(cfg.seeds), "seed_last": max(cfg.seeds),
                "epochs": cfg.train.epochs, "lr": cfg.train.lr, "batch": cfg.train.batch_size,
-               "g_modules": len(next(m for m in cfg.models if m.kind == "g_sympnet").hidden),
-               "g_width": widths["g_sympnet"], "la_layers": len(la), "la_sublayers": widths["la_sympnet"]}
+               "g_modules": len(hidden["g_sympnet"]), "g_width": widths["g_sympnet"], "la_layers": len(la),
+               "la_sublayers": widths["la_sympnet"]}
     for what, est in (("drift", d_est), ("mse", m_est)):
         for k, e in est.items():
             values[f"{what}_{k}_vs_hnn"] = e.text("ratio")

@@ -103,11 +103,9 @@ def older_kernels(root: Path) -> list[str]:
     for side in sorted((root / "models").rglob("*.json")):
         meta = json.loads(side.read_text())
         cls = models.CLASSES.get(meta.get("kind"))
-        if cls is None or meta.get("engine", "numpy") != "numpy":
-            continue
-        then, now = meta.get("kernel_revision", 1), models.kernel_revision(cls)
-        if then != now:
-            counts[(meta["kind"], then, now)] = counts.get((meta["kind"], then, now), 0) + 1
+        changed = models.revision_change(meta, cls) if cls is not None else None
+        if changed:
+            counts[(meta["kind"], *changed)] = counts.get((meta["kind"], *changed), 0) + 1
     return [f"{root / 'models'}: {n} {kind} model(s) trained by kernel revision {then} (now {now}); a retraining "
             "agrees with them to round-off, not bits (benchmarks/README.md, 'Kernel revisions')"
             for (kind, then, now), n in sorted(counts.items())]

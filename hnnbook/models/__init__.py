@@ -33,7 +33,7 @@ from hnnbook.models.network import count_parameters, widths
 from hnnbook.models.separable import SeparableHNN, matched_width
 from hnnbook.models.sympnet import GSympNet, LASympNet
 
-__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "kernel_revision", "matched_width", "widths"]
+__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "kernel_revision", "revision_change", "matched_width", "widths"]
 
 
 def kernel_revision(model) -> int:
@@ -43,6 +43,17 @@ def kernel_revision(model) -> int:
     The sidecar records it, and a retraining by another revision is promised round-off agreement,
     not bits, like one on another CPU (:func:`hnnbook.reproduction.judge`)."""
     return int(getattr(model, "kernel_revision", 1))
+
+
+def revision_change(meta: dict, model) -> tuple[int, int] | None:
+    """``(recorded, current)`` kernel revisions where a sidecar's ``meta`` of the NumPy engine
+    records another revision of ``model``'s kernel (a class or an instance) than the current one
+    (a sidecar written before revisions were recorded: revision 1); None where they agree or the
+    model was trained by another engine, whose kernels carry no revision."""
+    if meta.get("engine", "numpy") != "numpy":
+        return None
+    then, now = meta.get("kernel_revision", 1), kernel_revision(model)
+    return None if then == now else (then, now)
 
 
 #: The model class of each :data:`hnnbook.config.MODEL_KINDS` entry.

@@ -152,10 +152,9 @@ def _forward(P, x, dim: int, w: dict):
     return q, p
 
 
-def g_forward(P, x, dim: int, ws: GWorkspace, block: int | None = None) -> np.ndarray:
+def g_forward(P, x, dim: int, ws: GWorkspace, block: int = ROW_BLOCK) -> np.ndarray:
     """The G-SympNet's map Φ̂(x) (a new array), in blocks of ``block`` rows (each row's arithmetic
-    does not depend on the block; default :data:`ROW_BLOCK`)."""
-    block = block or ROW_BLOCK
+    does not depend on the block)."""
     out = np.empty_like(x)
     for r0 in range(0, x.shape[0], block):
         q, p = _forward(P, x[r0:r0 + block], dim, ws.rows(min(block, x.shape[0] - r0)))
