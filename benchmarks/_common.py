@@ -15,6 +15,24 @@ def parser(doc: str, repeats: int) -> argparse.ArgumentParser:
     return ap
 
 
+def interleaved(sides: dict, repeats: int, calls: int) -> dict[str, list[float]]:
+    """Seconds per call of each of ``sides`` (name -> function of no arguments), after one warm-up
+    call each: ``repeats`` rounds, each timing ``calls`` calls of every side in turn, so load that
+    comes and goes falls on all sides alike."""
+    import time
+
+    for f in sides.values():
+        f()
+    per = {k: [] for k in sides}
+    for _ in range(repeats):
+        for k, f in sides.items():
+            t = time.perf_counter()
+            for _ in range(calls):
+                f()
+            per[k].append((time.perf_counter() - t) / calls)
+    return per
+
+
 def one_thread() -> None:
     """Pin torch and NumPy's BLAS to one thread for the rest of the process."""
     import torch

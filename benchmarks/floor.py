@@ -43,32 +43,31 @@ import numpy as np
 PRODUCTS = {"mlp": 6, "hnn": 12, "separable_hnn": 24}
 
 
+def _median_call(f, repeats: int, calls: int) -> float:
+    """Median over ``repeats`` rounds of the seconds per call of ``f`` (after 20 warm-up calls)."""
+    for _ in range(20):
+        f()
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for _ in range(calls):
+            f()
+        times.append((time.perf_counter() - t) / calls)
+    return statistics.median(times)
+
+
 def product_seconds(m: int, k: int, n: int, repeats: int, calls: int = 200) -> float:
     """Median seconds of one ``(m, k) @ (k, n)`` float64 product into a preallocated output."""
     rng = np.random.default_rng(0)
     a, w, out = rng.standard_normal((m, k)), rng.standard_normal((n, k)), np.empty((m, n))
-    for _ in range(20):
-        np.dot(a, w.T, out=out)
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        for _ in range(calls):
-            np.dot(a, w.T, out=out)
-        times.append((time.perf_counter() - t) / calls)
-    return statistics.median(times)
+    return _median_call(lambda: np.dot(a, w.T, out=out), repeats, calls)
 
 
 def tanh_seconds(n: int, repeats: int, calls: int = 200) -> float:
-    """Median seconds of NumPy's tanh over a (512, n) float64 array, in place."""
+    """Median seconds of NumPy's tanh over a (512, n) float64 array into a preallocated output."""
     a = np.random.default_rng(0).standard_normal((512, n))
     out = np.empty_like(a)
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        for _ in range(calls):
-            np.tanh(a, out=out)
-        times.append((time.perf_counter() - t) / calls)
-    return statistics.median(times)
+    return _median_call(lambda: np.tanh(a, out=out), repeats, calls)
 
 
 def step_tanh_widths(meta: dict) -> list[int]:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import statistics
-import time
 
 import _common  # benchmarks/_common.py
 import numpy as np
@@ -70,16 +69,7 @@ def price(label: str, cfg, kind: str, repeats: int, calls: int = 5) -> dict:
         model.zero_grad(set_to_none=True)
         _plain_loss(kind, model, x, y).backward()
 
-    sides = {"ours": ours, "reference": plain}
-    for f in sides.values():
-        f()
-    per = {k: [] for k in sides}
-    for _ in range(repeats):
-        for k, f in sides.items():
-            t = time.perf_counter()
-            for _ in range(calls):
-                f()
-            per[k].append((time.perf_counter() - t) / calls)
+    per = _common.interleaved({"ours": ours, "reference": plain}, repeats, calls)
     ratios = [r / o for o, r in zip(per["ours"], per["reference"], strict=True)]
     n_train = cfg.data.split_counts[0] * (cfg.data.n_steps - 1)
     steps = -(-n_train // cfg.train.batch_size) * cfg.train.epochs

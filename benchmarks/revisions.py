@@ -19,7 +19,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import _common
@@ -63,16 +62,8 @@ def measure(label, cfg, kind, old_g, repeats, calls=10) -> dict:
     grads = {k: np.zeros_like(theta) for k in ("before", "now")}
     views = {k: npkernels.views(g, shapes) for k, g in grads.items()}
     fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old_g).items()}
-    for f in fns.values():
-        f()
+    per = _common.interleaved(fns, repeats, calls)  # its warm-up call fills both gradients
     diff = float(np.max(np.abs(grads["now"] - grads["before"])) / np.max(np.abs(grads["before"])))
-    per = {k: [] for k in fns}
-    for _ in range(repeats):
-        for k, f in fns.items():
-            t = time.perf_counter()
-            for _ in range(calls):
-                f()
-            per[k].append((time.perf_counter() - t) / calls)
     ratios = [b / n for b, n in zip(per["before"], per["now"], strict=True)]
     return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.hidden),
             "revision": models.kernel_revision(model), "before_s": statistics.median(per["before"]),
