@@ -33,6 +33,22 @@ def interleaved(sides: dict, repeats: int, calls: int) -> dict[str, list[float]]
     return per
 
 
+def module_at(rev: str, path: str, name: str):
+    """The package module at ``path`` (``"hnnbook/models/npkernels.py"``) as it was at git revision
+    ``rev``, imported as ``name`` from a temporary folder (so Numba compiles and caches it there)."""
+    import importlib
+    import subprocess
+    import sys
+    import tempfile
+
+    src = subprocess.run(["git", "show", f"{rev}:{path}"], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).parents[1]).stdout
+    folder = Path(tempfile.mkdtemp(prefix="hnnbook_rev_"))
+    (folder / f"{name}.py").write_text(src)
+    sys.path.insert(0, str(folder))
+    return importlib.import_module(name)
+
+
 def one_thread() -> None:
     """Pin torch and NumPy's BLAS to one thread for the rest of the process."""
     import torch

@@ -13,13 +13,8 @@ still in the package). Output: ``<out>/revisions.jsonl`` and a table on stdout.
 
 from __future__ import annotations
 
-import importlib
 import json
 import statistics
-import subprocess
-import sys
-import tempfile
-from pathlib import Path
 
 import _common
 import numpy as np
@@ -29,15 +24,6 @@ import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import host, models
 from hnnbook.models import autodiff, npkernels
-
-
-def _old_g_module(rev: str):
-    src = subprocess.run(["git", "show", f"{rev}:hnnbook/models/npsympnet.py"], capture_output=True, text=True,
-                         check=True, cwd=Path(__file__).parents[1]).stdout
-    folder = Path(tempfile.mkdtemp(prefix="hnnbook_rev_"))
-    (folder / "npsympnet_before.py").write_text(src)
-    sys.path.insert(0, str(folder))
-    return importlib.import_module("npsympnet_before")
 
 
 def _sides(kind, model, old_g):
@@ -77,7 +63,7 @@ def main() -> None:
     ap.add_argument("--before", default="823e951~1", help="git revision holding the G-SympNet's revision 1")
     args = ap.parse_args()
     _common.one_thread()
-    old_g = _old_g_module(args.before)
+    old_g = _common.module_at(args.before, "hnnbook/models/npsympnet.py", "npsympnet_before")
     rows = []
     for label, cfg in (("pendulum", C.baselines_pendulum()), ("kepler", C.baselines_kepler()),
                        ("double_pendulum", C.baselines_double_pendulum("regular"))):

@@ -9,7 +9,9 @@ changes that ``benchmarks/routes.py`` measures against the torch kernels and the
 - ``tanh(z) = 1 - 2 / (exp(2z) + 1)`` with NumPy's vectorised ``exp`` (absolute error <= 4e-16);
 - the elementwise work between products is fused into single passes compiled by Numba
   (``njit``, no fastmath: IEEE arithmetic in the order written), into buffers reused across
-  steps (:class:`Workspace`), so a step allocates nothing.
+  steps (:class:`Workspace`), so a step allocates nothing; ``1 - h²`` is recomputed from ``h``
+  wherever a pass needs it instead of being stored, since these passes are bound by memory
+  traffic, not arithmetic (``benchmarks/anatomy.py``), and the same expression gives the same bits.
 
 Parameters are the views of one flat float64 array in ``nn.Sequential`` layer order
 ``[W1, b1, W2, b2, ...]`` (``W`` of shape ``(out, in)``), as in :mod:`hnnbook.models.kernels`.
@@ -55,54 +57,45 @@ def _tanh_from_exp(e):
 
 
 @_jit
-def _d_and_s(h, a, d, s):
-    """``d = 1 - h²``, ``s = a ⊙ d`` (``a`` of one row is broadcast)."""
+def _s(h, a, s):
+    """``s = a ⊙ (1 - h²)`` (``a`` of one row is broadcast)."""
     one = a.shape[0] == 1
     for i in range(h.shape[0]):
         r = 0 if one else i
         for j in range(h.shape[1]):
-            dd = 1.0 - h[i, j] * h[i, j]
-            d[i, j] = dd
-            s[i, j] = a[r, j] * dd
+            s[i, j] = a[r, j] * (1.0 - h[i, j] * h[i, j])
 
 
 @_jit
-def _dh_and_da(dsl, a, h, d, dh, da):
-    """Through ``s = a ⊙ (1 - h²)``: ``dh = dsl ⊙ a ⊙ (-2h)`` and ``da = dsl ⊙ d``."""
+def _dh_and_da(dsl, a, h, dh, da):
+    """Through ``s = a ⊙ (1 - h²)``: ``dh = dsl ⊙ a ⊙ (-2h)`` and ``da = dsl ⊙ (1 - h²)``."""
     one = a.shape[0] == 1
     for i in range(h.shape[0]):
         r = 0 if one else i
         for j in range(h.shape[1]):
             v = dsl[i, j]
-            dh[i, j] = ((v * a[r, j]) * -2.0) * h[i, j]
-            da[i, j] = v * d[i, j]
+            hh = h[i, j]
+            dh[i, j] = ((v * a[r, j]) * -2.0) * hh
+            da[i, j] = v * (1.0 - hh * hh)
 
 
 @_jit
-def _mul_colsum(z, d, out):
-    """``z *= d`` then ``out = Σ_rows z``."""
+def _mul_colsum(z, h, out):
+    """``z *= 1 - h²`` then ``out = Σ_rows z``."""
     out[:] = 0.0
     for i in range(z.shape[0]):
         for j in range(z.shape[1]):
-            v = z[i, j] * d[i, j]
+            v = z[i, j] * (1.0 - h[i, j] * h[i, j])
             z[i, j] = v
             out[j] += v
 
 
 @_jit
-def _add_mul(z, dh, d):
-    """``z = (z + dh) ⊙ d``."""
+def _add_mul(z, dh, h):
+    """``z = (z + dh) ⊙ (1 - h²)``."""
     for i in range(z.shape[0]):
         for j in range(z.shape[1]):
-            z[i, j] = (z[i, j] + dh[i, j]) * d[i, j]
-
-
-@_jit
-def _tanh_deriv_mul(z, h):
-    """``z *= 1 - h²``."""
-    for i in range(z.shape[0]):
-        for j in range(z.shape[1]):
-            z[i, j] = z[i, j] * (1.0 - h[i, j] * h[i, j])
+            z[i, j] = (z[i, j] + dh[i, j]) * (1.0 - h[i, j] * h[i, j])
 
 
 @_jit
@@ -218,7 +211,7 @@ class Workspace:
             hid, ins = self.sizes[1:-1], self.sizes[:-2]
             e = lambda n: np.empty((B, n))  # noqa: E731
             self._buf = {
-                "h": [e(n) for n in hid], "d": [e(n) for n in hid], "s": [e(n) for n in hid],
+                "h": [e(n) for n in hid], "s": [e(n) for n in hid],
                 "dsl": [e(n) for n in hid], "dh": [e(n) for n in hid], "da": [e(n) for n in hid],
                 "a": [e(n) for n in ins], "da0": e(self.sizes[0]), "out": e(self.sizes[-1]),
                 "w": [np.empty((o, i)) for i, o in zip(ins, hid, strict=False)],
@@ -265,13 +258,13 @@ def mlp_loss_and_grad(P, G, x, y, ws: Workspace) -> float:
     np.dot(hs[-1], P[-2].T, out=dz)
     loss = _mlp_residual(dz, P[-1], y, 2.0 / B) / B
     n_lin = len(P) // 2
+    _colsum(dz, G[-1])
     for k in range(n_lin - 1, -1, -1):
         np.dot(dz.T, hs[k], out=G[2 * k])
-        _colsum(dz, G[2 * k + 1])
         if k > 0:
             nz = w["dsl"][k - 1]
             np.dot(dz, P[2 * k], out=nz)
-            _tanh_deriv_mul(nz, hs[k])
+            _mul_colsum(nz, hs[k], G[2 * k - 1])  # through h_k = tanh(z_k), and the bias gradient of z_k
             dz = nz
     return loss
 
@@ -281,7 +274,7 @@ def grad_pass(P, x, w) -> np.ndarray:
     hs = _hidden(P, x, w)
     a = w["a"] + [P[-2]]  # a_L = w_{L+1}, one row
     for l in range(len(hs) - 1, 0, -1):
-        _d_and_s(hs[l], a[l], w["d"][l - 1], w["s"][l - 1])
+        _s(hs[l], a[l], w["s"][l - 1])
         np.dot(w["s"][l - 1], P[2 * (l - 1)], out=a[l - 1])
     return a[0]
 
@@ -289,20 +282,20 @@ def grad_pass(P, x, w) -> np.ndarray:
 def grad_backward(P, G, x, w, da) -> None:
     """Given ``da = ∂loss/∂(∇N)`` after :func:`grad_pass` on ``x``, write ``∂loss/∂θ`` into ``G``."""
     L = len(w["h"])
-    hs, ds, s, dh = [x] + w["h"], [None] + w["d"], [None] + w["s"], [None] + w["dh"]
+    hs, s, dh = [x] + w["h"], [None] + w["s"], [None] + w["dh"]
     a = w["a"] + [P[-2]]
     for l in range(1, L + 1):
         np.dot(s[l].T, da, out=G[2 * (l - 1)])  # a_{l-1} = s_l W_l
         dsl = w["dsl"][l - 1]
         np.dot(da, P[2 * (l - 1)].T, out=dsl)
         nda = w["da"][l - 1]
-        _dh_and_da(dsl, a[l], hs[l], ds[l], dh[l], nda)  # through s_l = a_l ⊙ (1 - h_l²)
+        _dh_and_da(dsl, a[l], hs[l], dh[l], nda)  # through s_l = a_l ⊙ (1 - h_l²)
         da = nda
     _colsum(da, G[-2][0])  # a_L = w_{L+1}
     G[-1][:] = 0.0  # the output bias does not enter the gradient
     # forward pass: h_l = tanh(h_{l-1} W_lᵀ + b_l)
     dz = dh[L]
-    _mul_colsum(dz, ds[L], G[2 * L - 1])
+    _mul_colsum(dz, hs[L], G[2 * L - 1])
     for l in range(L, 0, -1):
         tw = w["w"][l - 1]
         np.dot(dz.T, hs[l - 1], out=tw)
@@ -310,7 +303,7 @@ def grad_backward(P, G, x, w, da) -> None:
         if l > 1:
             nz = w["dsl"][l - 2]
             np.dot(dz, P[2 * (l - 1)], out=nz)
-            _add_mul(nz, dh[l - 1], ds[l - 1])
+            _add_mul(nz, dh[l - 1], hs[l - 1])
             _colsum(nz, G[2 * l - 3])
             dz = nz
 
