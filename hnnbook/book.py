@@ -221,8 +221,8 @@ def banner(*cfgs) -> Banner:
         off = [f"{k} = {v}" for k, v in (("seeds", len(e.seeds)), ("epochs", e.train.epochs))
                if v != PAPER_PROTOCOL[k]]
         if off and prof == "full":
-            warnings.append(f"{e.name} differs from the paper's protocol ({', '.join(off)}; the paper: 5 seeds, 300 "
-                            "epochs)")
+            paper_ = ", ".join(f"{v} {k}" for k, v in PAPER_PROTOCOL.items())
+            warnings.append(f"{e.name} differs from the paper's protocol ({', '.join(off)}; the paper: {paper_})")
     def shown(p):  # relative to the checkout, so the output is the same in every clone
         p = p.resolve()
         return f"{p.relative_to(store.REPO.resolve())}/" if p.is_relative_to(store.REPO.resolve()) else str(p)

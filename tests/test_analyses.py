@@ -80,3 +80,26 @@ def test_the_lnn_scans_table_reads_every_scan_as_measured(tmp_path):
                                        ("kepler", "0.0001", "default"), ("kepler", "0.001", "a = 3, h = 2")]
     assert [r[-2:] for r in t.rows] == [("—", "—"), ("0.002", "—"), ("—", "—"), ("—", "16%")]
     assert t.rows[0][3:7] == ("0.01", "1.5", "0.25", "50%") and "15, 20 epochs" in t.caption
+
+
+def test_setup_values_read_the_protocol_and_architecture_from_the_config():
+    """The facts a chapter's prose names come from its config: the paper's Hénon-Heiles setup
+    gives its seeds, split, energies and parameter counts, and a changed setting changes them."""
+    import dataclasses
+
+    from hnnbook import config as C
+    from hnnbook.analyses.tables import setup_values
+
+    cfg = C.henon_heiles()
+    v = setup_values(cfg)
+    assert (v["seeds"], v["seed_first"], v["seed_last"], v["epochs"], v["split"], v["n_test"]) == (5, 42, 46, 300,
+                                                                                                    "70/15/15", 15)
+    assert (v["e_min"], v["e_max"], v["dt"], v["t_end"], v["horizon"]) == (0.05, 0.16, 0.01, 10.0, max(cfg.horizons))
+    assert (v["arch_mlp"], v["params_mlp"], v["params_hnn"], v["params_separable_hnn"]) == (
+        "4→64→64→64→4", "8,900", "8,705", "8,642")
+    changed = dataclasses.replace(cfg, seeds=(7, 9), train=dataclasses.replace(cfg.train, epochs=3),
+                                  data=dataclasses.replace(cfg.data, n_trajectories=20))
+    w = setup_values(changed)
+    assert (w["seeds"], w["seed_first"], w["seed_last"], w["epochs"], w["split"], w["trajectories"]) == (
+        2, 7, 9, 3, "14/3/3", 20)
+    assert "e_min" not in setup_values(C.pendulum())

@@ -10,7 +10,7 @@ import numpy as np
 
 from hnnbook import config as C
 from hnnbook import names, paper, store, systems
-from hnnbook.analyses.tables import per_seed, ratio_est
+from hnnbook.analyses.tables import describe_model, per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci
 from hnnbook.metrics import mean_std
 
@@ -58,19 +58,6 @@ def guard_scans(folder: Path | None = None) -> Table:
                  "and guard 0.01")
 
 
-def _describe(kind: str, cfg, dim: int) -> str:
-    m = next(m for m in cfg.models if m.kind == kind)
-    h = m.hidden
-    if kind == "g_sympnet":
-        return f"{len(h)} gradient modules of width {h[0]}"
-    if kind == "la_sympnet":
-        return f"{len(h)} layers of {h[0]} linear sublayers + activation"
-    if kind == "separable_hnn":
-        return f"2 × ({dim}→{'→'.join(map(str, h))}→1)"
-    out = 2 * dim if kind == "mlp" else 1
-    return f"{2 * dim}→{'→'.join(map(str, h))}→{out}"
-
-
 #: What each system's first check repeats: the paper's headline drift ratio MLP/HNN at the last
 #: horizon, and where it comes from.
 HEADLINE = {
@@ -110,7 +97,7 @@ def _part(res, system: str):
     models = Table(
         ("model", "architecture", "parameters", "rolled out by", "evaluations / step", "best val. loss",
          "training time / model", "trained on"),
-        tuple((name[k], _describe(k, cfg, dim), f"{int(res[f'n_parameters_{k}']):,}", names.ROLLOUT[k],
+        tuple((name[k], describe_model(k, cfg, dim), f"{int(res[f'n_parameters_{k}']):,}", names.ROLLOUT[k],
                f"{float(res[f'evals_{k}']):g}", pm(*mean_std(res[f"best_val_{k}"])),
                f"{np.median(secs[k]) / 60:.1f} min", ", ".join(str(c) for c in res[f"cpu_{k}"])) for k in kinds),
         f"{title}: the models, their parameters, rollout, best validation loss (mean ± std over seeds; the "
@@ -183,9 +170,8 @@ def _part(res, system: str):
     values["h0_min"], values["h0_max"] = float(np.min(res["h0"])), float(np.max(res["h0"]))
     # the protocol and architectures the prose names, from the config (so a changed setting changes the text)
     widths = {k: "/".join(str(n) for n in dict.fromkeys(h)) for k, h in hidden.items()}
-    values |= {"horizon": hs[i], "seeds": len(cfg.seeds), "seed_first": min(cfg.seeds), "seed_last": max(cfg.seeds),
-               "epochs": cfg.train.epochs, "lr": cfg.train.lr, "batch": cfg.train.batch_size,
-               "g_modules": len(hidden["g_sympnet"]), "g_width": widths["g_sympnet"], "la_layers": len(la),
+    values |= {k: v for k, v in setup_values(cfg).items() if k not in values}  # params_<kind> from the result
+    values |= {"g_modules": len(hidden["g_sympnet"]), "g_width": widths["g_sympnet"], "la_layers": len(la),
                "la_sublayers": widths["la_sympnet"]}
     for what, est in (("drift", d_est), ("mse", m_est)):
         for k, e in est.items():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import names
-from hnnbook.analyses.tables import per_seed, ratio_est
+from hnnbook.analyses.tables import per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm
 from hnnbook.metrics import mean_std
 
@@ -88,6 +88,8 @@ def report(res, chaos) -> Report:
                    f"{band}_hnn_drift": float(drift["hnn_rk4"].mean()), f"{band}_mlp_drift": float(drift["mlp_rk4"].mean()),
                    f"{band}_sep_drift": float(drift["separable_hnn_rk4"].mean()),
                    f"{band}_chaotic": float(chaos[f"chaotic_double_pendulum_{band}"].mean())}
+        band_cfg = dict(zip(res.config.labels, res.config.bands, strict=True))[band]
+        values |= {f"{band}_{k}": v for k, v in setup_values(band_cfg).items()}
     labels = [str(x) for x in chaos["labels"]]
     values |= {f"chaotic_{b}": float(chaos[f"chaotic_{b}"].mean()) for b in labels}
     reg, cha = chaos["chaotic_double_pendulum_regular"], chaos["chaotic_double_pendulum_chaotic"]

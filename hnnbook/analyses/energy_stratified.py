@@ -41,6 +41,8 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
     P = paper.STRATIFIED
     p_g = {k: P["High"][f"drift_{k}"][0] / P["Low"][f"drift_{k}"][0] for k in ("mlp", "hnn")}
     per_bucket_b = [bucket_drift("hnn", n) for n in buckets]
+    n = {len(b) for b in buckets.values()}
+    sizes = f"{n.pop()} orbits each" if len(n) == 1 else " / ".join(str(len(b)) for b in buckets.values()) + " orbits"
     claims = Claims((
         Claim("the MLP's mean drift grows ~4.3× from the low- to the high-energy tercile",
               "MLP drift, high over low tercile", p_g["mlp"], ratio_est(hi_a, lo_a), null=1.0, kind="ratio"),
@@ -54,7 +56,7 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
               boot(lambda a1, b1, a0, b0: (a1.mean() / b1.mean()) / (a0.mean() / b0.mean()), hi_a, hi_b, lo_a, lo_b),
               null=1.0, kind="ratio",
               note="the two statements are one quantity, (A_high/A_low)/(B_high/B_low); "
-                   f"terciles of our test set's H0 (sorted, 5 orbits each); ours reach {h0.max():.3f}, the paper's 0.846"),
+                   f"terciles of our test set's H0 (sorted, {sizes}); ours reach {h0.max():.3f}, the paper's 0.846"),
     ))
     values = {"growth_mlp": ga, "growth_hnn": gb}
     return Report(SLUG, tables={"ours": t_ours, "paper": t_paper}, claims=claims, values=values)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hnnbook import names
-from hnnbook.analyses.tables import divergence_table, early_index, per_seed, ratio_est
+from hnnbook.analyses.tables import divergence_table, early_index, per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Table, pm, sci
 from hnnbook.metrics import mean_std
 
@@ -68,5 +68,6 @@ def report(res) -> Report:
                   ((str(vt.size), str(separated), str(vt.size - separated)),),
                   "How chaotic the test set is: a regular orbit's perturbation grows slowly and stays below 0.1")
     div = divergence_table(res, name, "a non-finite state or |x| > 10³")
+    values |= {k: v for k, v in setup_values(res.config).items() if k not in values}
     return Report(SLUG, tables={"drift": drift, "mse": mse, "valid": valid, "diverged": div, "chaos": chaos},
                   claims=Claims(tuple(claims)), values=values)

@@ -89,10 +89,14 @@ def report(res, proto=None) -> Report:
     values = {"drift_ratio_100": float(r_drift), "mse_ratio_100": float(r_mse),
               "hnn_drift_100": float(mb100), "mlp_drift_100": float(ma100),
               "cv_mlp_100": float(cv_a * 100), "cv_hnn_100": float(cv_b * 100),
-              "n_hold": claims.n_hold, "n_claims": len(claims.items)}
+              "n_hold": claims.n_hold, "n_claims": len(claims.items), "seeds": len(res.config.seeds)}
     tables = {}
     if proto is not None:
         tables["in_range"] = in_range_table(res, proto)
+        lo, hi = float(proto["h0_min"][0]), float(proto["h0_max"][0])
+        values |= {"n_test": len(res["h0"]), "n_above": int((res["h0"] > hi).sum()),
+                   "n_below": int((res["h0"] < lo).sum()),
+                   "n_in_range": int(((res["h0"] >= lo) & (res["h0"] <= hi)).sum())}
     div = divergence_table(res, {k: names.RUN[k] for k in ("mlp", "hnn", "hnn_verlet")},
                            "a non-finite state or |x| > 10³")
     return Report(SLUG, tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table, "diverged": div}

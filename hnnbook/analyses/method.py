@@ -63,5 +63,6 @@ def report(res) -> Report:
                "H0 ≥ 2, so this cannot fail)", f"max H0 = {max_h0:.3f}", bool(max_h0 < 2)),
     ))
     return Report(SLUG, tables={"data": data_table, "models": model_table, "outside": out_table}, claims=claims,
-                  values={"n_train_pairs": counts["train"], "max_h0": max_h0, "n_outside": len(outside),
+                  values={"lr": t.lr, "beta1": t.beta1, "beta2": t.beta2, "eps": t.eps, "batch": t.batch_size,
+                          "epochs": t.epochs, "n_train_pairs": counts["train"], "max_h0": max_h0, "n_outside": len(outside),
                           "train_h0_max": hi})

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import paper
-from hnnbook.analyses.tables import boot, bootstrap_ratio, per_seed, ratio_est
+from hnnbook.analyses.tables import boot, bootstrap_ratio, per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Table, times
 from hnnbook.metrics import cv
 
@@ -18,6 +18,9 @@ def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
     (:mod:`hnnbook.experiments.data_draws`) and ``roundoff`` the round-off ensemble
     (:mod:`hnnbook.experiments.roundoff`), optional; ``seed``: the bootstrap generator's."""
     rows = []
+    ss = pend.config.seeds
+    seeds = (f"{ss[0]}-{ss[-1]}" if list(ss) == list(range(ss[0], ss[-1] + 1)) else ", ".join(map(str, ss))) \
+        if ss == kep.config.seeds else "(as configured)"
     ip, ik = len(pend["horizons"]) - 1, len(kep["horizons"]) - 1
     pa, pb = pend.rollout("mlp"), pend.rollout("hnn")
     ka, kb = kep.rollout("mlp"), kep.rollout("hnn")
@@ -35,7 +38,7 @@ def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
                      f"{cv(a):.0%}", f"{cv(b):.0%}", paper_v))
     table = Table(("system", "horizon", "metric", "ratio of means", "mean per-seed ratio", "95% bootstrap CI",
                    "σ/μ MLP", "σ/μ HNN", "paper"), tuple(rows),
-                  "Headline ratios A/B with uncertainty over the 5 seeds")
+                  f"Headline ratios A/B with uncertainty over the {len(items[0][3])} seeds")
     kd_a, kd_b = items[2][3], items[2][4]
     pd_a, pd_b = items[0][3], items[0][4]
     claims = Claims((
@@ -43,12 +46,17 @@ def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
               "Kepler's mean per-seed drift ratio over the pendulum's ratio of mean drift at the last horizons",
               paper.KEPLER["drift"][-1][2][0] / paper.DRIFT["ratio_100"],
               boot(lambda ka_, kb_, pa_, pb_: (ka_ / kb_).mean() / (pa_.mean() / pb_.mean()), kd_a, kd_b, pd_a, pd_b),
-              null=1.0, kind="ratio", note="the same training seeds 42-46 on both systems, resampled together"),
+              null=1.0, kind="ratio", note=f"the same training seeds {seeds} on both systems, resampled together"),
     ))
     tables = {"stats": table}
-    values = {}
+    values = {"seeds": len(pend.config.seeds)}
     if draws is not None:
-        tables["draws"], tables["spread"], values = draws_tables(draws)
+        tables["draws"], tables["spread"], more = draws_tables(draws)
+        values |= more
+        dc = draws.config
+        values |= {f"draw_{k}": v for k, v in setup_values(dc.experiment).items()}
+        values |= {"data_seeds": ", ".join(map(str, dc.data_seeds)), "fresh": f"{dc.fresh:,}", "fresh_seed": dc.fresh_seed,
+                   "outside_first_draw": int((~draws["in_range"][0]).sum())}
     if roundoff is not None:
         tables["roundoff"], tables["roundoff_spread"], more = draws_tables(roundoff, member="engines")
         values |= {f"roundoff_{k}": v for k, v in more.items()}
@@ -84,8 +92,8 @@ def draws_tables(draws, member: str = "data_seeds"):
     heads = ("data seed" if member == "data_seeds" else "engine", "test orbits outside training H0")
     heads += tuple(f"{'drift' if m == 'drift' else 'traj. MSE'} A/B, {w}" for m, _, _ in HEADLINES for w in ("test", "fresh"))
     t_draws = Table(heads, tuple(rows), f"Headline ratios of means at T = {hs[-1]:g} per {what} (95% interval over "
-                    "training seeds): on the 15 test orbits and on a fresh set of initial conditions within the "
-                    "training energies")
+                    f"training seeds): on the {draws['in_range'].shape[1]} test orbits and on a fresh set of initial "
+                    "conditions within the training energies")
     for (metric, where), ests in per.items():
         v = np.array([e.value for e in ests])
         within = np.median([np.log10(e.hi / e.lo) for e in ests])

@@ -98,3 +98,42 @@ def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = BOOT_N, seed: int 
     (:func:`boot`, seeds resampled in pairs), as ``(mean, lo, hi)``."""
     e = boot(lambda x, y: (x / y).mean(), a, b, n=n, seed=seed, level=level)
     return e.value, e.lo, e.hi
+
+
+def describe_model(kind: str, cfg, dim: int) -> str:
+    """The architecture of ``cfg``'s model of ``kind`` in words (``"2→64→64→64→1"``)."""
+    m = next(m for m in cfg.models if m.kind == kind)
+    h = m.hidden
+    if kind == "g_sympnet":
+        return f"{len(h)} gradient modules of width {h[0]}"
+    if kind == "la_sympnet":
+        return f"{len(h)} layers of {h[0]} linear sublayers + activation"
+    if kind == "separable_hnn":
+        return f"2 × ({dim}→{'→'.join(map(str, h))}→1)"
+    out = 2 * dim if kind == "mlp" else 1
+    return f"{2 * dim}→{'→'.join(map(str, h))}→{out}"
+
+
+def setup_values(cfg) -> dict:
+    """The protocol, data and architecture facts a chapter's prose names, read from the experiment
+    config ``cfg``, so that a reader who changes a setting gets prose that matches: ``seeds`` (how
+    many), ``seed_first``, ``seed_last``, ``epochs``, ``lr``, ``batch``, ``trajectories``, ``split``
+    (trajectories in train / validation / test, ``"70/15/15"``), ``n_test``, ``dt``, ``t_end``,
+    ``horizon`` (the longest), ``e_min`` and ``e_max`` (the initial energies' range, for the systems
+    drawn by energy), and for each model kind ``arch_<kind>`` (:func:`describe_model`) and
+    ``params_<kind>`` (its parameter count, as text with thousands separators)."""
+    from hnnbook import models, systems
+
+    dim = systems.get(cfg.data.system).dim
+    counts = cfg.data.split_counts
+    out = {"seeds": len(cfg.seeds), "seed_first": min(cfg.seeds), "seed_last": max(cfg.seeds),
+           "epochs": cfg.train.epochs, "lr": cfg.train.lr, "batch": cfg.train.batch_size,
+           "trajectories": cfg.data.n_trajectories, "split": "/".join(map(str, counts)), "n_test": counts[2],
+           "dt": cfg.data.dt, "t_end": cfg.data.t_end, "horizon": max(cfg.horizons)}
+    energies = {"henon_heiles": ("e_min", "e_max"), "double_pendulum": ("dp_e_min", "dp_e_max")}
+    if cfg.data.system in energies:
+        out["e_min"], out["e_max"] = (getattr(cfg.data, f) for f in energies[cfg.data.system])
+    for m in cfg.models:
+        out[f"arch_{m.kind}"] = describe_model(m.kind, cfg, dim)
+        out[f"params_{m.kind}"] = f"{models.count_parameters(models.build(m, dim, dt=cfg.data.dt)):,}"
+    return out

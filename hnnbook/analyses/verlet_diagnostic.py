@@ -21,8 +21,9 @@ def report(res) -> Report:
         rows.append((f"{h:g}", sci(rk[0, i]), sci(vv[0, i]), times(vv[0, i] / rk[0, i]), pm(*mean_std(rk[:, i])),
                      pm(*mean_std(vv[:, i])), times(vv[:, i].mean() / rk[:, i].mean()),
                      paper_at(paper.DRIFT, "hnn_verlet_seed42", paper.HORIZONS, h, sci)))
-    drift = Table(("T", "B+RK4 s42", "B+Verlet s42", "Verlet/RK4 s42", "B+RK4 5 seeds", "B+Verlet 5 seeds",
-                   "Verlet/RK4 5 seeds", "B+Verlet s42 (paper)"), tuple(rows),
+    n = f"{rk.shape[0]} seeds"
+    drift = Table(("T", "B+RK4 s42", "B+Verlet s42", "Verlet/RK4 s42", f"B+RK4 {n}", f"B+Verlet {n}",
+                   f"Verlet/RK4 {n}", "B+Verlet s42 (paper)"), tuple(rows),
                   "Energy drift of the trained HNN under RK4 and under velocity Verlet (diagnostic)")
     mixed, mmax = mean_std(res["mixed_abs_mean"]), mean_std(res["mixed_abs_max"])
     hqq, hpp = mean_std(res["hqq_abs_mean"]), mean_std(res["hpp_abs_mean"])
@@ -41,11 +42,11 @@ def report(res) -> Report:
               f"seed-42 ratio of mean drift Verlet/RK4 at T = {hs[i]:g} (interval over its test orbits)",
               p_vv / p_rk, boot(lambda v_, r_: np.nanmean(v_) / np.nanmean(r_), vv_o, rk_o), null=1.0, kind="ratio"),
         Claim("HNN + Verlet drifts 7.71e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + Verlet at T = {hs[i]:g}",
-              p_vv, boot(np.nanmean, vv_o), note="interval over the 15 test orbits of the one seed"),
+              p_vv, boot(np.nanmean, vv_o), note=f"interval over the {len(vv_o)} test orbits of the one seed"),
         Claim("HNN + RK4 drifts 2.89e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + RK4 at T = {hs[i]:g}",
-              p_rk, boot(np.nanmean, rk_o), note="interval over the 15 test orbits of the one seed"),
+              p_rk, boot(np.nanmean, rk_o), note=f"interval over the {len(vv_o)} test orbits of the one seed"),
     ), sanity=(
-        Sanity("(ours, 5 seeds) Verlet does not improve on RK4 on average either",
+        Sanity(f"(ours, {n}) Verlet does not improve on RK4 on average either",
                "ratio of mean drift Verlet/RK4 over seeds at the last horizon ≥ 1 (paper: seed 42 only)",
                ratio_est(vv[:, i], rk[:, i]).text("ratio"), bool(vv[:, i].mean() >= rk[:, i].mean())),
         Sanity("the learned Ĥ is not separable, so Verlet's symplecticity guarantee does not apply",
@@ -54,5 +55,5 @@ def report(res) -> Report:
     ))
     values = {"ratio_s42": r42, "mixed_mean": mixed[0], "mixed_share": mixed[0] / hpp[0] * 100,
               "vv_s42": float(np.nanmean(vv_o)), "rk_s42": float(np.nanmean(rk_o)),
-              "ratio_all": float(vv[:, i].mean() / rk[:, i].mean())}
+              "ratio_all": float(vv[:, i].mean() / rk[:, i].mean()), "seeds": rk.shape[0]}
     return Report(SLUG, tables={"drift": drift, "separability": sep}, claims=claims, values=values)
