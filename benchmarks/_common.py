@@ -49,6 +49,14 @@ def module_at(rev: str, path: str, name: str):
     return importlib.import_module(name)
 
 
+def pendulum_model(kind: str):
+    """The ``ModelConfig`` of ``kind`` in the book's pendulum experiments (the main one, and the
+    separable HNN's), at its configured widths."""
+    from hnnbook import config as C
+
+    return next(m for e in (C.pendulum(), C.separable()) for m in e.models if m.kind == kind)
+
+
 def one_thread() -> None:
     """Pin torch and NumPy's BLAS to one thread for the rest of the process."""
     import torch

@@ -125,7 +125,7 @@ def wrapper_cost(calls: int = 200_000) -> float:
 
 
 def anatomy(kind: str, data, repeats: int) -> dict:
-    model_cfg = C.ModelConfig(kind=kind)
+    model_cfg = _common.pendulum_model(kind)
 
     def epochs(e):
         t = time.perf_counter()

@@ -24,7 +24,9 @@ sidecars name (``by_cpu``); only the row of this machine's CPU compares like wit
 
 With ``--store`` pointed at the store of a cold ``reproduce`` run here (``HNNBOOK_STORE=DIR python -m
 hnnbook reproduce ...``) and ``--wall-seconds`` its wall time, the ratio is that of a fresh run on
-one machine, and its wall time is set beside the floor on 2 cores.
+one machine, and its wall time is set beside the floor on 2 cores. The product is timed once, here and
+now; where the machine's speed moves between that moment and the trainings (a shared host),
+``floor_probe.py`` times the floor during a training instead.
 
 Output: ``<out>/floor.json`` and a summary on stdout.
 """
