@@ -9,8 +9,11 @@ and times every call the step makes into a library: each ``np.dot`` (by its shap
 products the floor counts, the h x 512 x h weight-gradient products (also counted by the floor,
 transposed operand), and the thin first and last layers it does not count), ``np.exp`` and the
 fused passes of ``hnnbook.models.npkernels`` (by name), Adam, and the validation pass as a whole.
-What no call accounts for (the batch gather, Python between the calls, the wrappers' own cost,
-which a calibration run of an empty wrapped call estimates) is the remainder.
+What no call accounts for (the batch gather, Python between the calls, the wrappers' own cost)
+is the remainder; less the instrumented epoch's excess over a plain one it estimates the remainder
+of an uninstrumented epoch (``remainder_less_timers_s``: a timer costs more in place than the
+calibration of an empty wrapped call says). The Python of the step's kernel alone is timed too,
+with every product, ``exp`` and fused pass replaced by a no-op (``python_only_step_s``).
 
 Timing every call perturbs the epoch a little: the instrumented epoch and a plain one (median of
 ``--repeats`` marginal epochs, ``(t(3 epochs) - t(1 epoch)) / 2``) are both reported. The floor is
@@ -124,6 +127,43 @@ def wrapper_cost(calls: int = 200_000) -> float:
     return statistics.median(per["wrapped"]) - statistics.median(per["bare"])
 
 
+class _NoOpNumpy:
+    """``np`` for :mod:`npkernels`' Python code with ``dot`` and ``exp`` doing nothing."""
+
+    dot = exp = staticmethod(lambda *a, out=None: out)
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+
+def python_only_seconds(kind: str, calls: int = 2000) -> float:
+    """Seconds of one training step's kernel call with every product, ``exp`` and fused pass
+    replaced by a no-op: the Python between the calls, and the calls' own dispatch to a no-op."""
+    import torch
+
+    from hnnbook import models
+
+    model = models.build(_common.pendulum_model(kind), 1)
+    loss_and_grad, _ = model.numpy_kernel()
+    shapes = [tuple(p.shape) for p in model.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).numpy().copy()
+    P, G = npkernels.views(theta, shapes), npkernels.views(np.zeros_like(theta), shapes)
+    x = np.random.default_rng(0).standard_normal((512, 2))
+    loss_and_grad(P, G, x, x)  # compiled passes loaded, workspaces made
+    saved = dict(vars(npkernels))
+    try:
+        npkernels.np = _NoOpNumpy()
+        for name, f in saved.items():
+            if hasattr(f, "py_func"):
+                setattr(npkernels, name, lambda *a: 0.0)
+        t = time.perf_counter()
+        for _ in range(calls):
+            loss_and_grad(P, G, x, x)
+        return (time.perf_counter() - t) / calls
+    finally:
+        vars(npkernels).update(saved)
+
+
 def anatomy(kind: str, data, repeats: int) -> dict:
     model_cfg = _common.pendulum_model(kind)
 
@@ -164,7 +204,9 @@ def anatomy(kind: str, data, repeats: int) -> dict:
     tanh_s = steps * sum(floor.tanh_seconds(n, repeats) for n in floor.step_tanh_widths(meta))
     return {"kind": kind, "widths": meta["widths"], "steps_per_epoch": steps, "plain_epoch_s": plain, "plain_epoch_iqr_s": plain_iqr,
             "instrumented_epoch_s": epoch_s, "seconds": by, "calls": calls, "seconds_by_call": med,
-            "wrapped_calls": wrapped_calls, "floor_s": floor_s, "floor_with_tanh_s": floor_s + tanh_s,
+            "wrapped_calls": wrapped_calls, "floor_s": floor_s,
+            "remainder_less_timers_s": by[CATEGORIES[-1]] - (epoch_s - plain),
+            "python_only_step_s": python_only_seconds(kind), "floor_with_tanh_s": floor_s + tanh_s,
             "plain_over_floor": plain / floor_s, "plain_over_floor_with_tanh": plain / (floor_s + tanh_s)}
 
 
@@ -190,6 +232,9 @@ def main() -> None:
         for c in CATEGORIES:
             s = r["seconds"][c]
             print(f"  {c:40s} {s * 1e3:7.1f} ms  {s / f:5.2f}× floor")
+        s = r["remainder_less_timers_s"]
+        print(f"  {'remainder less the timers (- instr. + plain)':40s} {s * 1e3:7.1f} ms  {s / f:5.2f}× floor")
+        print(f"  the kernel's Python alone (every call a no-op): {r['python_only_step_s'] * 1e6:.1f} µs a step")
 
 
 if __name__ == "__main__":
