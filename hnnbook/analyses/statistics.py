@@ -19,8 +19,9 @@ def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
     (:mod:`hnnbook.experiments.roundoff`), optional; ``seed``: the bootstrap generator's."""
     rows = []
     ss = pend.config.seeds
-    seeds = (f"{ss[0]}-{ss[-1]}" if list(ss) == list(range(ss[0], ss[-1] + 1)) else ", ".join(map(str, ss))) \
-        if ss == kep.config.seeds else "(as configured)"
+    listed = f"{ss[0]}-{ss[-1]}" if list(ss) == list(range(ss[0], ss[-1] + 1)) else ", ".join(map(str, ss))
+    paired = (f"the same training seeds {listed} on both systems, resampled together" if ss == kep.config.seeds
+              else "each system's own training seeds, resampled together in pairs")
     ip, ik = len(pend["horizons"]) - 1, len(kep["horizons"]) - 1
     pa, pb = pend.rollout("mlp"), pend.rollout("hnn")
     ka, kb = kep.rollout("mlp"), kep.rollout("hnn")
@@ -46,7 +47,7 @@ def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
               "Kepler's mean per-seed drift ratio over the pendulum's ratio of mean drift at the last horizons",
               paper.KEPLER["drift"][-1][2][0] / paper.DRIFT["ratio_100"],
               boot(lambda ka_, kb_, pa_, pb_: (ka_ / kb_).mean() / (pa_.mean() / pb_.mean()), kd_a, kd_b, pd_a, pd_b),
-              null=1.0, kind="ratio", note=f"the same training seeds {seeds} on both systems, resampled together"),
+              null=1.0, kind="ratio", note=paired),
     ))
     tables = {"stats": table}
     values = {"seeds": len(pend.config.seeds)}
