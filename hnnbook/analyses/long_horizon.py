@@ -93,21 +93,25 @@ def report(res, proto=None) -> Report:
     tables = {}
     if proto is not None:
         tables["in_range"] = in_range_table(res, proto)
-        lo, hi = float(proto["h0_min"][0]), float(proto["h0_max"][0])
-        values |= {"n_test": len(res["h0"]), "n_above": int((res["h0"] > hi).sum()),
-                   "n_below": int((res["h0"] < lo).sum()),
-                   "n_in_range": int(((res["h0"] >= lo) & (res["h0"] <= hi)).sum())}
+        lo, hi, keep = training_range(res, proto)
+        values |= {"n_test": len(keep), "n_above": int((res["h0"] > hi).sum()), "n_below": int((res["h0"] < lo).sum()),
+                   "n_in_range": int(keep.sum())}
     div = divergence_table(res, {k: names.RUN[k] for k in ("mlp", "hnn", "hnn_verlet")},
                            "a non-finite state or |x| > 10³")
     return Report(SLUG, tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table, "diverged": div}
                   | tables, claims=claims, values=values)
 
 
+def training_range(res, proto):
+    """``(lo, hi, keep)``: the training split's initial-energy range and which test orbits lie in it."""
+    lo, hi = float(proto["h0_min"][0]), float(proto["h0_max"][0])
+    return lo, hi, (res["h0"] >= lo) & (res["h0"] <= hi)
+
+
 def in_range_table(res, proto) -> Table:
     """The headline ratios at every horizon on the paper's protocol (all test orbits) and on the
     test orbits within the training energy range, with 95 % intervals over seeds."""
-    lo, hi = float(proto["h0_min"][0]), float(proto["h0_max"][0])
-    keep = (res["h0"] >= lo) & (res["h0"] <= hi)
+    lo, hi, keep = training_range(res, proto)
     a, b = res.rollout("mlp"), res.rollout("hnn")
     rows = []
     for i, h in enumerate(res["horizons"]):

@@ -44,7 +44,7 @@ def report(res) -> Report:
         Claim("HNN + Verlet drifts 7.71e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + Verlet at T = {hs[i]:g}",
               p_vv, boot(np.nanmean, vv_o), note=f"interval over the {len(vv_o)} test orbits of the one seed"),
         Claim("HNN + RK4 drifts 2.89e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + RK4 at T = {hs[i]:g}",
-              p_rk, boot(np.nanmean, rk_o), note=f"interval over the {len(vv_o)} test orbits of the one seed"),
+              p_rk, boot(np.nanmean, rk_o), note=f"interval over the {len(rk_o)} test orbits of the one seed"),
     ), sanity=(
         Sanity(f"(ours, {n}) Verlet does not improve on RK4 on average either",
                "ratio of mean drift Verlet/RK4 over seeds at the last horizon ≥ 1 (paper: seed 42 only)",
