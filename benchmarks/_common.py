@@ -49,6 +49,36 @@ def module_at(rev: str, path: str, name: str):
     return importlib.import_module(name)
 
 
+def kernel_inputs(m_cfg, dim: int, dt: float | None = None):
+    """What a benchmark of one training-step kernel needs: ``(model, shapes, theta, P, x, y)``, the
+    model of ``m_cfg`` initialised from seed 0, its parameter shapes, its flat parameters, their NumPy
+    views, and one batch of 512 random states and targets (seed 1)."""
+    import numpy as np
+    import torch
+
+    from hnnbook import models
+    from hnnbook.models import npkernels
+
+    model = models.build(m_cfg, dim, generator=torch.Generator().manual_seed(0), dt=dt)
+    rng = np.random.default_rng(1)
+    x, y = rng.standard_normal((512, 2 * dim)) * 0.5, rng.standard_normal((512, 2 * dim))
+    shapes = [tuple(p.shape) for p in model.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).numpy().copy()
+    return model, shapes, theta, npkernels.views(theta, shapes), x, y
+
+
+def speedup(per: dict[str, list[float]]) -> dict:
+    """The ``before`` and ``now`` sides of :func:`interleaved`: their median seconds, and the median
+    and interquartile range of the rounds' ratios before / now."""
+    import statistics
+
+    import numpy as np
+
+    ratios = [b / n for b, n in zip(per["before"], per["now"], strict=True)]
+    return {"before_s": statistics.median(per["before"]), "now_s": statistics.median(per["now"]),
+            "speedup": statistics.median(ratios), "speedup_iqr": [float(q) for q in np.quantile(ratios, [0.25, 0.75])]}
+
+
 def pendulum_model(kind: str):
     """The ``ModelConfig`` of ``kind`` in the book's pendulum experiments (the main one, and the
     separable HNN's), at its configured widths."""

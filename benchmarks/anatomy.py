@@ -82,9 +82,23 @@ class _NumpyProxy:
 
 
 @contextlib.contextmanager
+def _patched_kernels(np_proxy, passes):
+    """:mod:`npkernels`' Python code with ``np_proxy`` for ``np`` and each Numba-compiled pass ``f``
+    (called from that code) replaced by ``passes(name, f)``, then restored."""
+    saved = dict(vars(npkernels))
+    try:
+        npkernels.np = np_proxy
+        for name, f in saved.items():
+            if hasattr(f, "py_func"):
+                setattr(npkernels, name, passes(name, f))
+        yield
+    finally:
+        vars(npkernels).update(saved)
+
+
+@contextlib.contextmanager
 def instrumented(clock: _Clock, h: int):
     """Every library call of the NumPy engine's MLP/HNN step timed into ``clock``, then restored."""
-    saved = dict(vars(npkernels))
     engine = training._NumpyEngine
     validate, step = engine.validate, engine.step
 
@@ -99,15 +113,11 @@ def instrumented(clock: _Clock, h: int):
             clock.n["validation (all of it)"] += 1
 
     try:
-        npkernels.np = _NumpyProxy(clock, h)
-        for name, f in saved.items():
-            if hasattr(f, "py_func"):  # a Numba-compiled pass, called from npkernels' Python code
-                setattr(npkernels, name, clock.wrap(name, f))
-        engine.validate = timed_validate
-        engine.step = clock.wrap("step", step)
-        yield
+        with _patched_kernels(_NumpyProxy(clock, h), clock.wrap):
+            engine.validate = timed_validate
+            engine.step = clock.wrap("step", step)
+            yield
     finally:
-        vars(npkernels).update(saved)
         engine.validate, engine.step = validate, step
 
 
@@ -139,29 +149,15 @@ class _NoOpNumpy:
 def python_only_seconds(kind: str, calls: int = 2000) -> float:
     """Seconds of one training step's kernel call with every product, ``exp`` and fused pass
     replaced by a no-op: the Python between the calls, and the calls' own dispatch to a no-op."""
-    import torch
-
-    from hnnbook import models
-
-    model = models.build(_common.pendulum_model(kind), 1)
+    model, shapes, theta, P, x, y = _common.kernel_inputs(_common.pendulum_model(kind), 1)
     loss_and_grad, _ = model.numpy_kernel()
-    shapes = [tuple(p.shape) for p in model.parameters()]
-    theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).numpy().copy()
-    P, G = npkernels.views(theta, shapes), npkernels.views(np.zeros_like(theta), shapes)
-    x = np.random.default_rng(0).standard_normal((512, 2))
-    loss_and_grad(P, G, x, x)  # compiled passes loaded, workspaces made
-    saved = dict(vars(npkernels))
-    try:
-        npkernels.np = _NoOpNumpy()
-        for name, f in saved.items():
-            if hasattr(f, "py_func"):
-                setattr(npkernels, name, lambda *a: 0.0)
+    G = npkernels.views(np.zeros_like(theta), shapes)
+    loss_and_grad(P, G, x, y)  # compiled passes loaded, workspaces made
+    with _patched_kernels(_NoOpNumpy(), lambda name, f: (lambda *a: 0.0)):
         t = time.perf_counter()
         for _ in range(calls):
-            loss_and_grad(P, G, x, x)
+            loss_and_grad(P, G, x, y)
         return (time.perf_counter() - t) / calls
-    finally:
-        vars(npkernels).update(saved)
 
 
 def anatomy(kind: str, data, repeats: int) -> dict:

@@ -14,11 +14,9 @@ still in the package). Output: ``<out>/revisions.jsonl`` and a table on stdout.
 from __future__ import annotations
 
 import json
-import statistics
 
 import _common
 import numpy as np
-import torch
 
 import hnnbook as hb
 from hnnbook import config as C
@@ -38,23 +36,14 @@ def _sides(kind, model, old_g):
 
 def measure(label, cfg, kind, old_g, repeats, calls=10) -> dict:
     m_cfg = next(m for m in cfg.models if m.kind == kind)
-    dim = hb.systems.get(cfg.data.system).dim
-    model = models.build(m_cfg, dim, generator=torch.Generator().manual_seed(0), dt=cfg.data.dt)
-    rng = np.random.default_rng(1)
-    x, y = rng.standard_normal((512, 2 * dim)) * 0.5, rng.standard_normal((512, 2 * dim))
-    shapes = [tuple(p.shape) for p in model.parameters()]
-    theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).numpy().copy()
-    P = npkernels.views(theta, shapes)
+    model, shapes, theta, P, x, y = _common.kernel_inputs(m_cfg, hb.systems.get(cfg.data.system).dim, cfg.data.dt)
     grads = {k: np.zeros_like(theta) for k in ("before", "now")}
     views = {k: npkernels.views(g, shapes) for k, g in grads.items()}
     fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old_g).items()}
     per = _common.interleaved(fns, repeats, calls)  # its warm-up call fills both gradients
     diff = float(np.max(np.abs(grads["now"] - grads["before"])) / np.max(np.abs(grads["before"])))
-    ratios = [b / n for b, n in zip(per["before"], per["now"], strict=True)]
     return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.hidden),
-            "revision": models.kernel_revision(model), "before_s": statistics.median(per["before"]),
-            "now_s": statistics.median(per["now"]), "speedup": statistics.median(ratios),
-            "speedup_iqr": [float(q) for q in np.quantile(ratios, [0.25, 0.75])],
+            "revision": models.kernel_revision(model), **_common.speedup(per),
             "max_rel_gradient_difference": diff, "cpu": host.describe()["cpu"]}
 
 

@@ -15,16 +15,14 @@ the same loss and the same gradient to the last bit: each row records whether it
 from __future__ import annotations
 
 import json
-import statistics
 import sys
 
 import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 import numpy as np
-import torch
 
 import hnnbook as hb
 from hnnbook import config as C
-from hnnbook import host, models
+from hnnbook import host
 from hnnbook.models import npkernels
 
 #: The experiments whose models are timed, at their configured widths.
@@ -49,22 +47,13 @@ def _step(K, kind, model, P, G, x, y):
 
 def measure(label, cfg, kind, old, repeats, calls=50) -> dict:
     m_cfg = next(m for m in cfg.models if m.kind == kind)
-    dim = hb.systems.get(cfg.data.system).dim
-    model = models.build(m_cfg, dim, generator=torch.Generator().manual_seed(0), dt=cfg.data.dt)
-    rng = np.random.default_rng(1)
-    x, y = rng.standard_normal((512, 2 * dim)) * 0.5, rng.standard_normal((512, 2 * dim))
-    shapes = [tuple(p.shape) for p in model.parameters()]
-    theta = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).numpy().copy()
-    P = npkernels.views(theta, shapes)
+    model, shapes, theta, P, x, y = _common.kernel_inputs(m_cfg, hb.systems.get(cfg.data.system).dim, cfg.data.dt)
     grads = {k: np.zeros_like(theta) for k in ("before", "now")}
     fns = {k: _step(K, kind, model, P, npkernels.views(grads[k], shapes), x, y)
            for k, K in (("before", old), ("now", npkernels))}
     losses = {k: f() for k, f in fns.items()}
     per = _common.interleaved(fns, repeats, calls)
-    ratios = [b / n for b, n in zip(per["before"], per["now"], strict=True)]
-    return {"name": f"rewrite_{label}_{kind}", "kind": kind, "widths": model.widths(),
-            "before_s": statistics.median(per["before"]), "now_s": statistics.median(per["now"]),
-            "speedup": statistics.median(ratios), "speedup_iqr": [float(q) for q in np.quantile(ratios, [0.25, 0.75])],
+    return {"name": f"rewrite_{label}_{kind}", "kind": kind, "widths": model.widths(), **_common.speedup(per),
             "bit_equal": bool(losses["before"] == losses["now"] and np.array_equal(grads["before"], grads["now"])),
             "cpu": host.describe()["cpu"]}
 
