@@ -177,3 +177,11 @@ def test_the_double_pendulum_bands_are_the_measured_ones_and_unknown_bands_are_r
     assert [(b.data.dp_e_min, b.data.dp_e_max) for b in bands.bands] == [(-2.5, -2.0), (-1.0, -0.5)]
     with pytest.raises(ValueError, match="band='wild'"):
         C.double_pendulum("wild")
+
+
+def test_hidden_sizes_that_cannot_be_built_are_refused_by_name():
+    """Issue 33, item 7: hidden=(2**40,) was accepted and failed when the model was built."""
+    for hidden in ((2 ** 40,), (64,) * 65, (60000, 60000)):
+        with pytest.raises(ValueError, match=r"ModelConfig\.hidden=.* is invalid: allowed a tuple of 1 to 64"):
+            C.ModelConfig(kind="mlp", hidden=hidden)
+    assert C.ModelConfig(kind="g_sympnet", hidden=(867,) * 8).hidden == (867,) * 8

@@ -14,6 +14,11 @@ MODEL_KINDS = ("mlp", "hnn", "separable_hnn", "lnn", "g_sympnet", "la_sympnet")
 #: choice, measured by ``benchmarks/lnn_guard.py``: the largest guard that training leaves silent).
 LNN_GUARD = 0.01
 ACTIVATIONS = ("tanh",)
+#: Bounds of :attr:`ModelConfig.hidden`: at most this many entries, each at most this wide, and
+#: hidden-to-hidden weights (the sum of neighbouring widths' products) at most 2**27 (1 GiB of
+#: float64), so a size that cannot be built is refused here, not by the allocator (the book's
+#: widest entry is 867, the Kepler G-SympNet's modules).
+MAX_LAYERS, MAX_WIDTH, MAX_PRODUCTS = 64, 2 ** 16, 2 ** 27
 DEVICES = ("cpu", "cuda")
 #: How a training step is computed (:attr:`TrainConfig.engine`).
 ENGINES = ("numpy", "torch_compiled", "torch")
@@ -47,9 +52,12 @@ class ModelConfig:
         c = "ModelConfig"
         if self.kind not in MODEL_KINDS:
             v.fail(c, "kind", self.kind, f"one of {MODEL_KINDS}")
-        if (not isinstance(self.hidden, tuple) or not self.hidden
-                or any(isinstance(w, bool) or not isinstance(w, int) or w < 1 for w in self.hidden)):
-            v.fail(c, "hidden", self.hidden, "a non-empty tuple of integers >= 1")
+        if (not isinstance(self.hidden, tuple) or not 1 <= len(self.hidden) <= MAX_LAYERS
+                or any(isinstance(w, bool) or not isinstance(w, int) or not 1 <= w <= MAX_WIDTH for w in self.hidden)
+                or sum(a * b for a, b in zip(self.hidden, self.hidden[1:], strict=False)) > MAX_PRODUCTS):
+            v.fail(c, "hidden", self.hidden, f"a tuple of 1 to {MAX_LAYERS} integers in [1, {MAX_WIDTH}] whose "
+                                             f"neighbours' products sum to at most {MAX_PRODUCTS} (a model that fits "
+                                             "in memory)")
         if self.activation not in ACTIVATIONS:
             v.fail(c, "activation", self.activation, f"one of {ACTIVATIONS}")
         if self.kind == "lnn":
