@@ -15,20 +15,23 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import dataclasses
-import hashlib
 import multiprocessing as mp
 import os
+import signal
 import sys
-import tempfile
 import time
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from tqdm import tqdm
 
+from hnnbook import cluster, store, training, upkeep
 from hnnbook import config as C
-from hnnbook import store, training
-from hnnbook.experiments import registry, skeleton, trained
-from hnnbook.notebooks import chapters, install_jupyterlab_settings, notebooks
+from hnnbook.experiments import registry
+from hnnbook.notebooks import chapters, check_profile, install_jupyterlab_settings, notebooks
+
+#: The book's root: its _toc.yml and chapters/.
+BOOK = Path(__file__).resolve().parent.parent
 
 
 def _run(job) -> tuple[str, float]:
@@ -53,13 +56,38 @@ _EVAL_FIRST = ("data_draws", "integrator_grid", "henon_heiles")
 
 def _local(fn, items: list, n_jobs: int):
     """``fn`` over ``items``, serially or in a pool of ``n_jobs`` spawned processes, yielding each
-    result as it is ready."""
+    result as it is ready.
+
+    Ctrl-C reaches every process of the terminal's group: the pool's processes are started with
+    SIGINT ignored (a spawned Python keeps an ignored SIGINT, so none prints a traceback, even
+    while it imports), and the parent, on its own KeyboardInterrupt, stops them and cancels what
+    is queued before it says once what was kept. A half-written artifact is a temporary file the
+    next run removes.
+
+    Raises:
+        UsageError: a worker process died (killed, or out of memory), in one line.
+    """
     if n_jobs == 1 or len(items) == 1:
         yield from map(fn, items)
         return
-    with cf.ProcessPoolExecutor(min(n_jobs, len(items)), mp_context=mp.get_context("spawn")) as pool:
-        for fut in cf.as_completed([pool.submit(fn, i) for i in items]):
+    pool = cf.ProcessPoolExecutor(min(n_jobs, len(items)), mp_context=mp.get_context("spawn"))
+    try:
+        before = signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the processes spawned now
+        try:
+            futures = [pool.submit(fn, i) for i in items]
+        finally:
+            signal.signal(signal.SIGINT, before)
+        for fut in cf.as_completed(futures):
             yield fut.result()
+    except BrokenProcessPool:
+        raise UsageError("a worker process died (killed, or out of memory); what finished is kept in the "
+                         "store, and the next run resumes from there") from None
+    except BaseException:  # Ctrl-C, or the caller stopped early: stop the workers, keep nothing queued
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _cost(job) -> float:
@@ -68,59 +96,8 @@ def _cost(job) -> float:
     return n * job.train.epochs * (1.8 if job.model.kind != "mlp" else 1.0)
 
 
-def _run_remote(job) -> tuple[str, float, bytes, bytes, str]:
-    """Train ``job`` in a private store on whichever machine runs it; return the artifact's bytes
-    (weights, sidecar) and the worker's address, so a cluster needs no shared filesystem."""
-    try:
-        from distributed import get_worker
-        where = get_worker().address
-    except (ImportError, ValueError):
-        where = "local"
-    with tempfile.TemporaryDirectory() as d:
-        t0 = time.perf_counter()
-        job.run(root=Path(d), progress=False)
-        path, _ = job.location(Path(d))
-        return job.label, time.perf_counter() - t0, path.read_bytes(), store.sidecar_path(path).read_bytes(), where
-
-
 class UsageError(Exception):
     """An expected failure of the command line (exit code 2, one line)."""
-
-
-#: Seconds to wait for a Dask scheduler to answer and for its first worker (``HNNBOOK_DASK_WAIT``).
-def _dask_wait() -> float:
-    raw = os.environ.get("HNNBOOK_DASK_WAIT", "60")
-    try:
-        value = float(raw)
-    except ValueError:
-        value = -1.0
-    if not value > 0:
-        raise UsageError(f"HNNBOOK_DASK_WAIT={raw!r} is invalid: allowed a number of seconds > 0")
-    return value
-
-
-def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
-    """An artifact a worker returned is the one this client asked for: its sidecar parses, names
-    the expected key and weights file, and the weights' checksum is the sidecar's.
-
-    Raises:
-        store.StoreError: one line naming the worker and what differs.
-    """
-    import json
-
-    path, key = job.location()
-    try:
-        meta = json.loads(sidecar)
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        meta = None
-    if not isinstance(meta, dict):
-        raise store.StoreError(path, f"worker {where} returned an unreadable sidecar for {job.label}")
-    if meta.get("key") != key:
-        raise store.StoreError(path, f"worker {where} returned {job.label} under key {str(meta.get('key'))[:12]}, "
-                                     f"expected {key[:12]}: it runs other code or settings")
-    if meta.get("weights") != path.name or meta.get("sha256") != hashlib.sha256(weights).hexdigest():
-        raise store.StoreError(path, f"worker {where} returned weights for {job.label} that do not match "
-                                     "their sidecar")
 
 
 def queued_jobs(names: list[str], device: str = "cpu") -> list:
@@ -140,49 +117,14 @@ def pending_jobs(names: list[str], device: str = "cpu") -> list:
     return [j for j in queued_jobs(names, device) if not j.done()]
 
 
-def connect(scheduler: str):
-    """A Dask client of ``scheduler`` with at least one worker, within :func:`_dask_wait` seconds.
-
-    Raises:
-        UsageError: no scheduler answered (refused, timed out, not Dask), or it has no workers.
-    """
-    from distributed import Client
-
-    wait = _dask_wait()
-    try:
-        client = Client(scheduler, timeout=wait)
-    except Exception as e:  # refused, timed out, or not a Dask scheduler: one line, not a traceback
-        detail = str(e).splitlines()[0] if str(e) else "no detail"
-        raise UsageError(f"--scheduler {scheduler}: no Dask scheduler answered within {wait:.0f} s "
-                         f"({type(e).__name__}: {detail[:200]})") from None
-    try:
-        client.wait_for_workers(1, timeout=wait)
-    except Exception:
-        client.close()
-        raise UsageError(f"--scheduler {scheduler}: the scheduler has no workers after {wait:.0f} s "
-                         "(start some with `dask worker ADDRESS`)") from None
-    return client
-
-
-def _train(todo: list, n_jobs: int, client):
+def _train(todo: list, n_jobs: int, client, proven):
     """Run the trainings serially, in a local process pool or through a Dask ``client``
-    (:func:`connect`), yielding ``(label, seconds)`` as each one finishes (a cluster's artifacts
-    are checked and written here)."""
+    (:func:`hnnbook.cluster.connect`) on its ``proven`` workers (:func:`hnnbook.cluster.prove`),
+    yielding ``(label, seconds)`` as each one finishes (a cluster's artifacts are checked and
+    written here)."""
     if client is not None:
-        from distributed import as_completed
-
         with client:
-            futures = client.map(_run_remote, todo, pure=False)
-            jobs_of = {f.key: j for f, j in zip(futures, todo, strict=False)}
-            for fut in as_completed(futures):
-                label, secs, weights, sidecar, where = fut.result()
-                job = jobs_of[fut.key]
-                check_remote(job, weights, sidecar, where)
-                path, _ = job.location()
-                with store.locked(path):
-                    store.atomic_write_bytes(path, weights)
-                    store.atomic_write_bytes(store.sidecar_path(path), sidecar)
-                yield label, secs
+            yield from cluster.train(todo, client, proven, cluster.dask_wait())
     else:
         yield from _local(_run, todo, n_jobs)
 
@@ -192,14 +134,15 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
 
     The store is probed for writability and cleared of leftover temporary files first."""
     store.probe_writable()
-    for p in store.clean_leftovers():
+    for p in upkeep.clean_leftovers():
         print(f"removed {p} (leftover of an interrupted write)", file=sys.stderr)
     todo = pending_jobs(names, device)
-    # connected before any bar is drawn: a scheduler that cannot serve is one line
-    client = connect(scheduler) if todo and scheduler else None
+    # connected and its workers proven before any bar is drawn: a cluster that cannot serve is one line
+    client = cluster.connect(scheduler) if todo and scheduler else None
+    proven = cluster.prove(client, cluster.dask_wait()) if client is not None else None
     if todo:
         with tqdm(total=len(todo), desc="training", unit="model", file=sys.stderr) as bar:
-            for label, secs in _train(todo, n_jobs, client):
+            for label, secs in _train(todo, n_jobs, client, proven):
                 bar.set_postfix_str(f"{label} {secs:.0f}s")
                 bar.update()
     if device != "cpu":
@@ -209,53 +152,6 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
         for name, secs in _local(_evaluate, order, n_jobs):
             bar.set_postfix_str(f"{name} {secs:.0f}s")
             bar.update()
-
-
-def orphans(root: Path | None = None) -> list[Path]:
-    """Store files that ``--prune`` removes: artifacts (by the store's own names) that no current
-    experiment uses, leftover temporary files of killed writers, and free lock files. Files the
-    store did not name are never included."""
-    root = root or store.root()
-    if not root.exists():
-        return []
-    wanted = {q for *_, p, _ in registry.expected_artifacts(root=root) for q in (p, store.sidecar_path(p))}
-    stale = [p for p in root.rglob("*") if p.is_file() and store.owned(p, root) == "artifact" and p not in wanted]
-    return sorted(stale + store.leftovers(root, locks=True))
-
-
-def verify(root: Path | None = None) -> list[str]:
-    """Problems with the store: missing, corrupt, unloadable, inconsistent or stale artifacts, each
-    with its file and reason (empty: all good). Leftover temporary files and artifacts of other
-    configs are named as notes (see :func:`notes`), not problems."""
-    root = root or store.root()
-    problems = []
-    for name, label, path, key in registry.expected_artifacts(root=root):
-        fix = f"python -m hnnbook reproduce {name}"
-        why = store.problem(path, key)
-        if why is None:
-            try:
-                meta = store.read_json(store.sidecar_path(path))
-                if path.suffix == ".pt":
-                    trained.check_sidecar(path, meta)
-                else:
-                    skeleton.check_result(path, meta)
-            except store.StoreError as e:
-                why = e.reason
-        if why is not None:
-            problems.append(f"{path}: {why} ({label}); regenerate with `{fix}`")
-    return problems
-
-
-def notes(root: Path | None = None) -> list[str]:
-    """What ``verify`` mentions without counting it a problem: what ``--prune`` would remove."""
-    root = root or store.root()
-    out = []
-    for p in orphans(root):
-        kind = store.owned(p, root)
-        what = {"temporary": "leftover of an interrupted write", "lock": "unused lock file"}.get(
-            kind, "an artifact no current experiment uses")
-        out.append(f"{p}: {what}; `python -m hnnbook reproduce --prune` removes it")
-    return out + trained.older_kernels(root)
 
 
 def _version() -> str:
@@ -273,11 +169,11 @@ EXIT = {"ok": 0, "problems": 1, "usage": 2, "store": 3, "diverged": 4, "interrup
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; every expected failure is one line on stderr and an exit code of
-    :data:`EXIT` (bad arguments, configuration or environment: 2; an unusable store or a bad
-    artifact: 3; a diverged training: 4; Ctrl-C: 130, finished models kept)."""
+    :data:`EXIT` (bad arguments, configuration, environment or cluster: 2; an unusable store or a
+    bad artifact: 3; a diverged training: 4; Ctrl-C: 130, finished models kept)."""
     try:
         return _main(argv)
-    except (UsageError, ValueError) as e:
+    except (UsageError, cluster.ClusterError, ValueError) as e:
         print(f"python -m hnnbook: error: {e}", file=sys.stderr)
         return EXIT["usage"]
     except store.StoreError as e:
@@ -292,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT["interrupted"]
 
 
-def _main(argv: list[str] | None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m hnnbook",
                                      description="Regenerate, check and execute the matched-integrator HNN book.")
     parser.add_argument("--version", action="version", version=f"hnnbook {_version()}")
@@ -303,14 +199,19 @@ def _main(argv: list[str] | None) -> int:
                      help=f"any of {', '.join(registry.EXPERIMENTS)} (default: all)")
     rep.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel trainings (default: cores)")
     rep.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                     help="run the trainings on this Dask distributed scheduler (pip install 'dask[distributed]')")
+                     help="run the trainings on this Dask distributed scheduler (pip install 'dask[distributed]'); "
+                          "each worker is proven to run this code's arithmetic first")
     rep.add_argument("--device", default="cpu", help="train on 'cpu' (the book's results) or 'cuda' (optional)")
     rep.add_argument("--prune", action="store_true",
-                     help="afterwards, list and delete the store's own files that no current experiment uses "
-                          "(never a file the store did not name)")
+                     help="afterwards, list the store's own files that no current experiment uses and remove them "
+                          "when no profile's experiments read them (never a file the store did not name)")
+    rep.add_argument("--yes", action="store_true", help="with --prune: remove the listed files even where another "
+                                                        "profile's experiments read them")
+    rep.add_argument("--dry-run", action="store_true", help="with --prune: only list what it would remove "
+                                                            "(trains and removes nothing)")
     ver = sub.add_parser("verify", help="check every committed artifact; exit 1 naming each bad file")
     ver.add_argument("--retrain", action="store_true",
-                     help="also retrain the seed-42 pendulum models (about 2 min on 2 cores) and check them "
+                     help="also retrain the seed-42 pendulum models (about 2 min on 2 quiet cores) and check them "
                           "against the reproduction promise that applies on this machine")
     ver.add_argument("--reevaluate", action="store_true",
                      help="also evaluate every stored result again from its stored models, in a scratch store, "
@@ -320,6 +221,11 @@ def _main(argv: list[str] | None) -> int:
     nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
     sub.add_parser("jupyter-settings", help="make a double-click in this environment's JupyterLab open a chapter's "
                                             ".md as a notebook (part of the README's install)")
+    return parser
+
+
+def _main(argv: list[str] | None) -> int:
+    parser = _parser()
     args = parser.parse_args(argv)
     C.profile()  # a bad HNNBOOK_PROFILE is one line, before any work
     store.root()  # so is a store the profile may not use
@@ -336,64 +242,111 @@ def _main(argv: list[str] | None) -> int:
             parser.error("jupyter-settings needs JupyterLab: pip install -e '.[jupyter]'")
         print(f"jupyter-settings: wrote {path} (double-click opens a chapter's .md as a notebook)", file=sys.stderr)
     if args.command == "notebooks":
-        root = Path(__file__).resolve().parent.parent
-        known = {p.stem for p in chapters(root)}
-        bad = [n for n in args.chapters if n not in known]
-        if bad:
-            parser.error(f"unknown chapter {bad[0]!r}: allowed {', '.join(sorted(known))}")
-        try:
-            notebooks(root, args.chapters)
-        except ValueError as e:
-            parser.error(str(e))
+        _notebooks(parser, args.chapters)
     if args.command == "reproduce":
-        names = args.experiments or list(registry.EXPERIMENTS)
-        bad = [n for n in names if n not in registry.EXPERIMENTS]
-        if bad:
-            parser.error(f"unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
-        if args.jobs < 1:
-            parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
-        if args.device not in C.DEVICES:
-            parser.error(f"--device={args.device!r} is invalid: allowed one of {', '.join(C.DEVICES)}")
-        if args.device == "cuda" and not __import__("torch").cuda.is_available():
-            parser.error("--device=cuda is invalid here: no CUDA device is available")
-        if args.scheduler:
-            try:
-                import distributed  # noqa: F401
-            except ImportError:
-                parser.error("--scheduler needs Dask: pip install 'dask[distributed]'")
+        return _reproduce(parser, args)
+    if args.command == "verify":
+        return _verify(args)
+    return EXIT["ok"]
+
+
+def _notebooks(parser, names: list[str]) -> None:
+    """``notebooks``: every expected failure (the profile, a malformed ``_toc.yml``, a chapter it
+    names that is missing, a failing cell) is one line."""
+    root = BOOK
+    check_profile()  # before the table of contents is read: the refusal comes first
+    try:
+        known = {p.stem for p in chapters(root)}
+    except Exception as e:  # yaml's errors, a missing file, a toc of the wrong shape
+        detail = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise UsageError(f"notebooks: cannot read the chapters of {root / '_toc.yml'} ({type(e).__name__}: "
+                         f"{detail[:200]})") from None
+    bad = [n for n in names if n not in known]
+    if bad:
+        parser.error(f"unknown chapter {bad[0]!r}: allowed {', '.join(sorted(known))}")
+    notebooks(root, names)
+
+
+def _reproduce(parser, args) -> int:
+    names = args.experiments or list(registry.EXPERIMENTS)
+    bad = [n for n in names if n not in registry.EXPERIMENTS]
+    if bad:
+        parser.error(f"unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
+    if args.jobs < 1:
+        parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
+    if args.device not in C.DEVICES:
+        parser.error(f"--device={args.device!r} is invalid: allowed one of {', '.join(C.DEVICES)}")
+    if (args.yes or args.dry_run) and not args.prune:
+        parser.error(f"--{'yes' if args.yes else 'dry-run'} is invalid without --prune")
+    if args.device == "cuda" and not __import__("torch").cuda.is_available():
+        parser.error("--device=cuda is invalid here: no CUDA device is available")
+    if args.scheduler:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            parser.error("--scheduler needs Dask: pip install 'dask[distributed]'")
+    if not args.dry_run:
         with store.writing_committed():  # the one command that writes the committed store
             reproduce(names, args.jobs, scheduler=args.scheduler, device=args.device)
-        if args.prune:
-            gone = orphans()
-            for path in gone:
-                print(f"prune: removing {path}", file=sys.stderr)
-                path.unlink(missing_ok=True)
-            print(f"prune: {len(gone)} file(s) removed from {store.root()}", file=sys.stderr)
-    if args.command == "verify":
-        problems = verify()
-        for line in problems:
-            print(line, file=sys.stderr)
-        for line in notes():
-            print(f"note: {line}", file=sys.stderr)
-        n = len(registry.expected_artifacts())
-        print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
-        if args.reevaluate and not problems:
-            from hnnbook import reproduction
+    return prune(yes=args.yes, dry_run=args.dry_run) if args.prune else EXIT["ok"]
 
-            diffs = reproduction.reevaluate_check()
-            for line in diffs:
-                print(f"verify --reevaluate: {line}", file=sys.stderr)
-            if any(not line.endswith("bit-identical") for line in diffs):
-                return EXIT["problems"]
-        if args.retrain and not problems:
-            from hnnbook import reproduction
 
-            print("verify --retrain: retraining pendulum seed 42 (MLP and HNN, 300 epochs) ...", file=sys.stderr)
-            checks = reproduction.retrain_check()
-            print(reproduction.report(checks))
-            held = all(c.ok for c in checks)
-            print(f"verify --retrain: {'reproduced' if held else 'NOT reproduced'} "
-                  f"(promise: {', '.join(sorted({c.promise for c in checks}))})", file=sys.stderr)
-            return EXIT["ok"] if held else EXIT["problems"]
-        return EXIT["problems"] if problems else EXIT["ok"]
+def prune(*, yes: bool = False, dry_run: bool = False, root: Path | None = None) -> int:
+    """``--prune``: list what :func:`hnnbook.upkeep.prune_plan` finds, and remove it where it may.
+
+    Raises:
+        UsageError: a store holding committed artifacts under a profile other than ``full``.
+    """
+    plan = upkeep.prune_plan(root)
+    refusal = plan.refusal(yes)
+    if plan.committed:
+        raise UsageError(f"prune: removed nothing: {refusal}")
+    for path in plan.files:
+        elsewhere = plan.read_elsewhere.get(path)
+        print(f"prune: {'would remove' if dry_run or refusal else 'removing'} {path}"
+              + (f" (read under profile {', '.join(elsewhere)})" if elsewhere else ""), file=sys.stderr)
+    if dry_run or refusal:
+        print(f"prune: removed nothing from {plan.root} ({len(plan.files)} file(s) listed"
+              + (f"; {refusal})" if refusal else "; --dry-run)"), file=sys.stderr)
+        return EXIT["ok"]
+    for path in plan.files:
+        path.unlink(missing_ok=True)
+    print(f"prune: {len(plan.files)} file(s) removed from {plan.root}", file=sys.stderr)
+    return EXIT["ok"]
+
+
+def _verify(args) -> int:
+    """``verify``: problems, notes, a summary; then ``--reevaluate`` and ``--retrain``, each of
+    which says why it did not run."""
+    problems = upkeep.verify()
+    for line in problems:
+        print(line, file=sys.stderr)
+    for line in upkeep.notes():
+        print(f"note: {line}", file=sys.stderr)
+    n = len(registry.expected_artifacts())
+    print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
+    for flag in ("reevaluate", "retrain"):
+        if getattr(args, flag) and problems:
+            print(f"verify --{flag}: not run: the store has {len(problems)} problem(s), listed above; "
+                  "fix them first (each line names its `reproduce` command)", file=sys.stderr)
+    if problems:
+        return EXIT["problems"]
+    from hnnbook import reproduction
+
+    if args.reevaluate:
+        diffs = reproduction.reevaluate_check()
+        for line in diffs:
+            print(f"verify --reevaluate: {line}", file=sys.stderr)
+        if any(not line.endswith("bit-identical") for line in diffs):
+            if args.retrain:
+                print("verify --retrain: not run: --reevaluate found differences, listed above", file=sys.stderr)
+            return EXIT["problems"]
+    if args.retrain:
+        print("verify --retrain: retraining pendulum seed 42 (MLP and HNN, 300 epochs) ...", file=sys.stderr)
+        checks = reproduction.retrain_check()
+        print(reproduction.report(checks))
+        held = all(c.ok for c in checks)
+        print(f"verify --retrain: {'reproduced' if held else 'NOT reproduced'} "
+              f"(promise: {', '.join(sorted({c.promise for c in checks}))})", file=sys.stderr)
+        return EXIT["ok"] if held else EXIT["problems"]
     return EXIT["ok"]

@@ -138,3 +138,23 @@ def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
         return False, ["no platform recorded for the committed artifact"]
     diffs = [f"{k}: {trained_on.get(k)!r} -> {here.get(k)!r}" for k in DECIDES_BITS if trained_on.get(k) != here.get(k)]
     return not diffs, diffs
+
+
+def source_files() -> dict[str, str]:
+    """The SHA-256 of every source file of the ``hnnbook`` package this process runs, by path
+    relative to the package (``training.py``, ``models/npkernels.py``, ...)."""
+    import hashlib
+    from pathlib import Path
+
+    pkg = Path(__file__).resolve().parent
+    return {p.relative_to(pkg).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(pkg.rglob("*.py")) if "__pycache__" not in p.parts}
+
+
+def source_digest(files: dict[str, str] | None = None) -> str:
+    """One digest of :func:`source_files` (or of ``files``): which code a computation ran. Not part
+    of any store key (a refactor keeps the artifacts); it proves a Dask worker runs this code."""
+    import hashlib
+
+    files = source_files() if files is None else files
+    return hashlib.sha256("".join(f"{k}\0{v}\n" for k, v in sorted(files.items())).encode()).hexdigest()

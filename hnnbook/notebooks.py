@@ -31,6 +31,19 @@ def chapters(root: Path) -> list[Path]:
     return [p for p in paths if "\njupytext:" in p.read_text().split("\n---", 1)[0]]  # notebooks, not plain pages
 
 
+def check_profile() -> None:
+    """Raises ValueError under a profile other than ``full``: the committed notebooks hold the
+    paper protocol's outputs."""
+    if C.profile() != "full":
+        raise ValueError(f"HNNBOOK_PROFILE={C.profile()!r} is invalid for `notebooks`: allowed 'full' (the "
+                         "committed notebooks hold the full protocol's outputs; open a chapter in Jupyter to run "
+                         "it under another profile)")
+
+
+class ChapterFailed(ValueError):
+    """A chapter's cell raised while ``notebooks`` executed it (one line: the chapter, the error)."""
+
+
 def notebooks(root: Path, names: list[str]) -> None:
     """Write each chapter's paired ``.ipynb`` from its ``.md`` and execute it in place.
 
@@ -40,15 +53,13 @@ def notebooks(root: Path, names: list[str]) -> None:
     Raises:
         ValueError: under a profile other than ``full`` (the committed notebooks hold the paper
             protocol's outputs; execute a chapter in Jupyter instead).
+        ChapterFailed: a cell raised, naming the chapter and the error.
     """
     import jupytext
     import nbclient
     from jupyter_client import KernelManager
 
-    if C.profile() != "full":
-        raise ValueError(f"HNNBOOK_PROFILE={C.profile()!r} is invalid for `notebooks`: allowed 'full' (the "
-                         "committed notebooks hold the full protocol's outputs; open a chapter in Jupyter to run "
-                         "it under another profile)")
+    check_profile()
     paths = [p for p in chapters(root) if not names or p.stem in names]
     # The kernels import the hnnbook this command runs, not whichever checkout an editable install
     # points at (that mismatch once stored another checkout's outputs).
@@ -62,6 +73,9 @@ def notebooks(root: Path, names: list[str]) -> None:
             try:
                 nbclient.NotebookClient(nb, km=km, timeout=3600,
                                         resources={"metadata": {"path": str(path.parent)}}).execute(env=env)
+            except nbclient.exceptions.CellExecutionError as e:
+                raise ChapterFailed(f"notebooks: {path.name}: a cell failed ({e.ename}: {e.evalue}); its .ipynb "
+                                    "is left as it was") from None
             finally:
                 if km.has_kernel:
                     km.shutdown_kernel(now=True)

@@ -27,10 +27,12 @@ hnnbook reproduce`` runs under): anywhere else, a chapter or a script that meets
 overlay ``_store/full/`` (ignored by git), and reads it from there next time
 (:func:`write_target`). Editing a chapter never changes what is committed.
 
-The store owns only files named like its artifacts (:func:`owned`): ``--prune`` removes nothing
-else. Each write of an artifact holds a per-artifact lock (:func:`locked`), so concurrent runs
+The store owns only files named like its artifacts (:func:`hnnbook.upkeep.owned`): ``--prune``
+removes nothing else. Each write of an artifact holds a per-artifact lock (:func:`locked`), so concurrent runs
 never compute the same artifact twice, and a temporary file whose lock is free is a leftover of a
-killed writer, which the next run removes (:func:`leftovers`).
+killed writer, which the next run removes (:func:`hnnbook.upkeep.leftovers`). A bad artifact that is made anew
+is first moved to ``set-aside/`` under the store's root (:func:`set_aside`): a repair never
+deletes, and ``verify`` names what was set aside.
 """
 
 from __future__ import annotations
@@ -41,7 +43,6 @@ import hashlib
 import io
 import json
 import os
-import re
 import tempfile
 from pathlib import Path
 
@@ -126,27 +127,7 @@ def write_target(path: Path) -> Path:
     return path if os.environ.get(WRITE_COMMITTED) == "1" else OVERLAY / rel
 
 
-#: The names the store gives its files, relative to its root (anything else is not the store's).
-_MODEL = re.compile(r"models/[a-z_]+/[a-z_]+-seed\d+-n\d+-[0-9a-f]{12}\.(pt|json)")
-_RESULT = re.compile(r"results/[a-z_]+-[0-9a-f]{12}\.(npz|json)")
-_TEMP = re.compile(r"(models/[a-z_]+|results)/\.(?P<target>[^/]+)\.[^./]+\.tmp")
-_LOCK = re.compile(r"(models/[a-z_]+|results)/\.(?P<target>[^/]+)\.lock")
-
-
-def owned(path: Path, base: Path | None = None) -> str | None:
-    """What the store's name for ``path`` says it is (``"artifact"``, ``"temporary"``,
-    ``"lock"``), or None for a file that is not the store's."""
-    try:
-        rel = Path(path).relative_to(base or root()).as_posix()
-    except ValueError:
-        return None
-    for kind, pattern in (("artifact", _MODEL), ("artifact", _RESULT), ("temporary", _TEMP), ("lock", _LOCK)):
-        if pattern.fullmatch(rel):
-            return kind
-    return None
-
-
-def _lock_path(path: Path) -> Path:
+def lock_path(path: Path) -> Path:
     path = Path(path)
     return path.with_name(f".{path.name}.lock")
 
@@ -154,7 +135,7 @@ def _lock_path(path: Path) -> Path:
 @contextlib.contextmanager
 def locked(path: Path):
     """Hold the lock of the artifact at ``path`` (blocking) for the duration."""
-    lock = _lock_path(path)
+    lock = lock_path(path)
     lock.parent.mkdir(parents=True, exist_ok=True)
     with open(lock, "a") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
@@ -162,40 +143,6 @@ def locked(path: Path):
             yield
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
-
-
-def _lock_free(target: Path) -> bool:
-    lock = _lock_path(target)
-    if not lock.exists():
-        return True
-    with open(lock, "a") as f:
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            return False
-        fcntl.flock(f, fcntl.LOCK_UN)
-        return True
-
-
-def leftovers(base: Path | None = None, *, locks: bool = False) -> list[Path]:
-    """Temporary files of killed writers: the store's temp names whose artifact nobody is writing;
-    with ``locks``, also the lock files nobody holds (removed only by an explicit ``--prune``:
-    a run that deleted a lock file could race a run about to take it)."""
-    base = base or root()
-    out = []
-    for p in sorted(base.glob("**/.*.tmp")) + (sorted(base.glob("**/.*.lock")) if locks else []):
-        m = (_TEMP if p.suffix == ".tmp" else _LOCK).fullmatch(p.relative_to(base).as_posix())
-        if m and _lock_free(p.with_name(m.group("target"))):
-            out.append(p)
-    return out
-
-
-def clean_leftovers(base: Path | None = None) -> list[Path]:
-    """Remove :func:`leftovers`; returns what was removed."""
-    gone = leftovers(base)
-    for p in gone:
-        p.unlink(missing_ok=True)
-    return gone
 
 
 def probe_writable(base: Path | None = None) -> Path:
@@ -311,33 +258,83 @@ def fetch(path: Path, key: str, load, make, *, again: str, stacklevel: int = 2):
     at ``path`` or at its :func:`write_target`, else ``make(p)`` (which computes and writes it at
     ``p``, the write target) holding the artifact's lock.
 
-    The store is probed for writability before ``make`` runs; a run that waited for the lock loads
-    what the other one wrote; an artifact that exists but is bad is reported (a warning naming the
-    file, the reason and ``again``, what happens now) before it is made anew. ``stacklevel`` is
-    that of the warning as seen from the caller of ``fetch``.
+    ``load`` checks the artifact as a whole and raises :class:`StoreError` for a bad one: that is a
+    bad artifact like a wrong checksum, made anew, not an error. The store is probed for
+    writability before ``make`` runs; a run that waited for the lock loads what the other one
+    wrote; an artifact that exists but is bad is reported (a warning naming the file, the reason
+    and ``again``, what happens now), and the bad files at the write target are moved aside
+    (:func:`set_aside`, never deleted) before it is made anew. ``stacklevel`` is that of the
+    warning as seen from the caller of ``fetch``.
     """
     import warnings
 
     path = Path(path)
-    if problem(path, key) is None:
-        return load(path)
+    value, why = _served(path, key, load)
+    if why is None:
+        return value
     target = write_target(path)
-    if target != path and problem(target, key) is None:
-        return load(target)
+    if target != path:
+        value, why_target = _served(target, key, load)
+        if why_target is None:
+            return value
     probe_writable(target.parent)
     with locked(target):
-        why = problem(target, key)
-        if why is None:  # another run wrote it while this one waited
-            return load(target)
-        for p, reason in ((path, problem(path, key)), (target, why))[: 1 if target == path else 2]:
+        value, why_target = _served(target, key, load)
+        if why_target is None:  # another run wrote it while this one waited
+            return value
+        for p, reason in ((path, why), (target, why_target))[: 1 if target == path else 2]:
             if reason not in ("missing", "key is not current"):
                 warnings.warn(f"{p}: {reason}; {again}", stacklevel=stacklevel + 1)
+        set_aside(target, why_target)
         return make(target)
 
 
-def problem(path: Path, key: str) -> str | None:
+def _served(path: Path, key: str, load):
+    """``(load(path), None)`` for a current, intact artifact, else ``(None, why)``."""
+    why = problem(path, key)
+    if why is not None:
+        return None, why
+    try:
+        return load(path), None
+    except StoreError as e:
+        return None, e.reason
+
+
+#: Where a bad artifact is moved before it is made anew, relative to the store's root.
+SET_ASIDE = "set-aside"
+
+
+def _root_of(path: Path) -> Path:
+    """The store folder an artifact's path lies in (``models/<system>/`` or ``results/``)."""
+    path = Path(path)
+    return path.parents[2] if path.parent.parent.name == "models" else path.parents[1]
+
+
+def set_aside(path: Path, reason: str) -> list[Path]:
+    """Move what exists of the artifact at ``path`` (payload and sidecar) to
+    ``<store>/set-aside/<UTC time>/<its relative path>``, with a ``.why`` file holding ``reason``,
+    so a repair never deletes what it replaces; returns the new paths. Nothing to move: ``[]``."""
+    import datetime
+
+    pair = [p for p in (Path(path), sidecar_path(path)) if p.exists()]
+    if not pair:
+        return []
+    base = _root_of(path)
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%S.%fZ")
+    out = []
+    for p in pair:
+        dest = base / SET_ASIDE / stamp / p.relative_to(base)
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(p, dest)
+        out.append(dest)
+    atomic_write_bytes(out[0].with_name(Path(path).name + ".why"), f"{reason}\n".encode())
+    return out
+
+
+def problem(path: Path, key: str, check=None) -> str | None:
     """Why the artifact at ``path`` cannot be served for ``key`` (None: it can): missing, an
-    unreadable sidecar, another key, or a payload whose checksum differs."""
+    unreadable sidecar, another key, a payload whose checksum differs, or (with ``check``, a
+    callable ``check(path, sidecar)`` that raises :class:`StoreError`) a sidecar that fails it."""
     side = sidecar_path(path)
     if not Path(path).exists() or not side.exists():
         return "missing"
@@ -349,4 +346,9 @@ def problem(path: Path, key: str) -> str | None:
         return "key is not current"
     if meta.get("sha256") != sha256_file(path):
         return "checksum differs from its sidecar"
+    if check is not None:
+        try:
+            check(Path(path), meta)
+        except StoreError as e:
+            return e.reason
     return None

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from hnnbook import cli, store
+from hnnbook import cli, cluster, store, upkeep
 
 
 def _weights(root):
@@ -35,7 +35,7 @@ def test_dask_cluster_sweep_is_identical_to_local(tmp_path, monkeypatch):
     for name in local:
         for k in local[name]:
             assert torch.equal(local[name][k], remote[name][k]), (name, k)
-    assert len(cli.verify(tmp_path / "dask")) == len(cli.verify(tmp_path / "local"))
+    assert len(upkeep.verify(tmp_path / "dask")) == len(upkeep.verify(tmp_path / "local"))
 
 
 @pytest.mark.slow
@@ -95,18 +95,18 @@ def test_verify_names_each_bad_file_and_the_fix(tmp_path, monkeypatch, capsys):
     pts[1].unlink()
     stale = tmp_path / "models" / "pendulum" / "mlp-seed1-n1-000000000000.pt"
     stale.write_bytes(b"x")
-    problems = cli.verify(tmp_path)
+    problems = upkeep.verify(tmp_path)
     text = "\n".join(problems)
     assert f"{pts[0]}: checksum differs" in text and f"{pts[1]}: missing" in text and str(stale) not in text
     assert "python -m hnnbook reproduce pendulum" in text
-    notes = "\n".join(cli.notes(tmp_path))  # an artifact of another config is a note with the fix, not a problem
+    notes = "\n".join(upkeep.notes(tmp_path))  # an artifact of another config is a note with the fix, not a problem
     assert str(stale) in notes and "--prune" in notes
     assert cli.main(["verify"]) == 1
     assert "problem(s)" in capsys.readouterr().err
 
 
 def _pendulum_problems(root):
-    return [p for p in cli.verify(root) if "reproduce pendulum`" in p]
+    return [p for p in upkeep.verify(root) if "reproduce pendulum`" in p]
 
 
 def test_killed_reproduce_resumes_to_the_same_artifacts(tmp_path, monkeypatch):
@@ -217,7 +217,7 @@ def test_expected_errors_are_one_line_with_their_exit_code(tmp_path, monkeypatch
 
 def test_an_artifact_from_a_worker_is_checked_against_what_was_asked(tmp_path, monkeypatch):
     """Defect 2: a worker's sidecar with another key, or weights that do not match it, stop the run
-    with one line naming the worker."""
+    with one line naming the worker; so does one trained by other source code (issue 33, item 1)."""
     import hashlib
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
@@ -225,14 +225,17 @@ def test_an_artifact_from_a_worker_is_checked_against_what_was_asked(tmp_path, m
     job = cli.pending_jobs(["pendulum"])[0]
     path, key = job.location()
     weights = b"weights"
-    good = {"key": key, "weights": path.name, "sha256": hashlib.sha256(weights).hexdigest()}
-    cli.check_remote(job, weights, json.dumps(good).encode(), "tcp://w1:1")
+    good = {"key": key, "weights": path.name, "sha256": hashlib.sha256(weights).hexdigest(),
+            "worker": {"address": "tcp://w1:1", "source": cluster.host.source_digest()}}
+    cluster.check_remote(job, weights, json.dumps(good).encode(), "tcp://w1:1")
     for meta, text in ((dict(good, key="f" * 64), "under key ffffffffffff"),
-                       (dict(good, sha256="0" * 64), "do not match their sidecar")):
+                       (dict(good, sha256="0" * 64), "do not match their sidecar"),
+                       (dict(good, worker={"address": "x", "source": "e" * 64}), "by source eeeeeeeeeeee"),
+                       ({k: v for k, v in good.items() if k != "worker"}, "by source None")):
         with pytest.raises(cli.store.StoreError, match=f"worker tcp://w2:2 .*{text}"):
-            cli.check_remote(job, weights, json.dumps(meta).encode(), "tcp://w2:2")
+            cluster.check_remote(job, weights, json.dumps(meta).encode(), "tcp://w2:2")
     with pytest.raises(cli.store.StoreError, match="unreadable sidecar"):
-        cli.check_remote(job, weights, b"{trunc", "tcp://w3:3")
+        cluster.check_remote(job, weights, b"{trunc", "tcp://w3:3")
 
 
 def test_a_scheduler_that_cannot_serve_is_one_line_and_exit_2(tmp_path):
@@ -335,6 +338,5 @@ def test_version_list_and_a_profile_that_may_not_write_the_committed_notebooks(c
     assert [line.split()[0] for line in out] == list(registry.EXPERIMENTS)
     assert all("trainings" in line for line in out)
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
-    with pytest.raises(SystemExit) as e:
-        main(["notebooks", "03_long_horizon"])
-    assert e.value.code == 2 and "HNNBOOK_PROFILE='quick' is invalid for `notebooks`" in capsys.readouterr().err
+    assert main(["notebooks", "03_long_horizon"]) == 2  # refused before the table of contents is read
+    assert "HNNBOOK_PROFILE='quick' is invalid for `notebooks`" in capsys.readouterr().err

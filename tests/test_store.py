@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from hnnbook import config as C
-from hnnbook import store
+from hnnbook import store, upkeep
 
 DATA = C.DataConfig(n_trajectories=20, t_end=2.0)
 TRAIN = C.TrainConfig(epochs=2, batch_size=256)
@@ -67,7 +67,7 @@ def test_prune_takes_only_the_stores_own_files(tmp_path, monkeypatch):
     tmp.write_bytes(b"half")
     odd = stale.with_name("my-model.pt")
     odd.write_bytes(b"y")
-    assert cli.orphans(tmp_path) == sorted([stale, tmp])
+    assert upkeep.orphans(tmp_path) == sorted([stale, tmp])
     assert cli.main(["reproduce", "pendulum", "--jobs", "1", "--prune"]) == 0
     assert (tmp_path / "notes.txt").exists() and (tmp_path / "sub" / "important.csv").exists() and odd.exists()
     assert not stale.exists() and not tmp.exists()
@@ -106,7 +106,7 @@ def test_leftover_temp_files_are_found_unless_their_writer_holds_the_lock(tmp_pa
     target.parent.mkdir(parents=True)
     tmp = target.with_name(f".{target.name}.zz9_ab12.tmp")
     tmp.write_bytes(b"half")
-    assert store.leftovers(tmp_path) == [tmp]
+    assert upkeep.leftovers(tmp_path) == [tmp]
     code = textwrap.dedent(f"""
         import sys, time, hnnbook.store as s
         with s.locked({str(target)!r}):
@@ -115,11 +115,11 @@ def test_leftover_temp_files_are_found_unless_their_writer_holds_the_lock(tmp_pa
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "held"
-        assert store.leftovers(tmp_path) == []
+        assert upkeep.leftovers(tmp_path) == []
     finally:
         proc.kill()
         proc.wait()
-    assert store.clean_leftovers(tmp_path) == [tmp] and not tmp.exists()
+    assert upkeep.clean_leftovers(tmp_path) == [tmp] and not tmp.exists()
 
 
 

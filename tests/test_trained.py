@@ -135,10 +135,27 @@ def test_an_unusable_store_fails_before_any_training_naming_the_path(tmp_path, m
         m["config"]["model"], hidden=[32, 32, 32]))))), "key is not the key of its own config"),
     (lambda m, side: side.write_text(json.dumps(dict(m, history=dict(m["history"], val=[1e-12] * 2)))),
      "best_epoch/best_val"),
+    # issue 33, item 7: every field validated, the platform (which decides the retrain promise) too
+    (lambda m, side: side.write_text(json.dumps(dict(m, platform={}))), "platform lacks 'machine'"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, platform=dict(m["platform"], versions=[1])))),
+     "platform versions are not strings"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, platform="AMD"))), "'platform' is a str, not a dict"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, device="tpu"))), "device='tpu' contradicts"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, engine="torch"))), "engine='torch' contradicts"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, torch=2.13))), "'torch' is a float, not a str"),
+    (lambda m, side: side.write_text(json.dumps({k: v for k, v in m.items() if k != "numpy"})), "lacks 'numpy'"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, n_train_pairs=0))), "n_train_pairs is not >= 1"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, n_train_trajectories=7))), "n_train_trajectories=7"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, kernel_revision={}))), "'kernel_revision' is a dict"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, kernel_revision=0))), "kernel_revision=0 is invalid"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, worker={"address": 1}))), "sidecar worker is not"),
+    (lambda m, side: side.write_text(json.dumps(dict(m, history=dict(m["history"], val=["a", "b"])))),
+     "a loss that is not a number"),
 ])
 def test_a_damaged_sidecar_is_reported_by_file_and_reason(store_dir, damage, reason):
-    """Defects 4-6: truncated, empty, non-object or edited sidecars fail the load with the file and
-    the reason; verify reports them; a chapter's train_cached warns so before it retrains."""
+    """Defects 4-6 (and issue 33, items 3 and 7): truncated, empty, non-object or edited sidecars
+    fail the load with the file and the reason; the store counts the artifact as not stored; a
+    chapter's train_cached warns so, moves the bad pair aside and retrains the same bits."""
     t = trained.train_cached(DATA, C.ModelConfig(kind="mlp"), TRAIN, progress=False)
     path = store_dir / "models" / "pendulum" / t.meta["weights"]
     side = store.sidecar_path(path)
@@ -146,9 +163,14 @@ def test_a_damaged_sidecar_is_reported_by_file_and_reason(store_dir, damage, rea
     named = re.escape(str(path.with_suffix(""))) + r"\.(pt|json): .*" + re.escape(reason)
     with pytest.raises(store.StoreError, match=named):
         trained.load(path)
-    if "JSON" in reason:  # an unreadable sidecar is a miss: retrained, with a warning naming it
-        with pytest.warns(UserWarning, match=named + ".*retraining"):
-            trained.train_cached(DATA, C.ModelConfig(kind="mlp"), TRAIN, progress=False)
+    job = trained.Job(DATA, C.ModelConfig(kind="mlp"), TRAIN)
+    assert not job.done()
+    with pytest.warns(UserWarning, match=named + ".*retraining"):
+        again = trained.train_cached(DATA, C.ModelConfig(kind="mlp"), TRAIN, progress=False)
+    assert job.done() and all(torch.equal(a, b) for a, b in zip(t.model.parameters(), again.model.parameters(),
+                                                                 strict=True))
+    kept = sorted((store_dir / store.SET_ASIDE).rglob("*"))
+    assert {p.name for p in kept if p.is_file()} >= {side.name, path.name + ".why"}
 
 
 def test_load_checks_the_checksum(store_dir):
@@ -175,7 +197,7 @@ def test_older_kernels_names_each_kind_trained_by_an_earlier_revision(tmp_path):
     for i, meta in enumerate([{"kind": "g_sympnet"}, {"kind": "g_sympnet"}, {"kind": "g_sympnet", "kernel_revision": 2},
                               {"kind": "mlp"}, {"kind": "la_sympnet", "engine": "torch"}, {"kind": "la_sympnet"}]):
         (folder / f"m{i}.json").write_text(json.dumps(meta))
-    lines = trained.older_kernels(tmp_path)
+    lines = trained.older_kernels(sorted(folder.glob("*.json")))
     assert len(lines) == 2
     assert "2 g_sympnet model(s) trained by kernel revision 1 (now 2)" in lines[0]
     assert "1 la_sympnet model(s) trained by kernel revision 1 (now 2)" in lines[1]

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from hnnbook import config as C
-from hnnbook import models, store, systems
+from hnnbook import host, models, store, systems
 from hnnbook.data import generate
 from hnnbook.training import TrainedModel, train
 
@@ -39,7 +39,44 @@ def model_path(data_cfg, model_cfg, train_cfg, key: str, root: Path | None = Non
 #: Sidecar fields of a stored model and their JSON types.
 SIDECAR_FIELDS = {"system": str, "dim": int, "kind": str, "widths": (list, dict), "activation": str, "seed": int,
                   "n_parameters": int, "best_epoch": int, "best_val": float, "history": dict, "config": dict,
-                  "key": str, "weights": str, "sha256": str}
+                  "key": str, "weights": str, "sha256": str, "platform": dict, "device": str, "engine": str,
+                  "torch": str, "numpy": str, "n_train_pairs": int, "n_train_trajectories": int,
+                  "train_seconds": (int, float)}
+#: Fields a sidecar may have: the kernel revision (NumPy engine; absent means revision 1) and, for a
+#: model a Dask worker trained, the worker's address and source digest (:mod:`hnnbook.cluster`).
+OPTIONAL_FIELDS = {"kernel_revision": int, "worker": dict, "platform_note": str}
+
+
+def _typed(meta: dict, name: str, kind, bad) -> None:
+    if not isinstance(meta[name], kind) or isinstance(meta[name], bool):
+        want = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
+        bad(f"sidecar field {name!r} is a {type(meta[name]).__name__}, not a {want}")
+
+
+def _check_provenance(meta: dict, cfg: dict, bad) -> None:
+    """The fields that say where and how a model was trained: the platform (which decides the
+    retrain promise), device, engine, kernel revision, worker, training set and time."""
+    platform = meta["platform"]
+    lacking = [k for k in (*host.DECIDES_BITS, "cpu") if k not in platform]
+    if lacking or not isinstance(platform.get("versions"), dict) or not all(
+            isinstance(x, str) for x in platform["versions"].values()):
+        bad(f"sidecar platform lacks {lacking[0]!r}" if lacking else "sidecar platform versions are not strings")
+    train = cfg["train"]
+    n_traj = train.n_train_trajectories or cfg["data"].split_counts[0]
+    for name, want in (("device", train.device), ("engine", train.engine), ("n_train_trajectories", n_traj)):
+        if meta[name] != want:
+            bad(f"sidecar {name}={meta[name]!r} contradicts its config ({want!r})")
+    if meta["n_train_pairs"] < 1 or meta["train_seconds"] < 0:
+        bad("sidecar n_train_pairs is not >= 1 or train_seconds is negative")
+    for name, kind in OPTIONAL_FIELDS.items():
+        if name in meta:
+            _typed(meta, name, kind, bad)
+    if "kernel_revision" in meta and (meta["kernel_revision"] < 1 or train.engine != "numpy"):
+        bad(f"sidecar kernel_revision={meta['kernel_revision']!r} is invalid: allowed an integer >= 1, "
+            "for the numpy engine only")
+    worker = meta.get("worker", {"address": "", "source": ""})
+    if set(worker) != {"address", "source"} or not all(isinstance(x, str) for x in worker.values()):
+        bad("sidecar worker is not {'address': str, 'source': str}")
 
 
 def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
@@ -58,12 +95,12 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
     def bad(reason: str):
         raise store.StoreError(path, reason)
 
+    if not isinstance(meta, dict):
+        bad(f"sidecar is not a JSON object (got {type(meta).__name__})")
     for name, kind in SIDECAR_FIELDS.items():
         if name not in meta:
             bad(f"sidecar lacks {name!r}")
-        if not isinstance(meta[name], kind) or isinstance(meta[name], bool):
-            want = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
-            bad(f"sidecar field {name!r} is a {type(meta[name]).__name__}, not a {want}")
+        _typed(meta, name, kind, bad)
     try:
         cfg = {k: C.from_dict(meta["config"].get(k)) for k in ("data", "model", "train")}
     except (ValueError, TypeError, AttributeError) as e:
@@ -74,7 +111,10 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
     if not (isinstance(hist.get("train"), list) and isinstance(hist.get("val"), list)
             and len(hist["train"]) == len(hist["val"]) == cfg["train"].epochs):
         bad(f"sidecar history is not {cfg['train'].epochs} epochs of train and validation losses")
+    if not all(isinstance(x, float) for x in hist["train"] + hist["val"]):
+        bad("sidecar history holds a loss that is not a number")
     history = np.array([hist["train"], hist["val"]], dtype=float).T
+    _check_provenance(meta, cfg, bad)
     checks = {"system": cfg["data"].system, "kind": cfg["model"].kind, "seed": cfg["train"].seed,
               "dim": systems.get(cfg["data"].system).dim, "weights": Path(path).name}
     for name, want in checks.items():
@@ -95,20 +135,49 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
     return model, history
 
 
-def older_kernels(root: Path) -> list[str]:
-    """One line per model kind with stored models trained by an earlier revision of its NumPy
-    kernel than the current one (:func:`hnnbook.models.kernel_revision`): still current, but a
-    retraining agrees with them to round-off, not bits."""
+def _sidecars(paths: list[Path]):
+    """``(path, sidecar)`` of each readable model sidecar among ``paths`` (one that cannot be read
+    is :func:`hnnbook.upkeep.verify`'s problem, not a note's)."""
+    for side in paths:
+        try:
+            yield side, store.read_json(side)
+        except store.StoreError:
+            continue
+
+
+def older_kernels(sidecars: list[Path]) -> list[str]:
+    """One line per model kind with models among ``sidecars`` (the store's model sidecars) trained
+    by an earlier revision of its NumPy kernel than the current one
+    (:func:`hnnbook.models.kernel_revision`): still current, but a retraining agrees with them to
+    round-off, not bits."""
     counts: dict[tuple[str, int, int], int] = {}
-    for side in sorted((root / "models").rglob("*.json")):
-        meta = json.loads(side.read_text())
+    for _, meta in _sidecars(sidecars):
         cls = models.CLASSES.get(meta.get("kind"))
-        changed = models.revision_change(meta, cls) if cls is not None else None
+        then = meta.get("kernel_revision", 1)
+        if cls is None or isinstance(then, bool) or not isinstance(then, int):
+            continue
+        changed = models.revision_change(meta, cls)
         if changed:
             counts[(meta["kind"], *changed)] = counts.get((meta["kind"], *changed), 0) + 1
-    return [f"{root / 'models'}: {n} {kind} model(s) trained by kernel revision {then} (now {now}); a retraining "
+    folders = sorted({str(p.parent.parent) for p in sidecars})
+    return [f"{', '.join(folders)}: {n} {kind} model(s) trained by kernel revision {then} (now {now}); a retraining "
             "agrees with them to round-off, not bits (benchmarks/README.md, 'Kernel revisions')"
             for (kind, then, now), n in sorted(counts.items())]
+
+
+def other_sources(sidecars: list[Path]) -> list[str]:
+    """One line per model among ``sidecars`` that a Dask worker trained with source code other than
+    this code's (its sidecar's ``worker.source`` is not :func:`hnnbook.host.source_digest`): the
+    client proved the worker's arithmetic when it trained, but this code has changed since, or the
+    artifact came from elsewhere."""
+    here = host.source_digest()
+    out = []
+    for side, meta in _sidecars(sidecars):
+        worker = meta.get("worker")
+        if isinstance(worker, dict) and worker.get("source") != here:
+            out.append(f"{side}: trained on worker {worker.get('address')} by source {str(worker.get('source'))[:12]}, "
+                       f"not this code's {here[:12]}; it is current by key (move it away and run `reproduce` to train it here)")
+    return out
 
 
 def load(path: Path) -> TrainedModel:
@@ -197,7 +266,7 @@ class Job:
     def done(self, root: Path | None = None) -> bool:
         """Stored, at its path or at its write target (:func:`hnnbook.store.write_target`)."""
         path, key = self.location(root)
-        return store.problem(path, key) is None or store.problem(store.write_target(path), key) is None
+        return any(store.problem(p, key, check_sidecar) is None for p in dict.fromkeys((path, store.write_target(path))))
 
 
 def experiment_jobs(cfg: C.ExperimentConfig, n_train: int | None = None) -> list[Job]:
