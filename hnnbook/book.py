@@ -17,7 +17,17 @@ from dataclasses import dataclass, field
 import torch
 
 from hnnbook.numbers import pm, reported, sci, times  # noqa: F401  (the chapters' analyses format with these)
-from hnnbook.verdicts import MARK, TIERS, Claim, Claims, Estimate, Sanity, badge, nowrap  # noqa: F401
+from hnnbook.verdicts import (  # noqa: F401
+    HYPOTHESIS_TIERS,
+    MARK,
+    TIERS,
+    Claim,
+    Claims,
+    Estimate,
+    Sanity,
+    badge,
+    nowrap,
+)
 
 
 def setup() -> None:
@@ -44,7 +54,7 @@ _NUMBER_CELL = 40
 
 def _cell_html(text: str) -> str:
     """One cell: escaped; a verdict as its badge; a number kept on one line."""
-    tier = next((t for t in TIERS if text.startswith(t)), None)
+    tier = next((t for t in (*TIERS, *HYPOTHESIS_TIERS) if text.startswith(t)), None)
     if tier is not None:  # the verdict as its badge; what follows it ("(4.35× the paper's)") beneath
         rest = text[len(tier):].strip().strip("()")
         return badge(tier) + (f"<br><small>{nowrap(rest)}</small>" if rest else "")
@@ -131,11 +141,16 @@ class Report:
     @property
     def glued(self) -> dict:
         """What :meth:`glue` glues: the values, and the claim checks' count per verdict
-        (``claims_total``, ``claims_reproduced``, ``claims_direction``, ``claims_not_reproduced``,
-        ``claims_untestable``)."""
-        counts = dict(zip(("claims_reproduced", "claims_direction", "claims_not_reproduced", "claims_untestable"),
-                          (self.claims.count(t) for t in TIERS), strict=True))
-        return {"claims_total": len(self.claims.items), **counts, **self.values}
+        (of the paper's claims ``claims_total``, ``claims_reproduced``, ``claims_direction``,
+        ``claims_inconclusive``, ``claims_not_reproduced``, ``claims_untestable``; of our hypotheses
+        ``hypotheses_total``, ``hypotheses_supported``, ``hypotheses_contradicted``,
+        ``hypotheses_inconclusive``)."""
+        c = self.claims
+        counts = dict(zip(("claims_reproduced", "claims_direction", "claims_inconclusive", "claims_not_reproduced",
+                           "claims_untestable"), (c.count(t) for t in TIERS), strict=True))
+        ours = {f"hypotheses_{t}": c.count(t, hypotheses=True) for t in HYPOTHESIS_TIERS}
+        return {"claims_total": sum(counts.values()), **counts, "hypotheses_total": sum(ours.values()), **ours,
+                **self.values}
 
     @property
     def glue_names(self) -> list[str]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from hnnbook import analyses as A
 from hnnbook import config as C
 from hnnbook import experiments as E
-from hnnbook.book import TIERS, Claims, Table
+from hnnbook.book import HYPOTHESIS_TIERS, TIERS, Claims, Report, Table
 
 
 def _pendulum():
@@ -59,15 +59,65 @@ def scorecard(collected: list[tuple[str, Claims]] | None = None) -> Table:
     verdict (first, where a reader scans for it), claim, paper, ours (95 % interval) and what is
     compared; the caption counts each tier, and each row's chapter links to the check on its
     chapter's page."""
-    claims = [(title, cl, n, c) for title, cl in (collected or collect()) for n, c in enumerate(cl, 1)]
+    claims = [(title, cl, n, c) for title, cl in (collect() if collected is None else collected) for n, c in enumerate(cl, 1)]
     rows = tuple((title, c.verdict, c.statement, c.paper_text, c.ours_text, c.quantity) for title, _, _, c in claims)
     links = tuple(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "" for _, cl, n, _ in claims)
-    counts = "; ".join(f"{sum(c.tier == t for *_, c in claims)} {t}" for t in TIERS)
+    counts = "; ".join(f"{sum(c.tier == t and not c.hypothesis for *_, c in claims)} {t}" for t in TIERS)
+    ours = "; ".join(f"{sum(c.tier == t and c.hypothesis for *_, c in claims)} {t}" for t in HYPOTHESIS_TIERS)
+    n_ours = sum(c.hypothesis for *_, c in claims)
     return Table(("chapter", "verdict", "claim", "paper", "ours (95% interval)", "compared"), rows,
-                 f"Scorecard of {len(rows)} claim checks: {counts}", links=links)
+                 f"Scorecard of {len(rows)} checks: {len(rows) - n_ours} claims of the paper ({counts}); {n_ours} "
+                 f"hypotheses of ours ({ours})", links=links)
+
+
+def bottom_line(collected: list[tuple[str, Claims]] | None = None) -> Table:
+    """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label),
+    each with the paper's value, ours with its interval and the verdict, linked to its check."""
+    rows, links = [], []
+    for _, cl in (collect() if collected is None else collected):
+        for n, c in enumerate(cl, 1):
+            if c.headline:
+                rows.append((c.headline, c.paper_text, c.ours_text, c.band_text, c.verdict))
+                links.append(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "")
+    return Table(("headline claim", "paper", "ours (95% interval)", "reproduced needs", "verdict"), tuple(rows),
+                 "The paper's headline claims, judged on the paper's design (one data draw, its test orbits, five "
+                 "seeds); each links to its check", links=tuple(links))
+
+
+def disagreements(collected: list[tuple[str, Claims]] | None = None) -> Table:
+    """Every claim of the paper our numbers do not reproduce (another magnitude, or not
+    reproduced), and every hypothesis of ours they contradict, linked to its check."""
+    rows, links = [], []
+    for title, cl in (collect() if collected is None else collected):
+        for n, c in enumerate(cl, 1):
+            if c.tier in (TIERS[1], TIERS[3], HYPOTHESIS_TIERS[1]):
+                rows.append((title, c.verdict, c.statement, c.paper_text, c.ours_text))
+                links.append(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "")
+    return Table(("chapter", "verdict", "claim", "paper", "ours (95% interval)"), tuple(rows),
+                 f"Where our numbers disagree: {len(rows)} checks", links=tuple(links))
 
 
 def tiers(collected: list[tuple[str, Claims]] | None = None) -> Table:
     """The scorecard's tier counts per chapter (of ``collected``, from :func:`collect`, if given)."""
-    rows = tuple((title, *(str(cl.count(t)) for t in TIERS), str(len(cl.sanity))) for title, cl in (collected or collect()))
-    return Table(("chapter", *TIERS, "sanity checks (not counted)"), rows, "Verdicts by chapter")
+    rows = tuple((title, *(str(cl.count(t)) for t in TIERS), *(str(cl.count(t, hypotheses=True)) for t in HYPOTHESIS_TIERS),
+                  str(len(cl.sanity))) for title, cl in (collect() if collected is None else collected))
+    return Table(("chapter", *(f"paper: {t}" for t in TIERS), *(f"ours: {t}" for t in HYPOTHESIS_TIERS),
+                  "sanity checks (not counted)"), rows, "Verdicts by chapter: the paper's claims, then our hypotheses")
+
+
+def front_page(collected: list[tuple[str, Claims]] | None = None) -> Report:
+    """The front page's bottom line as a report (slug ``intro``): the tables :func:`bottom_line`,
+    :func:`disagreements`, :func:`tiers` and :func:`scorecard`; the headline claims as its claim
+    checks (so their counts per verdict are glued as ``intro.claims_*``); and the counts of every
+    check by verdict (``paper_<verdict>``, ``ours_<verdict>``, spaces as underscores)."""
+    collected = collect() if collected is None else collected
+    heads = Claims(tuple(c for _, cl in collected for c in cl if c.headline))
+    every = [c for _, cl in collected for c in cl]
+    values = {f"paper_{t.replace(' ', '_').replace(',', '')}": sum(c.tier == t and not c.hypothesis for c in every)
+              for t in TIERS}
+    values |= {f"ours_{t}": sum(c.tier == t and c.hypothesis for c in every) for t in HYPOTHESIS_TIERS}
+    values |= {"n_checks": len(every), "n_paper": sum(not c.hypothesis for c in every),
+               "n_ours": sum(c.hypothesis for c in every), "n_sanity": sum(len(cl.sanity) for _, cl in collected)}
+    return Report("intro", tables={"bottom_line": bottom_line(collected), "disagreements": disagreements(collected),
+                                   "tiers": tiers(collected), "scorecard": scorecard(collected)},
+                  claims=heads, values=values)

@@ -322,11 +322,15 @@ def set_aside(path: Path, reason: str) -> list[Path]:
     base = _root_of(path)
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%S.%fZ")
     out = []
-    for p in pair:
-        dest = base / SET_ASIDE / stamp / p.relative_to(base)
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        os.replace(p, dest)
-        out.append(dest)
+    try:
+        for p in pair:
+            dest = base / SET_ASIDE / stamp / p.relative_to(base)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(p, dest)
+            out.append(dest)
+    except OSError as e:
+        raise StoreError(path, f"cannot move the bad artifact aside to {base / SET_ASIDE} ({e.strerror or e}); "
+                               "nothing was deleted") from None
     atomic_write_bytes(out[0].with_name(Path(path).name + ".why"), f"{reason}\n".encode())
     return out
 

@@ -1,9 +1,32 @@
 """Claim checks: a claim of the paper measured against ours, with a verdict that can go either way.
 
 A :class:`Claim` holds the paper's value, our :class:`Estimate` (with its 95 % interval) and
-reaches one of :data:`TIERS`; a :class:`Sanity` check (a property the protocol guarantees, or a
-check of our own) is shown apart and never counted. Each renders as HTML (a coloured badge with a
-mark, so a verdict never rests on colour alone), Markdown and aligned text (what nbval compares).
+reaches one of :data:`TIERS`; a check of our own (a hypothesis beyond the paper: no paper value,
+an expected side of a null) reaches one of :data:`HYPOTHESIS_TIERS`. A :class:`Sanity` check (a
+property the protocol guarantees or a count fixed by construction) is shown apart and never
+counted. Each renders as HTML (a coloured badge with a mark, so a verdict never rests on colour
+alone), Markdown and aligned text (what nbval compares).
+
+The rule, stated once (:attr:`Claim.tier`). A claim of the paper with value ``p`` and a margin
+``m`` (:data:`MARGIN`, by kind: a factor of 2 for a ratio or a magnitude, exact for a count) has
+the *equivalence band* ``[p / (m·u), p·m·u]``, where ``u = exp(t · (s/p) / √n)`` widens it by the
+uncertainty of the paper's mean when the paper states a seed spread ``s`` over ``n`` =
+:data:`PAPER_SEEDS` seeds (``t`` the 97.5 % point of Student's t with ``n − 1`` degrees of
+freedom; ``u = 1`` without a spread). Then:
+
+- **reproduced**: our 95 % interval lies inside the band (a departure by the margin would have
+  been detected, and there is none);
+- **same direction, different magnitude**: our interval lies wholly outside the band but wholly on
+  the paper's side of the claim's null (the effect is there, at another size);
+- **not reproduced**: our interval lies wholly outside the band, and, for a directional claim,
+  wholly on the other side of its null;
+- **inconclusive**: anything else: our interval overlaps the band without lying inside it (too
+  wide to decide), or spans the null of a directional claim;
+- **not testable here**: no paper value, or nothing we can measure.
+
+A hypothesis of our own (no paper value; ``expects`` says on which side of ``null`` it puts the
+quantity) is **supported** when our interval lies wholly on that side, **contradicted** when it
+lies wholly on the other, and **inconclusive** when it spans the null.
 """
 
 from __future__ import annotations
@@ -14,13 +37,23 @@ from dataclasses import dataclass
 
 from hnnbook.numbers import sci, times
 
-#: The verdicts a claim check can reach, in the order the scorecard counts them.
-TIERS = ("reproduced", "same direction, different magnitude", "not reproduced", "not testable here")
+#: The verdicts a claim of the paper can reach, in the order the scorecard counts them.
+TIERS = ("reproduced", "same direction, different magnitude", "inconclusive", "not reproduced", "not testable here")
+#: The verdicts a hypothesis of our own can reach.
+HYPOTHESIS_TIERS = ("supported", "contradicted", "inconclusive")
+#: Equivalence margin by kind of claim: "reproduced" needs our interval inside a factor of this
+#: around the paper's value (our choice; a factor of 2 is the smallest change of a ratio of means
+#: the paper's own conclusions would notice, and a count must match exactly).
+MARGIN = {"ratio": 2.0, "sci": 2.0, "plain": 2.0, "count": 1.0}
+#: Training seeds behind each of the paper's means (§3.3), for the uncertainty of its mean.
+PAPER_SEEDS = 5
 #: Each verdict's mark (so a badge never rests on colour alone) and colours (Okabe-Ito: blue,
-#: orange, vermillion, grey; safe under the common colour-vision deficiencies).
-MARK = {TIERS[0]: "✓", TIERS[1]: "≈", TIERS[2]: "✗", TIERS[3]: "–", "sanity": "✓", "sanity fails": "✗"}
-_BADGE = {TIERS[0]: ("#0072B2", "#fff"), TIERS[1]: ("#E69F00", "#000"), TIERS[2]: ("#D55E00", "#fff"),
-          TIERS[3]: ("#6b6b6b", "#fff"), "sanity": ("#dcdcdc", "#000"), "sanity fails": ("#D55E00", "#fff")}
+#: orange, sky blue, vermillion, grey; safe under the common colour-vision deficiencies).
+MARK = {TIERS[0]: "✓", TIERS[1]: "≈", TIERS[2]: "?", TIERS[3]: "✗", TIERS[4]: "–", "supported": "✓",
+        "contradicted": "✗", "sanity": "✓", "sanity fails": "✗"}
+_BADGE = {TIERS[0]: ("#0072B2", "#fff"), TIERS[1]: ("#E69F00", "#000"), TIERS[2]: ("#56B4E9", "#000"),
+          TIERS[3]: ("#D55E00", "#fff"), TIERS[4]: ("#6b6b6b", "#fff"), "supported": ("#0072B2", "#fff"),
+          "contradicted": ("#D55E00", "#fff"), "sanity": ("#dcdcdc", "#000"), "sanity fails": ("#D55E00", "#fff")}
 
 
 def nowrap(text: str) -> str:
@@ -62,24 +95,25 @@ def _fmt(x: float, kind: str) -> str:
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of the paper, measured: its value, ours with an interval, and a verdict that can
-    come out either way.
+    """One claim of the paper (or a hypothesis of our own), measured: its value, ours with an
+    interval, and a verdict that can come out either way (the rule: the module docstring).
 
     Attributes:
-        statement: the claim, as the paper makes it.
+        statement: the claim, as the paper makes it (or as we state our hypothesis).
         quantity: what is compared (``"ratio of mean drift A/B at T = 100"``).
-        paper: the paper's value (None: it gives none, so the claim is not testable here).
+        paper: the paper's value (None: it gives none; a hypothesis of ours, or not testable here).
         ours: our estimate (None: not measurable on this protocol).
         spread: the paper's stated ± (its std over seeds), where it gives one.
         null: where the claim's direction flips (1 for "A is worse than B" as a ratio A/B); None
             for a claim of magnitude alone.
-        kind: ``"ratio"``, ``"sci"``, ``"count"`` or ``"plain"``: how the values are written.
+        kind: ``"ratio"``, ``"sci"``, ``"count"`` or ``"plain"``: how the values are written, and
+            the margin (:data:`MARGIN`).
         note: what a reader should know to judge the check (a convention, a subset).
-
-    The verdict (:attr:`tier`): *reproduced* when the paper's value lies in our interval or our
-    value within the paper's ± ; else *same direction, different magnitude* when our interval lies
-    wholly on the paper's side of ``null``; else *not reproduced*; *not testable here* without a
-    paper value or an estimate.
+        expects: for a hypothesis of ours (``paper`` None): ``">"`` or ``"<"``, the side of
+            ``null`` it predicts.
+        margin: the equivalence factor, where not the kind's (:data:`MARGIN`).
+        headline: for one of the paper's headline claims, a short label ("pendulum: drift ratio
+            MLP/HNN at T = 100"): the front page's bottom line lists these.
     """
 
     statement: str
@@ -90,24 +124,68 @@ class Claim:
     null: float | None = None
     kind: str = "sci"
     note: str = ""
+    expects: str | None = None
+    margin: float | None = None
+    headline: str = ""
+
+    def __post_init__(self):
+        if self.kind not in MARGIN:
+            raise ValueError(f"Claim.kind={self.kind!r} is invalid: allowed one of {tuple(MARGIN)}")
+        if self.expects not in (None, ">", "<") or (self.expects is not None and (self.null is None
+                                                                                   or self.paper is not None)):
+            raise ValueError(f"Claim.expects={self.expects!r} is invalid: allowed '>' or '<' with a null and no "
+                             "paper value (a hypothesis of ours), else None")
+        if self.margin is not None and not self.margin >= 1:
+            raise ValueError(f"Claim.margin={self.margin!r} is invalid: allowed a factor >= 1")
+
+    @property
+    def hypothesis(self) -> bool:
+        """A check of our own, judged supported / contradicted / inconclusive."""
+        return self.expects is not None
+
+    @property
+    def band(self) -> tuple[float, float] | None:
+        """The paper's value widened by the margin and the uncertainty of its mean (None without a
+        paper value)."""
+        if self.paper is None:
+            return None
+        p, m = self.paper, self.margin or MARGIN[self.kind]
+        u = 1.0
+        if self.spread is not None and p > 0:
+            from scipy import stats
+
+            u = math.exp(stats.t.ppf(0.975, PAPER_SEEDS - 1) * (self.spread / p) / math.sqrt(PAPER_SEEDS))
+        f = m * u
+        return (p / f, p * f) if p > 0 else (p * f, p / f) if p < 0 else (0.0, 0.0)
 
     @property
     def tier(self) -> str:
-        if self.paper is None or self.ours is None or not math.isfinite(self.ours.value):
-            return TIERS[3]
-        p, e = self.paper, self.ours
-        if e.lo <= p <= e.hi or (self.spread is not None and abs(e.value - p) <= self.spread):
+        e = self.ours
+        if e is None or not math.isfinite(e.value) or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
+            return HYPOTHESIS_TIERS[2] if self.hypothesis and e is not None and math.isfinite(e.value) else TIERS[4]
+        if self.hypothesis:
+            above, below = e.lo > self.null, e.hi < self.null
+            if (above and self.expects == ">") or (below and self.expects == "<"):
+                return HYPOTHESIS_TIERS[0]
+            return HYPOTHESIS_TIERS[1] if above or below else HYPOTHESIS_TIERS[2]
+        if self.paper is None:
+            return TIERS[4]
+        lo, hi = self.band
+        if lo <= e.lo and e.hi <= hi:
             return TIERS[0]
-        if self.null is not None and p != self.null:
-            side = p > self.null
-            if (e.lo > self.null) if side else (e.hi < self.null):
+        outside = e.hi < lo or e.lo > hi
+        if self.null is not None and self.paper != self.null:
+            paper_side = (e.lo > self.null) if self.paper > self.null else (e.hi < self.null)
+            other_side = (e.hi < self.null) if self.paper > self.null else (e.lo > self.null)
+            if outside and paper_side:
                 return TIERS[1]
-        return TIERS[2]
+            return TIERS[3] if outside and other_side else TIERS[2]
+        return TIERS[3] if outside else TIERS[2]
 
     @property
     def holds(self) -> bool:
-        """Reproduced (the tier the scorecard's first column counts)."""
-        return self.tier == TIERS[0]
+        """Reproduced, or (a hypothesis) supported."""
+        return self.tier in (TIERS[0], HYPOTHESIS_TIERS[0])
 
     @property
     def factor(self) -> float:
@@ -121,9 +199,18 @@ class Claim:
 
     @property
     def paper_text(self) -> str:
+        """The paper's value (and ±), or for a hypothesis of ours what it expects."""
+        if self.hypothesis:
+            return f"(ours) expects {self.expects} {_fmt(self.null, self.kind)}"
         if self.paper is None:
             return "not reported"
         return _fmt(self.paper, self.kind) + (f" ± {_fmt(self.spread, self.kind)}" if self.spread is not None else "")
+
+    @property
+    def band_text(self) -> str:
+        """The equivalence band "reproduced" needs, as text ("" without a paper value)."""
+        band = self.band
+        return "" if band is None else f"[{_fmt(band[0], self.kind)}, {_fmt(band[1], self.kind)}]"
 
     @property
     def ours_text(self) -> str:
@@ -133,21 +220,24 @@ class Claim:
         """The check as HTML: its verdict badge, the claim, then what is compared and both values."""
         note = f"; <em>note:</em> {html.escape(self.note)}" if self.note else ""
         ident = f' id="{anchor}"' if anchor else ""
+        band = f"; <em>reproduced needs</em> {nowrap(self.band_text)}" if self.band_text else ""
         return (f'<div class="hnn-claim"{ident} style="margin:0.6em 0">{badge(self.tier, self.verdict)} '
                 f"{html.escape(self.statement)}<br><small><em>{html.escape(self.quantity)}</em>: "
                 f"<em>paper</em> {nowrap(self.paper_text)}; <em>ours (95% interval)</em> {nowrap(self.ours_text)}"
-                f"{note}</small></div>")
+                f"{band}{note}</small></div>")
 
     def _repr_markdown_(self) -> str:
         mark = MARK[self.tier]
         note = f"; *note:* {self.note}" if self.note else ""
+        band = f"; *reproduced needs:* {self.band_text}" if self.band_text else ""
         return (f"{mark} **{self.verdict}**: {self.statement}  \n"
-                f"*{self.quantity}* — *paper:* {self.paper_text}; *ours (95% interval):* {self.ours_text}{note}")
+                f"*{self.quantity}* — *paper:* {self.paper_text}; *ours (95% interval):* {self.ours_text}{band}{note}")
 
     def __repr__(self) -> str:
         note = f" | note: {self.note}" if self.note else ""
+        band = f" | reproduced needs: {self.band_text}" if self.band_text else ""
         return (f"[{self.verdict}] {self.statement} | {self.quantity} | paper: {self.paper_text} | "
-                f"ours: {self.ours_text}{note}")
+                f"ours: {self.ours_text}{band}{note}")
 
 
 @dataclass(frozen=True)
@@ -189,37 +279,55 @@ class Claims:
     def __iter__(self):
         return iter(self.items)
 
-    def count(self, tier: str) -> int:
-        return sum(c.tier == tier for c in self.items)
+    def count(self, tier: str, hypotheses: bool = False) -> int:
+        """Checks at ``tier`` among the paper's claims (or, with ``hypotheses``, among ours)."""
+        return sum(c.tier == tier for c in self.items if c.hypothesis == hypotheses)
 
     @property
     def n_hold(self) -> int:
-        """Claims reproduced."""
+        """Claims of the paper reproduced."""
         return self.count(TIERS[0])
+
+    def _groups(self):
+        """``(heading, tiers, [(anchor number, claim)])`` for the paper's claims, then ours."""
+        numbered = list(enumerate(self.items, 1))
+        paper = [(n, c) for n, c in numbered if not c.hypothesis]
+        ours = [(n, c) for n, c in numbered if c.hypothesis]
+        return [g for g in (("Claims of the paper", TIERS, paper, False),
+                            ("Hypotheses of ours (beyond the paper)", HYPOTHESIS_TIERS, ours, True)) if g[2]]
+
+    def _counts(self, tiers, hypotheses: bool) -> str:
+        return ", ".join(f"{self.count(t, hypotheses)} {t}" for t in tiers if self.count(t, hypotheses))
 
     @property
     def summary(self) -> str:
-        counts = ", ".join(f"{self.count(t)} {t}" for t in TIERS if self.count(t))
-        return f"Claim checks: {len(self.items)} ({counts or 'none'})"
+        parts = [f"{head.split(' (')[0].lower()}: {sum(1 for _ in group)} ({self._counts(tiers, hyp)})"
+                 for head, tiers, group, hyp in self._groups()]
+        return f"Claim checks: {len(self.items)}" + (f"; {'; '.join(parts)}" if parts else " (none)")
 
     def _repr_html_(self) -> str:
-        counts = " ".join(badge(t, f"{self.count(t)} {t}") for t in TIERS if self.count(t))
-        out = [f'<div class="hnn-claims"><p><strong>Claim checks: {len(self.items)}</strong> {counts}</p>']
-        out += [c.html(self.anchor(i)) for i, c in enumerate(self.items, 1)]
+        out = [f'<div class="hnn-claims"><p><strong>Claim checks: {len(self.items)}</strong></p>']
+        for head, tiers, group, hyp in self._groups():
+            counts = " ".join(badge(t, f"{self.count(t, hyp)} {t}") for t in tiers if self.count(t, hyp))
+            out.append(f"<p><strong>{html.escape(head)}: {len(group)}</strong> {counts}</p>")
+            out += [c.html(self.anchor(n)) for n, c in group]
         if self.sanity:
-            out.append("<p><strong>Sanity checks</strong> (not claims of the paper; not counted):</p>")
+            out.append("<p><strong>Sanity checks</strong> (properties the protocol guarantees, counts fixed by "
+                       "construction; not counted):</p>")
             out += [x.html() for x in self.sanity]
         return "".join(out) + "</div>"
 
     def _repr_markdown_(self) -> str:
-        out = f"**{self.summary}.**\n\n" + "\n\n".join(c._repr_markdown_() for c in self.items)
+        out = f"**{self.summary}.**"
+        for head, _, group, _ in self._groups():
+            out += f"\n\n*{head}:*\n\n" + "\n\n".join(c._repr_markdown_() for _, c in group)
         if self.sanity:
             out += "\n\n**Sanity checks (not claims of the paper; not counted):**\n\n"
             out += "\n\n".join(s._repr_markdown_() for s in self.sanity)
         return out
 
     def __repr__(self) -> str:
-        lines = [self.summary + "."] + [repr(c) for c in self.items]
+        lines = [self.summary + "."] + [repr(c) for _, _, group, _ in self._groups() for _, c in group]
         if self.sanity:
             lines += ["Sanity checks (not counted):"] + [repr(s) for s in self.sanity]
         return "\n".join(lines)

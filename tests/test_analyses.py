@@ -29,7 +29,7 @@ def test_every_chapter_analysis_is_named_like_its_chapter_and_glues_under_its_sl
     import re
 
     from hnnbook import analyses
-    from hnnbook.scorecard import CHAPTERS
+    from hnnbook.scorecard import CHAPTERS, front_page
 
     for _, module, inputs in CHAPTERS:
         assert module.SLUG in CHAPTER_SLUGS, module.__name__
@@ -39,7 +39,9 @@ def test_every_chapter_analysis_is_named_like_its_chapter_and_glues_under_its_sl
     for slug, path in CHAPTER_SLUGS.items():
         refs = re.findall(r"\{glue:text\}`([\w.]+?)(?::[^`]*)?`", path.read_text())
         assert all(r.startswith(slug + ".") for r in refs), (path.name, refs)
-        if refs:
+        if refs and slug == "intro":  # the front page glues the scorecard's counts (their names need no data)
+            glued = set(front_page([]).glue_names)
+        elif refs:
             glued = set(getattr(analyses, slug).report(*dict((m.SLUG, i) for _, m, i in CHAPTERS)[slug]()).glue_names)
             assert set(refs) <= glued, (path.name, set(refs) - glued)
 

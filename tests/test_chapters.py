@@ -67,8 +67,9 @@ def test_chapter_is_thin(path):
                 assert node.module.split(".")[0] in ALLOWED_IMPORTS
 
 
-#: Chapters that go beyond the paper (it proposes these and reports no numbers): their claim checks
-#: still name what the paper says (a proposal, an open question), but no table has paper values.
+#: Chapters that go beyond the paper (it proposes these and reports no numbers): their checks are
+#: hypotheses of ours, each stating what it expects and judged by our interval (issue 29), and no
+#: table has paper values.
 BEYOND = {"10_remedies", "11_exact_references", "12_henon_heiles", "14_double_pendulum", "15_baselines"}
 
 
@@ -78,7 +79,8 @@ def test_chapter_beyond_the_paper_says_what_the_paper_says(path):
     text = json.dumps([c.get("outputs", []) for c in nb["cells"]])
     assert "Claim checks:" in text
     if path.stem != "11_exact_references":  # the paper proposes these and reports no number
-        assert "not testable here" in text and "paper: not reported" in text
+        assert "Hypotheses of ours" in text and "(ours) expects" in text
+        assert any(t in text for t in ("supported", "contradicted", "inconclusive"))
 
 
 @pytest.mark.parametrize("path", [p for p in CHAPTERS if not p.stem.startswith("00") and p.stem not in BEYOND],

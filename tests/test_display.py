@@ -53,12 +53,12 @@ class _Cells(HTMLParser):
 
 def test_an_html_table_keeps_every_value_escaped_and_numbers_on_one_line():
     """Issue 16: a cell holding "|" or "<" keeps its value; a number never wraps; a verdict is a badge."""
-    t = Table(("quantity", "ours", "verdict"), (("mean |∂²H/∂q∂p| <x>", "(4.7 ± 0.7) × 10⁻⁴", TIERS[2]),),
+    t = Table(("quantity", "ours", "verdict"), (("mean |∂²H/∂q∂p| <x>", "(4.7 ± 0.7) × 10⁻⁴", TIERS[3]),),
               links=("03_long_horizon.html#long_horizon-claim-1",))
     out = t._repr_html_()
     cells = _Cells()
     cells.feed(out)
-    assert cells.rows == [["quantity", "ours", "verdict"], ["mean |∂²H/∂q∂p| <x>", "(4.7 ± 0.7) × 10⁻⁴", f"✗ {TIERS[2]}"]]
+    assert cells.rows == [["quantity", "ours", "verdict"], ["mean |∂²H/∂q∂p| <x>", "(4.7 ± 0.7) × 10⁻⁴", f"✗ {TIERS[3]}"]]
     assert cells.links == ["03_long_horizon.html#long_horizon-claim-1"]
     assert '<span style="white-space:nowrap">(4.7 ± 0.7) × 10⁻⁴</span>' in out
     assert 'class="hnn-badge"' in out

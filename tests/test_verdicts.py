@@ -1,25 +1,30 @@
 """hnnbook.book's claim checks: each tier is reachable, by inputs that must give it, and none
 is reached by default; the intervals the analyses attach are bootstrap intervals over seeds."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from hnnbook.analyses.tables import boot, cv_est, mean_est, ratio_est
-from hnnbook.book import TIERS, Claim, Claims, Estimate, Sanity
+from hnnbook.book import HYPOTHESIS_TIERS, TIERS, Claim, Claims, Estimate, Sanity
 
-REPRO, SAME, NOT, UNTESTABLE = TIERS
+REPRO, SAME, INCONCLUSIVE, NOT, UNTESTABLE = TIERS
+SUPPORTED, CONTRADICTED, UNDECIDED = HYPOTHESIS_TIERS
 
 
 @pytest.mark.parametrize("paper, ours, spread, null, tier", [
-    (42.0, Estimate(40.3, 31.3, 55.6), None, 1.0, REPRO),            # the paper's value in our interval
-    (2.16e-4, Estimate(2.9e-4, 2.8e-4, 3.0e-4), 0.9e-4, None, REPRO),  # ours within the paper's ±
-    (1.8, Estimate(7.86, 6.5, 9.5), None, 1.0, SAME),                 # same side of 1, other magnitude
-    (0.5, Estimate(0.2, 0.1, 0.3), None, 1.0, SAME),                  # the claim's side is below the null
+    (42.0, Estimate(40.3, 31.3, 55.6), None, 1.0, REPRO),             # inside the factor-2 band [21, 84]
+    (42.0, Estimate(50.0, 44.0, 60.0), None, 1.0, REPRO),             # excludes 42, but within the margin
+    (15.8, Estimate(7.82, 3.92, 23.3), None, 1.0, INCONCLUSIVE),      # covers 15.8, far too wide to decide
+    (1.43, Estimate(1.43, 0.40, 4.61), None, 1.0, INCONCLUSIVE),      # spans the null of the claim
+    (42.0, Estimate(3.0, 0.8, 6.0), None, 1.0, INCONCLUSIVE),         # below the band, but spans the null
+    (1.8, Estimate(7.86, 6.5, 9.5), None, 1.0, SAME),                 # same side of 1, beyond the margin
+    (0.5, Estimate(0.2, 0.1, 0.24), None, 1.0, SAME),                 # the claim's side is below the null
     (0.5, Estimate(1.64, 1.39, 1.93), None, 1.0, NOT),                # the opposite direction
-    (3.0, Estimate(1.2, 0.8, 1.6), None, 1.0, NOT),                   # direction not established (straddles 1)
-    (7.3e-5, Estimate(1e-3, 9e-4, 1.1e-3), None, None, NOT),          # a magnitude, not reproduced
+    (7.3e-5, Estimate(1e-3, 9e-4, 1.1e-3), None, None, NOT),          # a magnitude, beyond the margin
+    (7.3e-5, Estimate(1e-4, 2e-5, 2e-4), None, None, INCONCLUSIVE),   # a magnitude, interval too wide
     (None, Estimate(1.0, 0.9, 1.1), None, 1.0, UNTESTABLE),           # the paper reports nothing
     (85.0, None, None, None, UNTESTABLE),                             # nothing comparable measured
     (1.0, Estimate(math.nan, math.nan, math.nan), None, 1.0, UNTESTABLE),
@@ -32,19 +37,63 @@ def test_every_tier_is_reached_by_inputs_that_must_give_it(paper, ours, spread, 
         assert c.verdict.startswith(SAME) and f"{ours.value / paper:.3g}×" in c.verdict
 
 
+def test_the_band_is_the_margin_widened_by_the_uncertainty_of_the_papers_mean():
+    """The paper's ± is its seed spread: it widens the band by t·(s/p)/√5 on the log scale (the
+    uncertainty of a mean of five seeds), not by the spread itself; a ± larger than the mean no
+    longer makes a claim that cannot fail low."""
+    from scipy import stats
+
+    lo, hi = Claim("s", "q", 2.16e-4, Estimate.exact(2.16e-4)).band
+    assert lo == pytest.approx(1.08e-4) and hi == pytest.approx(4.32e-4)
+    u = math.exp(stats.t.ppf(0.975, 4) * (0.9e-4 / 2.16e-4) / math.sqrt(5))
+    c = Claim("s", "q", 2.16e-4, Estimate(2.9e-4, 2.8e-4, 3.0e-4), spread=0.9e-4)
+    assert c.band == pytest.approx((2.16e-4 / (2 * u), 2.16e-4 * 2 * u)) and c.tier == REPRO
+    wide_spread = Claim("s", "q", 3.49e-3, Estimate(1e-4, 5e-5, 2e-4), spread=5.23e-3)
+    assert wide_spread.band[0] > 0 and wide_spread.tier == NOT  # the old rule passed anything within ±5.23e-3
+    assert Claim("s", "q", 42.0, Estimate(80.0, 70.0, 95.0), null=1.0, margin=3.0).tier == REPRO
+    with pytest.raises(ValueError, match="Claim.margin=0.5 is invalid"):
+        Claim("s", "q", 1.0, Estimate.exact(1.0), margin=0.5)
+
+
+@pytest.mark.parametrize("expects, ours, tier", [
+    (">", Estimate(2.0, 1.5, 3.0), SUPPORTED),
+    (">", Estimate(0.7, 0.5, 0.9), CONTRADICTED),
+    (">", Estimate(1.1, 0.8, 1.6), UNDECIDED),
+    ("<", Estimate(0.7, 0.5, 0.9), SUPPORTED),
+    ("<", Estimate(2.0, 1.5, 3.0), CONTRADICTED),
+    ("<", Estimate(1.0, 0.9, math.inf), UNDECIDED),
+])
+def test_a_hypothesis_of_ours_can_be_supported_contradicted_or_undecided(expects, ours, tier):
+    c = Claim("ours", "q", None, ours, null=1.0, kind="ratio", expects=expects)
+    assert c.hypothesis and c.tier == tier and c.holds == (tier == SUPPORTED)
+    assert c.paper_text == f"(ours) expects {expects} 1×"
+
+
+def test_a_hypothesis_needs_a_null_and_no_paper_value():
+    for kw in ({"paper": 2.0, "null": 1.0}, {"paper": None, "null": None}):
+        with pytest.raises(ValueError, match="Claim.expects='>' is invalid"):
+            Claim("s", "q", ours=Estimate.exact(1.0), expects=">", **kw)
+    with pytest.raises(ValueError, match="Claim.kind='x' is invalid"):
+        Claim("s", "q", 1.0, Estimate.exact(1.0), kind="x")
+
+
 def test_an_exact_estimate_reproduces_only_the_exact_value():
     assert Claim("n", "pairs", 69_930, Estimate.exact(69_930), kind="count").tier == REPRO
     assert Claim("n", "pairs", 69_930, Estimate.exact(69_931), kind="count").tier == NOT
 
 
-def test_claims_count_each_tier_and_keep_sanity_checks_apart():
+def test_claims_count_each_tier_and_keep_hypotheses_and_sanity_checks_apart():
     cs = Claims((Claim("a", "q", 1.0, Estimate(1.0, 0.9, 1.1)), Claim("b", "q", None, Estimate.exact(1.0)),
-                 Claim("c", "q", 2.0, Estimate(5.0, 4.0, 6.0), null=1.0)),
+                 Claim("c", "q", 2.0, Estimate(5.0, 4.5, 6.0), null=1.0),
+                 Claim("d", "q", None, Estimate(0.5, 0.4, 0.6), null=1.0, expects=">")),
                 sanity=(Sanity("s", "t", "x", True),))
-    assert [cs.count(t) for t in TIERS] == [1, 1, 0, 1] and cs.n_hold == 1
-    assert cs.summary == "Claim checks: 3 (1 reproduced, 1 same direction, different magnitude, 1 not testable here)"
+    assert [cs.count(t) for t in TIERS] == [1, 1, 0, 0, 1] and cs.n_hold == 1
+    assert [cs.count(t, hypotheses=True) for t in HYPOTHESIS_TIERS] == [0, 1, 0]
+    assert cs.summary == ("Claim checks: 4; claims of the paper: 3 (1 reproduced, 1 same direction, different "
+                          "magnitude, 1 not testable here); hypotheses of ours: 1 (1 contradicted)")
     text = repr(cs)
-    assert "Sanity checks (not counted):" in text and text.index("Sanity") > text.index("[reproduced]")
+    assert "Sanity checks (not counted):" in text and text.index("Sanity") > text.index("[contradicted]")
+    assert 'id="x-claim-4"' in dataclasses.replace(cs, slug="x")._repr_html_()  # anchors keep their number
 
 
 def test_bootstrap_intervals_contain_the_estimate_and_shrink_with_agreement():
@@ -68,3 +117,28 @@ def test_a_table_cell_holding_a_bar_keeps_its_columns_in_markdown():
     md = Table(("quantity", "true H", "learned"), (("mean |∂²H/∂q∂p|", "0", "1.04e-3"),))._repr_markdown_()
     row = md.splitlines()[-1].strip().strip("|")
     assert [c.strip() for c in re.split(r"(?<!\\)\|", row)] == ["mean \\|∂²H/∂q∂p\\|", "0", "1.04e-3"]
+
+
+def test_the_front_page_lists_the_headlines_and_every_disagreement():
+    """Issue 29, item 1: the bottom line lists exactly the claims labelled as headlines, with the band
+    each needed; the disagreements are the claims at another magnitude or not reproduced and the
+    hypotheses contradicted, nothing else; the counts glued split the paper's claims from ours."""
+    from hnnbook.scorecard import front_page
+
+    checks = Claims((
+        Claim("h1", "q", 42.0, Estimate(40.0, 31.0, 55.0), null=1.0, kind="ratio", headline="drift ratio"),
+        Claim("h2", "q", 15.8, Estimate(7.8, 3.9, 23.3), null=1.0, kind="ratio", headline="MSE ratio"),
+        Claim("far", "q", 1.8, Estimate(7.9, 6.5, 9.5), null=1.0, kind="ratio"),
+        Claim("wrong", "q", 0.5, Estimate(1.6, 1.4, 1.9), null=1.0, kind="ratio"),
+        Claim("ours", "q", None, Estimate(0.7, 0.5, 0.9), null=1.0, kind="ratio", expects=">"),
+        Claim("ours ok", "q", None, Estimate(2.0, 1.5, 3.0), null=1.0, kind="ratio", expects=">"),
+    ))
+    card = front_page([("Chapter", checks)])
+    bottom = card.tables["bottom_line"]
+    assert [r[0] for r in bottom.rows] == ["drift ratio", "MSE ratio"]
+    assert [r[-1] for r in bottom.rows] == [REPRO, INCONCLUSIVE] and bottom.rows[0][3] == "[21×, 84×]"
+    assert [r[2] for r in card.tables["disagreements"].rows] == ["far", "wrong", "ours"]
+    g = card.glued
+    assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (2, 1, 1)
+    assert (g["n_paper"], g["n_ours"], g["ours_contradicted"], g["ours_supported"]) == (4, 2, 1, 1)
+    assert g["paper_same_direction_different_magnitude"] == 1 and g["paper_not_reproduced"] == 1

@@ -131,11 +131,11 @@ def _part(res, system: str):
     for k in ("separable_hnn", *base):
         claims.append(Claim(f"the HNN's energy advantage holds against the {name[k]} ({system})",
                             f"ratio of mean drift {name[k]}/HNN {at}", None, d_est[k], null=1.0, kind="ratio",
-                            note=oq))
+                            note=oq, expects=">"))
     for k in base:
         claims.append(Claim(f"the HNN's trajectory accuracy holds against the {name[k]} ({system})",
                             f"ratio of mean trajectory MSE {name[k]}/HNN {at}", None, m_est[k], null=1.0,
-                            kind="ratio", note=oq))
+                            kind="ratio", note=oq, expects=">"))
 
     defects = {k: float(res[f"symplectic_{k}"].max()) for k in base if f"symplectic_{k}" in res}
     counts = {k: int(res[f"n_parameters_{k}"]) for k in kinds}

@@ -66,16 +66,18 @@ def report(res, chaos) -> Report:
         claims += [
             Claim(f"({band} band) a separable architecture misfits a non-separable H: the separable HNN drifts "
                   "more than the generic HNN", f"separable HNN over HNN drift at T = {hs[i]:g}, both RK4", None,
-                  ratio_est(drift["separable_hnn_rk4"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq),
+                  ratio_est(drift["separable_hnn_rk4"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq,
+                  expects=">"),
             Claim(f"({band} band) a symplectic method for general H beats RK4 on the generic HNN: implicit midpoint",
                   f"HNN drift at T = {hs[i]:g}: implicit midpoint over RK4", None,
-                  ratio_est(drift["hnn_implicit_midpoint"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq),
+                  ratio_est(drift["hnn_implicit_midpoint"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq,
+                  expects="<"),
             Claim(f"({band} band) a symplectic method for general H beats RK4 on the generic HNN: Tao",
                   f"HNN drift at T = {hs[i]:g}: Tao over RK4", None,
-                  ratio_est(drift["hnn_tao"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq),
+                  ratio_est(drift["hnn_tao"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq, expects="<"),
             Claim(f"({band} band) the HNN's bounded-drift advantage over the MLP survives", 
                   f"ratio of mean drift MLP/HNN at T = {hs[i]:g}, both RK4", None,
-                  ratio_est(drift["mlp_rk4"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq),
+                  ratio_est(drift["mlp_rk4"], drift["hnn_rk4"]), null=1.0, kind="ratio", note=oq, expects=">"),
         ]
         values |= {f"{band}_sep_over_hnn": float(drift["separable_hnn_rk4"].mean() / drift["hnn_rk4"].mean()),
                    f"{band}_imr_over_rk4": float(drift["hnn_implicit_midpoint"].mean() / drift["hnn_rk4"].mean()),

@@ -40,12 +40,14 @@ def report(res) -> Report:
     seeds = {k: drift_s[k][:, i] for k in labels}
     claims = [
         Claim("the HNN's bounded-drift advantage persists on Hénon-Heiles", f"ratio of mean drift MLP/HNN at T = {t_end:g}",
-              None, ratio_est(seeds["mlp"], seeds["hnn"]), null=1.0, kind="ratio", note=oq),
+              None, ratio_est(seeds["mlp"], seeds["hnn"]), null=1.0, kind="ratio", note=oq, expects=">"),
         Claim("the HNN's drift stays bounded on Hénon-Heiles", f"HNN mean drift at T = {t_end:g} over that at T = {hs[i5]:g}",
-              None, ratio_est(seeds["hnn"], drift_s["hnn"][:, i5]), null=2.0, kind="ratio", note=oq),
+              None, ratio_est(seeds["hnn"], drift_s["hnn"][:, i5]), null=2.0, kind="ratio", expects="<",
+              note="bounded: less than doubled from T = 5 to the end (our criterion); " + oq),
         Claim("structure buys predictability too: the HNN stays valid longer than the MLP",
               "mean valid-prediction time HNN over MLP", None,
-              ratio_est(runs["hnn"].valid.mean(1), runs["mlp"].valid.mean(1)), null=1.0, kind="ratio", note=oq),
+              ratio_est(runs["hnn"].valid.mean(1), runs["mlp"].valid.mean(1)), null=1.0, kind="ratio", note=oq,
+              expects=">"),
     ]
     values = {"ratio": float(d["mlp"] / d["hnn"]), "valid_true": float(vt.mean()), "n_separated": separated,
               "n_orbits": int(vt.size)}
@@ -55,11 +57,11 @@ def report(res) -> Report:
             Claim("(a) the separable HNN + Verlet (symplectic for its Ĥ) drifts less than the same model under RK4",
                   f"separable HNN: Verlet over RK4 drift at T = {t_end:g}", None,
                   ratio_est(seeds["separable_hnn_verlet"], seeds["separable_hnn"]), null=1.0, kind="ratio",
-                  note="the integrator's effect at a fixed model; " + oq),
+                  note="the integrator's effect at a fixed model; " + oq, expects="<"),
             Claim("(a) the separable model drifts less than the generic HNN (both under RK4)",
                   f"separable HNN over HNN drift at T = {t_end:g}, RK4", None,
                   ratio_est(seeds["separable_hnn"], seeds["hnn"]), null=1.0, kind="ratio",
-                  note="the model's effect at a fixed integrator; " + oq),
+                  note="the model's effect at a fixed integrator; " + oq, expects="<"),
         ]
         values |= {"sep_verlet_drift": float(sv), "sep_rk4_drift": float(d["separable_hnn"]),
                    "hnn_drift": float(d["hnn"]), "valid_sep": float(v["separable_hnn_verlet"]),

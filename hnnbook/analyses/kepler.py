@@ -11,7 +11,7 @@ import numpy as np
 
 from hnnbook import names, paper
 from hnnbook.analyses.tables import boot, divergence_table, mean_est
-from hnnbook.book import Claim, Claims, Estimate, Report, Sanity, Table, pm, reported, sci, times
+from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std, nanmean
 
 SLUG = "kepler"
@@ -59,18 +59,21 @@ def report(res, proto=None) -> Report:
         items += [
             Claim(f"the HNN's {label} at T = 10 is {pr:.1f} ± {sr:.1f}× smaller than the MLP's",
                   f"mean per-seed ratio A/B of {label} at {t}", pr, boot(np.mean, ratio[m]), spread=sr, null=1.0,
-                  kind="ratio", note="the paper does not say how its spread is computed; ours is over seeds"),
+                  kind="ratio", note="the paper does not say how its spread is computed; ours is over seeds",
+                  headline=f"Kepler: {label} ratio MLP/HNN at {t}"),
             Claim(f"the MLP's {label} at T = 10 is {sci(pa)} ± {sci(sa)}", f"mean MLP {label} at {t}", pa,
                   mean_est(a), spread=sa, note=CONVENTION.get(m, "")),
             Claim(f"the HNN's {label} at T = 10 is {sci(pb)} ± {sci(sb)}", f"mean HNN {label} at {t}", pb,
                   mean_est(b), spread=sb, note=CONVENTION.get(m, "")),
         ]
+    built = ()
     if proto is not None:
         counts = dict(zip(proto["kinds"], proto["n_parameters"], strict=True))
-        items += [Claim(f"the Kepler {names.MODEL[k]} has {paper.KEPLER_PARAMETERS[k]:,} trainable parameters",
-                        f"trainable parameters of the Kepler {names.MODEL[k]}", paper.KEPLER_PARAMETERS[k],
-                        Estimate.exact(int(counts[k])), kind="count") for k in ("mlp", "hnn")]
-    claims = Claims(tuple(items), sanity=(
+        built = tuple(Sanity(f"(paper) the Kepler {names.MODEL[k]} has {paper.KEPLER_PARAMETERS[k]:,} trainable "
+                             "parameters", "trainable parameters equal the paper's (fixed by construction: the widths "
+                             "are the paper's)", f"{int(counts[k]):,}", int(counts[k]) == paper.KEPLER_PARAMETERS[k])
+                      for k in ("mlp", "hnn"))
+    claims = Claims(tuple(items), sanity=built + (
         Sanity("RK4 on the analytic field conserves energy (~7e-12) and L (~1e-12) at T = 10 on the first orbit",
                "both below 1e-10 on the first test orbit (the paper's Figure 9 shows one orbit)",
                f"{sci(first[0])}, {sci(first[1])} (max over the test orbits: {sci(res['ref_drift'][:, i].max())}, "

@@ -46,19 +46,20 @@ def report(res) -> Report:
                       or (("—", "—", "none", f"[{lo:.3f}, {hi:.3f}]"),),
                       "Held-out orbits outside the training energy range (the models extrapolate there)")
     ex = Estimate.exact
+    built = (("70/15/15 split by trajectory gives 69,930 / 14,985 / 14,985 pairs", "training pairs",
+              paper.PAIRS["train"], counts["train"], " / ".join(f"{counts[s]:,}" for s in splits) + " (train / val / test)"),
+             ("Model A has 8,642 trainable parameters", "trainable parameters of the MLP", paper.PARAMETERS["mlp"],
+              n_par["mlp"], f"{n_par['mlp']:,}"),
+             ("Model B has 8,577 trainable parameters", "trainable parameters of the HNN", paper.PARAMETERS["hnn"],
+              n_par["hnn"], f"{n_par['hnn']:,}"))
     claims = Claims((
-        Claim("70/15/15 split by trajectory gives 69,930 / 14,985 / 14,985 pairs", "training pairs",
-              paper.PAIRS["train"], ex(counts["train"]), kind="count",
-              note=" / ".join(f"{counts[s]:,}" for s in splits) + " (train / val / test)"),
-        Claim("Model A has 8,642 trainable parameters", "trainable parameters of the MLP", paper.PARAMETERS["mlp"],
-              ex(n_par["mlp"]), kind="count"),
-        Claim("Model B has 8,577 trainable parameters", "trainable parameters of the HNN", paper.PARAMETERS["hnn"],
-              ex(n_par["hnn"]), kind="count"),
         Claim("the test orbits lie in H0 ∈ [0.041, 0.846] (Table 4), inside the energies the models are trained on",
               "highest test H0", paper.STRATIFIED["High"]["h0_range"][1], ex(float(res["h0_test"].max())),
               kind="plain", note=f"our training split reaches H0 = {hi:.3f}; {len(outside)} held-out orbit(s) lie "
                                  "outside it (table above); the draw is ours (DataConfig.seed = 0)"),
-    ), sanity=(
+    ), sanity=tuple(
+        Sanity(f"(paper) {text}", f"{what} equal the paper's {want:,} (fixed by construction: the split and the "
+               "widths are the paper's)", ours, bool(got == want)) for text, what, want, got, ours in built) + (
         Sanity("all initial conditions are librational (H0 < 2)", "max H0 over every split < 2 (the sampler rejects "
                "H0 ≥ 2, so this cannot fail)", f"max H0 = {max_h0:.3f}", bool(max_h0 < 2)),
     ))

@@ -94,14 +94,15 @@ def report(res) -> Report:
     slope_t = grid_table(lambda r, c: slopes[rows_k[r], cols_k[c]].text("plain"),
                          f"Late-window slope of log(mean drift) against log T over T ≥ {LATE_FROM:g} (95% interval "
                          f"over seeds): ≈ 0 bounded, ≈ 1 growing like T (our criterion)")
-    def proposal(statement, quantity, value, note="", kind="ratio"):
-        return Claim(statement, quantity, None, value, null=1.0, kind=kind, note=note)
+    def proposal(statement, quantity, value, note="", kind="ratio", null=1.0):
+        return Claim(statement, quantity, None, value, null=null, kind=kind, note=note, expects="<")
 
     claims = Claims((
         proposal("(a) a separable Ĥ makes Verlet symplectic, so its drift stays bounded",
                  "late-window slope of separable HNN + Verlet drift", slopes["separable_hnn", "verlet"],
-                 note="proposed, not run by the paper; compare the slope of the same model under RK4 in the table",
-                 kind="plain"),
+                 note="proposed, not run by the paper; bounded: a slope below 0.5, half-way between bounded (0) "
+                      "and growing like T (1) (our criterion); compare the same model under RK4 in the table",
+                 kind="plain", null=0.5),
         proposal("(a) with a separable Ĥ, Verlet no longer loses to RK4", "separable HNN: Verlet / RK4 drift",
                  est["integrator, separable HNN: Verlet / RK4"],
                  note="proposed, not run by the paper; the model effect (separable / generic under RK4) is apart"),
