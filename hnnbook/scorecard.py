@@ -121,3 +121,22 @@ def front_page(collected: list[tuple[str, Claims]] | None = None) -> Report:
     return Report("intro", tables={"bottom_line": bottom_line(collected), "disagreements": disagreements(collected),
                                    "tiers": tiers(collected), "scorecard": scorecard(collected)},
                   claims=heads, values=values)
+
+
+def ledger(collected: list[tuple[str, Claims]] | None = None) -> list[dict]:
+    """Every check of :data:`CHAPTERS` as a record: chapter, anchor, statement, what is compared,
+    whether it is a claim of the paper or a hypothesis of ours, the paper's value (or what the
+    hypothesis expects), ours with its interval, the band "reproduced" needs, and the verdict.
+    ``tests/claims_ledger.json`` is the committed copy a test holds this against, so a verdict that
+    moves fails naming its claim."""
+    out = []
+    for title, cl in collect() if collected is None else collected:
+        for n, c in enumerate(cl, 1):
+            e = c.ours
+            out.append({"chapter": title, "anchor": cl.anchor(n) or f"{title}-{n}", "statement": c.statement,
+                        "quantity": c.quantity, "check": "hypothesis of ours" if c.hypothesis else "claim of the paper",
+                        "paper": c.paper, "spread": c.spread, "expects": c.expects, "null": c.null,
+                        "ours": None if e is None else [e.value, e.lo, e.hi], "band": c.band,
+                        "interval": "95 % percentile bootstrap over seeds (hnnbook.analyses.tables.boot) unless the "
+                                    "check's note says otherwise", "verdict": c.tier})
+    return out
