@@ -137,6 +137,6 @@ def ledger(collected: list[tuple[str, Claims]] | None = None) -> list[dict]:
                         "quantity": c.quantity, "check": "hypothesis of ours" if c.hypothesis else "claim of the paper",
                         "paper": c.paper, "spread": c.spread, "expects": c.expects, "null": c.null,
                         "ours": None if e is None else [e.value, e.lo, e.hi], "band": c.band,
-                        "interval": "95 % percentile bootstrap over seeds (hnnbook.analyses.tables.boot) unless the "
-                                    "check's note says otherwise", "verdict": c.tier})
+                        "interval": "95 % over seeds: log-t for a mean or a ratio of means (hnnbook.analyses.tables."
+                                    "mean_est, ratio_est), else a percentile bootstrap (boot)", "verdict": c.tier})
     return out

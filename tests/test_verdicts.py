@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hnnbook.analyses.tables import boot, cv_est, mean_est, ratio_est
+from hnnbook.analyses.tables import boot, coverage, cv_est, mean_est, ratio_est
 from hnnbook.book import HYPOTHESIS_TIERS, TIERS, Claim, Claims, Estimate, Sanity
 
 REPRO, SAME, INCONCLUSIVE, NOT, UNTESTABLE = TIERS
@@ -142,3 +142,40 @@ def test_the_front_page_lists_the_headlines_and_every_disagreement():
     assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (2, 1, 1)
     assert (g["n_paper"], g["n_ours"], g["ours_contradicted"], g["ours_supported"]) == (4, 2, 1, 1)
     assert g["paper_same_direction_different_magnitude"] == 1 and g["paper_not_reproduced"] == 1
+
+
+def test_the_log_t_intervals_are_the_stated_formulae():
+    """Issue 29, item 3: a mean is Student's t on the log of the mean (delta-method se), a ratio of
+    means the same on the log ratio with the seeds' covariance; raw scale for a value <= 0; the
+    bootstrap where a value is not finite."""
+    from scipy import stats
+
+    x = np.array([1.0, 2.0, 4.0, 3.0, 5.0])
+    q = stats.t.ppf(0.975, 4)
+    e = mean_est(x)
+    half = q * x.std(ddof=1) / (np.sqrt(5) * x.mean())
+    assert e.value == 3.0 and e.lo == pytest.approx(3.0 * np.exp(-half)) and e.hi == pytest.approx(3.0 * np.exp(half))
+    shifted = mean_est(x - 2.0)  # a value <= 0: symmetric on the raw scale
+    assert shifted.hi - shifted.value == pytest.approx(shifted.value - shifted.lo)
+    y = np.array([1.0, 1.5, 2.5, 2.0, 2.0])
+    c = np.cov(x, y)
+    var = (c[0, 0] / 3.0**2 + c[1, 1] / 1.8**2 - 2 * c[0, 1] / (3.0 * 1.8)) / 5
+    r = ratio_est(x, y)
+    assert r.value == pytest.approx(3.0 / 1.8) and r.hi == pytest.approx(r.value * np.exp(q * np.sqrt(var)))
+    assert r.lo == pytest.approx(r.value * np.exp(-q * np.sqrt(var)))
+    assert ratio_est(x, y).hi < ratio_est(x, y[::-1]).hi  # pairing: correlated seeds give a tighter ratio
+    assert math.isinf(mean_est(np.array([1.0, 2.0, np.inf])).value)
+
+
+def test_the_intervals_cover_nearly_as_stated_at_five_seeds_and_the_old_bootstrap_did_not():
+    """Issue 29, item 3: simulated at five lognormal seeds with the HNN's spread (σ/μ 42 %), the
+    log-t intervals cover the truth in at least 93 % of experiments, a mean and a ratio of means,
+    and the percentile bootstrap the book used before in under 87 %; at every spread the log-t
+    intervals cover more often."""
+    for which in ("mean", "ratio"):
+        assert coverage(0.42, which=which, reps=1000) >= 0.93
+        assert coverage(0.42, which=which, method="percentile", reps=1000) < 0.87
+        for cv in (0.85, 1.3):
+            assert coverage(cv, which=which, reps=1000) > coverage(cv, which=which, method="percentile", reps=1000)
+    with pytest.raises(ValueError, match="method='bca' is invalid"):
+        coverage(0.4, method="bca", reps=10)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import names, paper
-from hnnbook.analyses.tables import boot, divergence_table, mean_est
+from hnnbook.analyses.tables import divergence_table, mean_est
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std, nanmean
 
@@ -58,7 +58,7 @@ def report(res, proto=None) -> Report:
         a, b, _ = per[m, hs[-1]]
         items += [
             Claim(f"the HNN's {label} at T = 10 is {pr:.1f} ± {sr:.1f}× smaller than the MLP's",
-                  f"mean per-seed ratio A/B of {label} at {t}", pr, boot(np.mean, ratio[m]), spread=sr, null=1.0,
+                  f"mean per-seed ratio A/B of {label} at {t}", pr, mean_est(ratio[m]), spread=sr, null=1.0,
                   kind="ratio", note="the paper does not say how its spread is computed; ours is over seeds",
                   headline=f"Kepler: {label} ratio MLP/HNN at {t}"),
             Claim(f"the MLP's {label} at T = 10 is {sci(pa)} ± {sci(sa)}", f"mean MLP {label} at {t}", pa,

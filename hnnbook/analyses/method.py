@@ -55,8 +55,10 @@ def report(res) -> Report:
     claims = Claims((
         Claim("the test orbits lie in H0 ∈ [0.041, 0.846] (Table 4), inside the energies the models are trained on",
               "highest test H0", paper.STRATIFIED["High"]["h0_range"][1], ex(float(res["h0_test"].max())),
-              kind="plain", note=f"our training split reaches H0 = {hi:.3f}; {len(outside)} held-out orbit(s) lie "
-                                 "outside it (table above); the draw is ours (DataConfig.seed = 0)"),
+              kind="plain", margin=1.05,
+              note=f"our training split reaches H0 = {hi:.3f}; {len(outside)} held-out orbit(s) lie outside it "
+                   "(table above); the draw is ours (DataConfig.seed = 0); the margin is ours: 5 % on an energy "
+                   "bound of the draw, not the factor of 2 of a ratio"),
     ), sanity=tuple(
         Sanity(f"(paper) {text}", f"{what} equal the paper's {want:,} (fixed by construction: the split and the "
                "widths are the paper's)", ours, bool(got == want)) for text, what, want, got, ours in built) + (

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import paper
-from hnnbook.analyses.tables import boot, bootstrap_ratio, per_seed, ratio_est, setup_values
+from hnnbook.analyses.tables import boot, bootstrap_ratio, coverage, per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Table, times
 from hnnbook.metrics import cv
 
@@ -61,7 +61,35 @@ def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
     if roundoff is not None:
         tables["roundoff"], tables["roundoff_spread"], more = draws_tables(roundoff, member="engines")
         values |= {f"roundoff_{k}": v for k, v in more.items()}
+    tables["coverage"], more = coverage_table(len(pend.config.seeds))
+    values |= more
     return Report(SLUG, tables=tables, claims=claims, values=values)
+
+
+#: The seed spreads (σ/μ) the coverage table simulates: the HNN's and the MLP's at T = 100 in the
+#: paper (42 %, 85 %), and a heavier tail (130 %).
+COVERAGE_CVS = (0.42, 0.85, 1.3)
+
+
+def coverage_table(n_seeds: int):
+    """How often a nominal 95 % interval covers the truth at ``n_seeds`` seeds, simulated
+    (:func:`hnnbook.analyses.tables.coverage`, 2,000 experiments each): the book's log-t intervals
+    against the percentile bootstrap it used before, for a mean and for a ratio of means."""
+    rows, values = [], {}
+    cases = (("mean", "mean", 0.0), ("ratio of means, independent seeds", "ratio", 0.0),
+             ("ratio of means, seeds correlated (ρ = 0.7)", "ratio", 0.7))
+    for label, which, rho in cases:
+        for spread in COVERAGE_CVS:
+            got = {m: coverage(spread, which=which, method=m, n=n_seeds, rho=rho) for m in ("log-t", "percentile")}
+            rows.append((label, f"{spread:.0%}", f"{got['log-t']:.1%}", f"{got['percentile']:.1%}"))
+            values[f"cov_{which}_{int(rho * 10)}_{int(spread * 100)}"] = got["log-t"]
+            values[f"pct_{which}_{int(rho * 10)}_{int(spread * 100)}"] = got["percentile"]
+    for name, prefix in (("cov", "cov_"), ("pct", "pct_")):
+        got = [v for k, v in values.items() if k.startswith(prefix)]
+        values[f"{name}_min"], values[f"{name}_max"] = min(got), max(got)
+    return Table(("estimate", "seed spread σ/μ", "log-t (the book's)", "percentile bootstrap (before)"), tuple(rows),
+                 f"Coverage of a nominal 95% interval at {n_seeds} seeds, simulated: 2,000 experiments of lognormal "
+                 "seeds each (simulation standard error about 0.5 percentage points)"), values
 
 
 #: The headline ratios the data-draw tables follow: (metric, horizon, the paper's value).

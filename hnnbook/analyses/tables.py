@@ -77,15 +77,78 @@ def boot(stat, *arrays, n: int = BOOT_N, seed: int = BOOT_SEED, level: float = 0
     return Estimate(value, float(lo), float(hi))
 
 
-def mean_est(x) -> Estimate:
-    """The mean over seeds with its interval."""
-    return boot(np.mean, x)
+def _t_quantile(n: int, level: float) -> float:
+    from scipy import stats
+
+    return float(stats.t.ppf((1 + level) / 2, n - 1))
 
 
-def ratio_est(a, b) -> Estimate:
-    """The ratio of means ``mean(a) / mean(b)`` (the paper's ratio) with its interval, seeds
-    resampled in pairs."""
-    return boot(lambda x, y: x.mean() / y.mean(), a, b)
+def mean_est(x, level: float = 0.95) -> Estimate:
+    """The mean over seeds with its interval: Student's t with ``n - 1`` degrees of freedom on the
+    log of the mean (delta-method standard error ``s / (sqrt(n) * mean)``), mapped back, for
+    positive values; on the raw scale where a value is <= 0; the percentile bootstrap
+    (:func:`boot`) where a value is not finite. Its coverage at five seeds is measured by
+    :func:`coverage` (the statistics chapter shows it)."""
+    x = np.asarray(x, dtype=float)
+    n, m = len(x), float(np.mean(x)) if len(x) else float("nan")
+    if n < 2 or np.all(x == x[0]):
+        return Estimate.exact(m)
+    if not np.all(np.isfinite(x)):
+        return boot(np.mean, x, level=level)
+    q, s = _t_quantile(n, level), float(x.std(ddof=1))
+    if np.all(x > 0):
+        half = q * s / (np.sqrt(n) * m)
+        return Estimate(m, m * float(np.exp(-half)), m * float(np.exp(half)))
+    return Estimate(m, m - q * s / np.sqrt(n), m + q * s / np.sqrt(n))
+
+
+def ratio_est(a, b, level: float = 0.95) -> Estimate:
+    """The ratio of means ``mean(a) / mean(b)`` (the paper's ratio) with its interval, the seeds
+    paired: Student's t with ``n - 1`` degrees of freedom on the log of the ratio, whose
+    delta-method variance is ``(va/ma² + vb/mb² - 2 cov/(ma mb)) / n``, mapped back; the
+    percentile bootstrap (:func:`boot`, seeds resampled in pairs) where a value is not finite or
+    not positive. Its coverage at five seeds is measured by :func:`coverage`."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    n = len(a)
+    value = float(a.mean() / b.mean()) if n else float("nan")
+    if n < 2 or (np.all(a == a[0]) and np.all(b == b[0])):
+        return Estimate.exact(value)
+    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and np.all(a > 0) and np.all(b > 0)):
+        return boot(lambda x, y: x.mean() / y.mean(), a, b, level=level)
+    ma, mb = a.mean(), b.mean()
+    cov = np.cov(a, b, ddof=1)
+    var = max(float(cov[0, 0] / ma**2 + cov[1, 1] / mb**2 - 2 * cov[0, 1] / (ma * mb)), 0.0) / n
+    half = _t_quantile(n, level) * np.sqrt(var)
+    return Estimate(value, value * float(np.exp(-half)), value * float(np.exp(half)))
+
+
+def coverage(cv: float, *, which: str = "ratio", method: str = "log-t", n: int = 5, reps: int = 2000,
+             rho: float = 0.0, seed: int = 0, level: float = 0.95) -> float:
+    """The fraction of ``reps`` simulated experiments of ``n`` seeds whose interval covers the
+    truth: seeds drawn lognormal with coefficient of variation ``cv`` (a mean, ``which="mean"``, or
+    the ratio of means of two such groups with log-correlation ``rho``, ``which="ratio"``, whose
+    truth is 1). ``method``: ``"log-t"`` (:func:`mean_est`, :func:`ratio_est`, called as the book
+    calls them) or ``"percentile"`` (the percentile bootstrap of :data:`BOOT_N` resamples the book
+    used before, computed here in one vectorised pass with the same algorithm)."""
+    rng = np.random.default_rng(seed)
+    sigma = float(np.sqrt(np.log1p(cv**2)))
+    z = rng.standard_normal((reps, n))
+    a = np.exp(sigma * z)
+    b = np.exp(sigma * (rho * z + np.sqrt(1 - rho**2) * rng.standard_normal((reps, n))))
+    truth = float(np.exp(sigma**2 / 2)) if which == "mean" else 1.0
+    if method == "log-t":
+        ests = [mean_est(x, level) if which == "mean" else ratio_est(x, y, level) for x, y in zip(a, b, strict=True)]
+        lo, hi = np.array([e.lo for e in ests]), np.array([e.hi for e in ests])
+    elif method == "percentile":
+        lo, hi = np.empty(reps), np.empty(reps)
+        for start in range(0, reps, 100):  # 100 experiments x BOOT_N resamples at a time
+            idx = rng.integers(0, n, size=(BOOT_N, n))
+            sa = a[start:start + 100][:, idx].mean(-1)
+            st = sa if which == "mean" else sa / b[start:start + 100][:, idx].mean(-1)
+            lo[start:start + 100], hi[start:start + 100] = np.quantile(st, [(1 - level) / 2, (1 + level) / 2], axis=1)
+    else:
+        raise ValueError(f"method={method!r} is invalid: allowed 'log-t' or 'percentile'")
+    return float(np.mean((lo <= truth) & (truth <= hi)))
 
 
 def cv_est(x) -> Estimate:
