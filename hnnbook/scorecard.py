@@ -71,15 +71,16 @@ def scorecard(collected: list[tuple[str, Claims]] | None = None) -> Table:
 
 
 def bottom_line(collected: list[tuple[str, Claims]] | None = None) -> Table:
-    """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label),
-    each with the paper's value, ours with its interval and the verdict, linked to its check."""
+    """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label):
+    the verdict first (where a reader scans for it, and in view on a narrow column), the claim
+    linked to its check, the paper's value, ours with its interval and the band it needed."""
     rows, links = [], []
     for _, cl in (collect() if collected is None else collected):
         for n, c in enumerate(cl, 1):
             if c.headline:
-                rows.append((c.headline, c.paper_text, c.ours_text, c.band_text, c.verdict))
+                rows.append((c.verdict, c.headline, c.paper_text, c.ours_text, c.band_text))
                 links.append(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "")
-    return Table(("headline claim", "paper", "ours (95% interval)", "reproduced needs", "verdict"), tuple(rows),
+    return Table(("verdict", "headline claim", "paper", "ours (95% interval)", "reproduced needs"), tuple(rows),
                  "The paper's headline claims, judged on the paper's design (one data draw, its test orbits, five "
                  "seeds); each links to its check", links=tuple(links))
 

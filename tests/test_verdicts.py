@@ -135,8 +135,8 @@ def test_the_front_page_lists_the_headlines_and_every_disagreement():
     ))
     card = front_page([("Chapter", checks)])
     bottom = card.tables["bottom_line"]
-    assert [r[0] for r in bottom.rows] == ["drift ratio", "MSE ratio"]
-    assert [r[-1] for r in bottom.rows] == [REPRO, INCONCLUSIVE] and bottom.rows[0][3] == "[21×, 84×]"
+    assert [r[1] for r in bottom.rows] == ["drift ratio", "MSE ratio"]
+    assert [r[0] for r in bottom.rows] == [REPRO, INCONCLUSIVE] and bottom.rows[0][-1] == "[21×, 84×]"
     assert [r[2] for r in card.tables["disagreements"].rows] == ["far", "wrong", "ours"]
     g = card.glued
     assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (2, 1, 1)
