@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from hnnbook import config as C
-from hnnbook import names, paper, store, systems
+from hnnbook import names, store, systems
 from hnnbook.analyses.tables import describe_model, per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci
 from hnnbook.metrics import mean_std
@@ -56,17 +56,6 @@ def guard_scans(folder: Path | None = None) -> Table:
                  f"{', '.join(map(str, sorted(epochs)))} epochs, validation data only; files {', '.join(SCANS)} in "
                  "benchmarks/results): the book's protocol is learning rate 0.001, the default initialisation "
                  "and guard 0.01")
-
-
-#: What each system's first check repeats: the paper's headline drift ratio MLP/HNN at the last
-#: horizon, and where it comes from.
-HEADLINE = {
-    "pendulum": (paper.DRIFT["ratio_100"], "under matched RK4 the HNN reduces mean energy drift at T = 100 by 42× "
-                 "(against the MLP)", "the paper's headline, on the same models as chapter 03"),
-    "kepler": (paper.KEPLER["drift"][-1][2][0], "on Kepler the HNN's energy drift at T = 10 is 8.0 ± 1.0× smaller "
-               "than the MLP's", "the paper's Table 7 figure is the mean of per-seed ratios, ours here the ratio of "
-               "the seeds' means; chapter 09 checks the per-seed one on the same models"),
-}
 
 
 def _side(e) -> str:
@@ -121,11 +110,7 @@ def _part(res, system: str):
 
     oq = "the paper names these baselines (§7 (ii)) and reports no number for them"
     at = f"at T = {hs[i]:g}, {system}"
-    claims = []
-    if system in HEADLINE:
-        value, text, note = HEADLINE[system]
-        claims.append(Claim(text, f"ratio of mean drift MLP/HNN {at}", value,
-                            ratio_est(drift["mlp"][:, i], drift["hnn"][:, i]), null=1.0, kind="ratio", note=note))
+    claims = []  # the paper's headline (MLP over HNN) is judged in chapters 03 and 09, not counted twice here
     d_est = {k: ratio_est(drift[k][:, i], drift["hnn"][:, i]) for k in ("separable_hnn", *base)}
     m_est = {k: ratio_est(mse[k][:, i], mse["hnn"][:, i]) for k in base}
     for k in ("separable_hnn", *base):
