@@ -127,7 +127,9 @@ def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_
     assert int(res["n_parameters_g_sympnet"]) == 8_640 and int(res["n_parameters_lnn"]) == 8_577
     assert res["symplectic_g_sympnet"].max() < 1e-12 and "symplectic_lnn" not in res
     rep = A.report(res)
-    assert len(rep.claims.items) == 8 and all(s.holds for s in rep.claims.sanity[:2])
+    # 4 energy and 3 trajectory hypotheses (the paper's headline is judged in chapter 03, not repeated here)
+    assert len(rep.claims.items) == 7 and all(c.hypothesis for c in rep.claims.items)
+    assert all(s.holds for s in rep.claims.sanity[:2])
     assert 0.0 <= float(res["guarded_lnn"].min()) <= float(res["guarded_lnn"].max()) <= 1.0
 
     kcfg = C.baselines_kepler(lnn=True)
@@ -139,7 +141,7 @@ def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_
     assert int(kres["n_parameters_lnn"]) == 34_049 and float(kres["lnn_guard"]) == C.LNN_GUARD
     assert "unknown" not in {str(c) for k in kres["kinds"] for c in kres[f"cpu_{k}"]}
     both = A.report(res, kres)
-    assert len(both.claims.items) == 8 + 8 and "kepler_drift" in both.tables
+    assert len(both.claims.items) == 7 + 7 and "kepler_drift" in both.tables
     assert both.values["kepler_test_orbits"] == 3 and len(both.claims.sanity) == 6
 
     dcfg = C.baselines_double_pendulum("chaotic")
@@ -152,7 +154,7 @@ def test_the_baselines_experiment_rolls_sympnets_out_by_their_maps_and_the_rest_
     assert lo - 1e-9 <= float(dres["h0"].min()) and float(dres["h0"].max()) <= hi + 1e-9
     three = A.report(res, kres, {"chaotic": dres})
     # no paper headline on the double pendulum: the separable HNN and each SympNet's drift, the SympNets' MSE
-    assert len(three.claims.items) == 8 + 8 + 5 and "dp_chaotic_drift" in three.tables
+    assert len(three.claims.items) == 7 + 7 + 5 and "dp_chaotic_drift" in three.tables
     assert len(three.claims.sanity) == 6 + 2 and three.values["dp_chaotic_h0_max"] <= hi + 1e-9
 
 
