@@ -207,8 +207,7 @@ def run_remote(job) -> tuple[str, float, bytes, bytes, str]:
         path, _ = job.location(Path(d))
         meta = store.read_json(store.sidecar_path(path))
         meta["worker"] = {"address": where, "source": host.source_digest()}
-        sidecar = (json.dumps(meta, indent=1, sort_keys=True) + "\n").encode()
-        return job.label, time.perf_counter() - t0, path.read_bytes(), sidecar, where
+        return job.label, time.perf_counter() - t0, path.read_bytes(), store.json_bytes(meta), where
 
 
 def check_remote(job, weights: bytes, sidecar: bytes, where: str) -> None:
