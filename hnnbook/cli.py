@@ -234,7 +234,7 @@ def _main(argv: list[str] | None) -> int:
         for name, exp in registry.EXPERIMENTS.items():
             js = exp.jobs(exp.preset())
             done = sum(j.done() for j in js)
-            print(f"{name:{width}s} {len(js):3d} trainings ({done} stored)  {(exp.__doc__ or '').strip().splitlines()[0]}")
+            print(f"{name:{width}s} {len(js):3d} trainings ({done} stored)  {(exp.doc or '').strip().splitlines()[0]}")
     if args.command == "jupyter-settings":
         try:
             path = install_jupyterlab_settings()

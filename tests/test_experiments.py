@@ -25,19 +25,20 @@ def test_grid_errors_of_true_h_against_itself_are_zero():
 
 
 def test_the_registry_lists_every_stored_experiment_by_its_result_name():
-    """Each registered experiment declares WHAT, preset, jobs and run; the registry and verify read
-    these, not a hand-kept list; an unknown name is refused naming the allowed ones."""
+    """Each experiment module registers its experiments (an Experiment value: name, preset, jobs,
+    run); the registry, found by importing every module of the package, and verify read these, not a
+    hand-kept list; an unknown name is refused naming the allowed ones."""
     import pytest
 
     from hnnbook import experiments
 
-    assert list(registry.EXPERIMENTS) == ["pendulum", "sample_efficiency", "kepler", "separable", "henon_heiles",
-                                          "integrator_grid", "data_draws", "roundoff", "double_pendulum", "chaos",
-                                          "baselines_pendulum", "baselines_kepler", "baselines_double_pendulum_regular",
-                                          "baselines_double_pendulum_chaotic"]
+    assert list(registry.EXPERIMENTS) == ["baselines_pendulum", "baselines_kepler", "baselines_double_pendulum_regular",
+                                          "baselines_double_pendulum_chaotic", "chaos", "data_draws", "double_pendulum",
+                                          "henon_heiles", "integrator_grid", "kepler", "pendulum", "roundoff",
+                                          "sample_efficiency", "separable"]
     for name, exp in registry.EXPERIMENTS.items():
-        assert exp.WHAT == name and callable(exp.run) and (exp.jobs(exp.preset()) or name == "chaos")
-    with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed pendulum, "):
+        assert exp.name == name and exp.version >= 1 and (exp.jobs(exp.preset()) or name == "chaos")
+    with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed baselines_pendulum, "):
         registry.get("nope")
     # every stored model and result is expected once: (models of all experiments, deduplicated) + one per result
     arts = registry.expected_artifacts()

@@ -44,13 +44,13 @@ def test_layering(module, banned):
 
 
 def test_no_experiment_module_imports_the_registry_or_another_experiment():
-    """Experiments import the skeleton, the ensemble helpers and the store wrapper only: no experiment knows another,
-    and none imports the registry that lists them (that would close an import loop)."""
-    shared = {"skeleton", "trained", "ensemble", "registry", "__init__"}
+    """Experiments import the declaration, the skeleton, the ensemble helpers and the store wrapper only: no
+    experiment knows another, and none imports the registry that lists them (that would close an import loop)."""
+    shared = {"declare", "skeleton", "trained", "ensemble", "registry", "__init__"}
     exps = {p.stem for p in (PKG / "experiments").glob("*.py")} - shared
     for name in exps:
         got = _imports_any(PKG / "experiments" / f"{name}.py", ("hnnbook.experiments",))
-        others = [i for i in got if i.split(".")[2] not in {"skeleton", "trained", "ensemble"}]
+        others = [i for i in got if i.split(".")[2] not in {"declare", "skeleton", "trained", "ensemble"}]
         assert not others, f"experiments/{name}.py imports {others}"
 
 

@@ -4,38 +4,28 @@ network by the same RK4, and the two SympNets by iterating their learned maps at
 one place where no integrator can be shared: what is compared is the rollout from the same test
 initial conditions at the same Δt, for the same horizons).
 
-Four stored experiments share this evaluation: this module is ``baselines_pendulum``;
-:data:`KEPLER` (``baselines_kepler``, with Kepler's divergence radius) and the two bands of
-:data:`DOUBLE_PENDULUM` are :class:`Stored` entries beside it, so none imports another experiment."""
+Four stored experiments share this evaluation (:func:`compute`), each an
+:class:`~hnnbook.experiments.declare.Experiment` of its own config: :data:`EXPERIMENT`
+(``baselines_pendulum``), :data:`KEPLER` (``baselines_kepler``) and the two bands of
+:data:`DOUBLE_PENDULUM`."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
 from functools import partial
-from pathlib import Path
 
 import numpy as np
 import torch
 
 from hnnbook import config as C
 from hnnbook import integrators, metrics
-from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, train_all
-from hnnbook.experiments.trained import Job, experiment_jobs
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, by_kind_seed
 from hnnbook.models import lnn
-from hnnbook.systems.kepler import R_MIN
-
-WHAT = "baselines_pendulum"
-preset = C.baselines_pendulum
 
 #: The model kinds that are maps, rolled out by :data:`hnnbook.integrators.LEARNED_MAP`.
 MAPS = ("g_sympnet", "la_sympnet")
 #: The LNN's rollout states checked for its singular-Hessian guard: every GUARD_STRIDE-th step.
 GUARD_STRIDE = 10
-
-
-def jobs(cfg: C.ExperimentConfig) -> list[Job]:
-    return experiment_jobs(cfg)
 
 
 def method_of(kind: str):
@@ -63,10 +53,9 @@ def _before_divergence(s) -> np.ndarray:
     return np.ascontiguousarray(s.traj[steps][keep])
 
 
-def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None,
-        threshold: float = 0.1, what: str = WHAT, r_min: float | None = None) -> Result:
+def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
     """Per model kind ``k``: ``drift_k``, ``mse_k`` (S, N, H), ``diverged_k`` (S, N), ``valid_k``
-    (S, N) the valid-prediction time (first ``‖x̂ − x‖ > threshold``), ``curve_k`` (S, K) each
+    (S, N) the valid-prediction time (:meth:`~hnnbook.experiments.skeleton.HeldOut.valid`), ``curve_k`` (S, K) each
     seed's mean running drift over the test orbits every :data:`STRIDE` steps, ``evals_k`` field
     evaluations (or map applications) per step, ``train_seconds_k``, ``cpu_k`` (the CPUs its
     trainings ran on, from the sidecars), ``best_val_k`` (S,),
@@ -75,68 +64,43 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
     ``t_fig`` and ``lnn_guard`` (the LNN's singular-Hessian guard); ``guarded_lnn`` (S,) the
     fraction of each LNN's rollout states (every :data:`GUARD_STRIDE` steps, before any divergence) where that guard set
     the field, and ``hessian_lnn`` (S,) the median there of the smallest |eigenvalue| of
-    ∂²L̂/∂q̇². ``what`` names the stored result and ``r_min`` is the divergence radius of a
-    system with a singularity (Kepler's), so another system's baselines reuse this evaluation."""
-    cfg = cfg or preset()
-    trained = train_all(jobs(cfg), root, progress)
+    ∂²L̂/∂q̇². A rollout has diverged by the system's own ``divergence_radius`` too (Kepler's)."""
     by = by_kind_seed(trained)
-
-    def compute():
-        ts = HeldOut.of(cfg)
-        out = {"kinds": np.array([m.kind for m in cfg.models]), "horizons": np.array(cfg.horizons),
-               "h0": ts.energy(ts.ref[0]), "ref_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx),
-               "t_fig": ts.t_fig, "lnn_guard": np.array(next((m.guard for m in cfg.models if m.kind == "lnn"), np.nan))}
-        for m in cfg.models:
-            k = m.kind
-            tms = [by[k, s] for s in cfg.seeds]
-            stacked, scored = ts.score_seeds([t.model for t in tms], method_of(k), r_min=r_min)
-            out |= {f"{n}_{k}": v for n, v in stacked.items()}
-            out |= {f"valid_{k}": np.stack([metrics.valid_time(s.traj, ts.ref, threshold, ts.dt) for s in scored]),
-                    f"curve_{k}": np.stack([metrics.nanmean(metrics.running_drift(s.energy), 1)[::STRIDE]
-                                            for s in scored]),
-                    f"evals_{k}": np.array(scored[0].evals_per_step),
-                    f"train_seconds_{k}": np.array([t.meta["train_seconds"] for t in tms]),
-                    f"cpu_{k}": np.array(sorted({str(t.meta.get("platform", {}).get("cpu", "unknown")) for t in tms})),
-                    f"best_val_{k}": np.array([t.best_val for t in tms]),
-                    f"n_parameters_{k}": np.array(tms[0].meta["n_parameters"])}
-            if k in MAPS:
-                out[f"symplectic_{k}"] = np.array([symplectic_defect(t.model, ts.x0) for t in tms])
-            if k == "lnn":  # where along its own rollouts the guard, not the Euler–Lagrange solve, set the field
-                states = [torch.from_numpy(_before_divergence(s)) for s in scored]
-                checked = [lnn.guarded(t.model, x) for t, x in zip(tms, states, strict=True)]
-                out["guarded_lnn"] = np.array([float(g.double().mean()) for g, _ in checked])
-                out["hessian_lnn"] = np.array([float(low.median()) for _, low in checked])
-        return out
-
-    return evaluate(what, cfg, trained, compute, root)
+    ts = HeldOut.of(cfg)
+    out = {"kinds": np.array([m.kind for m in cfg.models]), "horizons": np.array(cfg.horizons),
+           "h0": ts.energy(ts.ref[0]), "ref_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx),
+           "t_fig": ts.t_fig, "lnn_guard": np.array(next((m.guard for m in cfg.models if m.kind == "lnn"), np.nan))}
+    for m in cfg.models:
+        k = m.kind
+        tms = [by[k, s] for s in cfg.seeds]
+        stacked, scored = ts.score_seeds([t.model for t in tms], method_of(k))
+        out |= {f"{n}_{k}": v for n, v in stacked.items()}
+        out |= {f"valid_{k}": np.stack([ts.valid(s) for s in scored]),
+                f"curve_{k}": np.stack([metrics.nanmean(metrics.running_drift(s.energy), 1)[::STRIDE]
+                                        for s in scored]),
+                f"evals_{k}": np.array(scored[0].evals_per_step),
+                f"train_seconds_{k}": np.array([t.meta["train_seconds"] for t in tms]),
+                f"cpu_{k}": np.array(sorted({str(t.meta.get("platform", {}).get("cpu", "unknown")) for t in tms})),
+                f"best_val_{k}": np.array([t.best_val for t in tms]),
+                f"n_parameters_{k}": np.array(tms[0].meta["n_parameters"])}
+        if k in MAPS:
+            out[f"symplectic_{k}"] = np.array([symplectic_defect(t.model, ts.x0) for t in tms])
+        if k == "lnn":  # where along its own rollouts the guard, not the Euler–Lagrange solve, set the field
+            states = [torch.from_numpy(_before_divergence(s)) for s in scored]
+            checked = [lnn.guarded(t.model, x) for t, x in zip(tms, states, strict=True)]
+            out["guarded_lnn"] = np.array([float(g.double().mean()) for g, _ in checked])
+            out["hessian_lnn"] = np.array([float(low.median()) for _, low in checked])
+    return out
 
 
-@dataclass(frozen=True)
-class Stored:
-    """Another stored experiment on :func:`run`'s evaluation (a registry entry, like an experiment
-    module): ``WHAT`` its result's name, ``preset()`` its config, ``r_min`` the divergence radius of
-    its system (Kepler's), or None."""
-
-    WHAT: str
-    preset: Callable[[], C.ExperimentConfig]
-    r_min: float | None = None
-    #: What ``python -m hnnbook list`` says it is (its ``__doc__``, as a module's docstring).
-    doc: str = ""
-
-    def __post_init__(self):
-        object.__setattr__(self, "__doc__", self.doc or type(self).__doc__)
-
-    jobs = staticmethod(jobs)
-
-    def run(self, cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
-        """The arrays of :func:`run`, on this experiment's test orbits."""
-        return run(cfg or self.preset(), root=root, progress=progress, what=self.WHAT, r_min=self.r_min)
-
-
+EXPERIMENT = register(Experiment("baselines_pendulum", C.baselines_pendulum, compute,
+                                 doc="The baselines on the pendulum: MLP, HNN, separable HNN, SympNets and LNN."))
+run, jobs, preset = EXPERIMENT.run, EXPERIMENT.jobs, EXPERIMENT.preset
 #: ``baselines_kepler``: the baselines on Kepler (:func:`hnnbook.config.baselines_kepler`).
-KEPLER = Stored("baselines_kepler", C.baselines_kepler, R_MIN,
-                doc="The baselines on Kepler: MLP, HNN, separable HNN, SympNets and LNN at the Kepler widths.")
+KEPLER = register(Experiment("baselines_kepler", C.baselines_kepler, compute,
+                             doc="The baselines on Kepler: MLP, HNN, separable HNN, SympNets and LNN at the Kepler widths."))
 #: ``baselines_double_pendulum_<band>``: the SympNets on the double pendulum, one per energy band.
-DOUBLE_PENDULUM = {band: Stored(f"baselines_double_pendulum_{band}", partial(C.baselines_double_pendulum, band),
-                          doc=f"The SympNets on the double pendulum ({band} band) beside chapter 14's models.")
+DOUBLE_PENDULUM = {band: register(Experiment(f"baselines_double_pendulum_{band}",
+                                             partial(C.baselines_double_pendulum, band), compute,
+                                             doc=f"The SympNets on the double pendulum ({band} band) beside chapter 14's models."))
                    for band in C.DOUBLE_PENDULUM_BANDS}

@@ -11,15 +11,11 @@ energy range, so the noise of 15 test orbits is separated from the noise of trai
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 from hnnbook import config as C
-from hnnbook.experiments.ensemble import run_ensemble
-from hnnbook.experiments.skeleton import Result
-from hnnbook.experiments.trained import Job, experiment_jobs
-
-WHAT = "data_draws"
-preset = C.data_draws
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.ensemble import member_jobs, score_members
+from hnnbook.experiments.trained import Job
 
 
 def draw(cfg: C.DrawsConfig, data_seed: int) -> C.ExperimentConfig:
@@ -28,11 +24,16 @@ def draw(cfg: C.DrawsConfig, data_seed: int) -> C.ExperimentConfig:
     return dataclasses.replace(exp, data=dataclasses.replace(exp.data, seed=data_seed))
 
 
+def members(cfg: C.DrawsConfig) -> dict:
+    """Label -> experiment config of each member."""
+    return {k: draw(cfg, k) for k in cfg.data_seeds}
+
+
 def jobs(cfg: C.DrawsConfig) -> list[Job]:
-    return [j for d in cfg.data_seeds for j in experiment_jobs(draw(cfg, d))]
+    return member_jobs(members(cfg))
 
 
-def run(cfg: C.DrawsConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+def compute(cfg: C.DrawsConfig, trained: dict) -> dict:
     """Returns arrays (D draws, M models, S seeds, N test orbits, H horizons):
     ``data_seeds (D,)``, ``horizons``, ``kinds (M,)``; ``h0_test (D, N)``, ``train_h0 (D, 2)``
     (min, max over the training split), ``in_range (D, N)`` (test orbit within it);
@@ -41,5 +42,8 @@ def run(cfg: C.DrawsConfig | None = None, *, root: Path | None = None, progress=
     over the fresh set, ``fresh_diverged (D, M, S)`` how many of it diverged, ``fresh_h0 (D, 2)``
     its energy range; ``val_mse``, ``fit_test_mse`` (D, M, S) derivative MSE.
     """
-    cfg = cfg or preset()
-    return run_ensemble(WHAT, cfg, {d: draw(cfg, d) for d in cfg.data_seeds}, "data_seeds", root, progress)
+    return score_members(cfg, members(cfg), "data_seeds", trained)
+
+
+EXPERIMENT = register(Experiment("data_draws", C.data_draws, compute, jobs, doc=__doc__))
+run, preset = EXPERIMENT.run, EXPERIMENT.preset

@@ -4,18 +4,13 @@ also under Verlet (paper §7, future work (c)-(d): where architecture and integr
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
-import torch
 
 from hnnbook import config as C
 from hnnbook import integrators, metrics
-from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, rollout, train_all
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, by_kind_seed
 from hnnbook.experiments.trained import Job, experiment_jobs
-
-WHAT = "double_pendulum"
-preset = C.double_pendulum_bands
 
 #: The integrators every model runs under (Verlet, for the separable HNN, is added by :func:`runs`).
 METHODS = {"rk4": integrators.RK4_METHOD, "implicit_midpoint": integrators.ImplicitMidpoint(),
@@ -23,6 +18,7 @@ METHODS = {"rk4": integrators.RK4_METHOD, "implicit_midpoint": integrators.Impli
 
 
 def jobs(cfg: C.BandsConfig) -> list[Job]:
+    """Every band's trainings, band by band."""
     return [j for band in cfg.bands for j in experiment_jobs(band)]
 
 
@@ -33,45 +29,37 @@ def runs(cfg: C.ExperimentConfig) -> list[tuple[str, str, object]]:
     return out + [(f"{m.kind}_verlet", m.kind, integrators.VERLET) for m in cfg.models if m.kind == "separable_hnn"]
 
 
-def run(cfg: C.BandsConfig | None = None, *, root: Path | None = None, progress=None,
-        threshold: float = 0.1, perturbation: float = 1e-8) -> Result:
+def compute(cfg: C.BandsConfig, trained: dict) -> dict:
     """Per band label ``b`` and run ``r`` (:func:`runs`): ``<b>__drift_<r>``, ``<b>__mse_<r>``
     (S, N, H), ``<b>__diverged_<r>`` (S, N), ``<b>__valid_<r>`` (S, N) the valid-prediction time
-    (first ``||x̂ − x|| > threshold``), ``<b>__evals_<r>`` field evaluations per step (seed 0),
+    (:meth:`~hnnbook.experiments.skeleton.HeldOut.valid`), ``<b>__evals_<r>`` field evaluations per step (seed 0),
     ``<b>__curve_<r>`` the first seed's mean running drift; per band ``<b>__h0``, ``<b>__ref_drift``,
-    ``<b>__valid_true`` (the true system from a start ``perturbation`` away). ``labels``,
+    ``<b>__valid_true`` (:meth:`~hnnbook.experiments.skeleton.HeldOut.valid_true`). ``labels``,
     ``runs``, ``horizons``, ``t_fig``.
     """
-    cfg = cfg or preset()
-    trained = train_all(jobs(cfg), root, progress)
     by = {}
     for band in cfg.bands:
         sub = {j: t for j, t in trained.items() if j.data == band.data}
         by[band.name] = {k: t.model for k, t in by_kind_seed(sub).items()}
+    first = cfg.bands[0]
+    out = {"labels": np.array(cfg.labels), "runs": np.array([r for r, _, _ in runs(first)]),
+           "horizons": np.array(first.horizons)}
+    for label, band in zip(cfg.labels, cfg.bands, strict=True):
+        ts = HeldOut.of(band)
+        p = f"{label}__"
+        out |= {f"{p}h0": ts.energy(ts.ref[0]), f"{p}ref_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx),
+                f"{p}valid_true": ts.valid_true(band.data.seed)}
+        out["t_fig"] = ts.t_fig
+        for name, kind, method in runs(band):
+            scored = [ts.score(by[band.name][kind, s], method) for s in band.seeds]
+            out |= {f"{p}drift_{name}": np.stack([s.drift for s in scored]),
+                    f"{p}mse_{name}": np.stack([s.mse for s in scored]),
+                    f"{p}diverged_{name}": np.stack([s.diverged for s in scored]),
+                    f"{p}valid_{name}": np.stack([ts.valid(s) for s in scored]),
+                    f"{p}evals_{name}": np.array(scored[0].evals_per_step),
+                    f"{p}curve_{name}": metrics.nanmean(metrics.running_drift(scored[0].energy), 1)[::STRIDE]}
+    return out
 
-    def compute():
-        first = cfg.bands[0]
-        out = {"labels": np.array(cfg.labels), "runs": np.array([r for r, _, _ in runs(first)]),
-               "horizons": np.array(first.horizons)}
-        for label, band in zip(cfg.labels, cfg.bands, strict=True):
-            ts = HeldOut.of(band)
-            rng = np.random.default_rng(band.data.seed)
-            d = rng.normal(size=ts.x0.shape)
-            x0p = ts.x0 + torch.from_numpy(perturbation * d / np.linalg.norm(d, axis=1, keepdims=True))
-            p = f"{label}__"
-            out |= {f"{p}h0": ts.energy(ts.ref[0]), f"{p}ref_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx),
-                    f"{p}valid_true": metrics.valid_time(rollout(ts.system, x0p, band.t_max, ts.dt), ts.ref,
-                                                          threshold, ts.dt)}
-            out["t_fig"] = ts.t_fig
-            for name, kind, method in runs(band):
-                scored = [ts.score(by[band.name][kind, s], method) for s in band.seeds]
-                out |= {f"{p}drift_{name}": np.stack([s.drift for s in scored]),
-                        f"{p}mse_{name}": np.stack([s.mse for s in scored]),
-                        f"{p}diverged_{name}": np.stack([s.diverged for s in scored]),
-                        f"{p}valid_{name}": np.stack([metrics.valid_time(s.traj, ts.ref, threshold, ts.dt)
-                                                       for s in scored]),
-                        f"{p}evals_{name}": np.array(scored[0].evals_per_step),
-                        f"{p}curve_{name}": metrics.nanmean(metrics.running_drift(scored[0].energy), 1)[::STRIDE]}
-        return out
 
-    return evaluate(WHAT, cfg, trained, compute, root)
+EXPERIMENT = register(Experiment("double_pendulum", C.double_pendulum_bands, compute, jobs, doc=__doc__))
+run, preset = EXPERIMENT.run, EXPERIMENT.preset

@@ -1,12 +1,11 @@
 """What an ensemble of experiments shares: every member (one draw of the data, or one engine)
 trained through the store and scored on its test orbits and on a large fresh set of initial
-conditions within its training energies (:func:`run_ensemble`). The ensembles themselves are
+conditions within its training energies (:func:`member_jobs` and :func:`score_members`, each of the members
+an ensemble's module lists). The ensembles themselves are
 :mod:`hnnbook.experiments.data_draws` and :mod:`hnnbook.experiments.roundoff`.
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -14,8 +13,8 @@ import torch
 from hnnbook import config as C
 from hnnbook import metrics
 from hnnbook.data import generate
-from hnnbook.experiments.skeleton import HeldOut, Result, by_kind_seed, evaluate, fit_mse, rollout, train_all
-from hnnbook.experiments.trained import experiment_jobs
+from hnnbook.experiments.skeleton import HeldOut, by_kind_seed, fit_mse, rollout
+from hnnbook.experiments.trained import Job, experiment_jobs
 
 
 def fresh_set(cfg: C.DrawsConfig, data_cfg: C.DataConfig, train_range: tuple[float, float]) -> torch.Tensor:
@@ -35,7 +34,7 @@ def fresh_set(cfg: C.DrawsConfig, data_cfg: C.DataConfig, train_range: tuple[flo
     return torch.from_numpy(np.ascontiguousarray(keep[:cfg.fresh]))
 
 
-#: What :func:`score_member` returns per member, stacked by :func:`run` along the first axis.
+#: What :func:`score_member` returns per member, stacked by :func:`score_members` along the first axis.
 FIELDS = ("h0_test", "train_h0", "in_range", "test_drift", "test_mse", "test_diverged", "fresh_drift", "fresh_mse",
           "fresh_diverged", "fresh_h0", "val_mse", "fit_test_mse")
 
@@ -71,19 +70,17 @@ def score_member(exp: C.ExperimentConfig, by: dict, fresh_cfg: C.DrawsConfig) ->
     return {k: np.asarray(v) for k, v in zip(FIELDS, got, strict=True)}
 
 
-def run_ensemble(what: str, cfg, members: dict, label: str, root: Path | None, progress) -> Result:
-    """An ensemble of experiments (``members``: label -> experiment config), each member trained
-    through the store and scored by :func:`score_member` on its test orbits and a fresh set
-    (``cfg.fresh``, ``cfg.fresh_seed``); arrays stacked over members, their labels under ``label``."""
-    member_jobs = {k: experiment_jobs(e) for k, e in members.items()}
-    trained = train_all([j for js in member_jobs.values() for j in js], root, progress)
+def member_jobs(members: dict) -> list[Job]:
+    """Every member's trainings (``members``: label -> experiment config), member by member."""
+    return [j for e in members.values() for j in experiment_jobs(e)]
 
-    def compute():
-        scored = [score_member(e, by_kind_seed({j: trained[j] for j in member_jobs[k]}), cfg)
-                  for k, e in members.items()]
-        exp = next(iter(members.values()))
-        arrays = {k: np.stack([m[k] for m in scored]) for k in FIELDS}
-        return arrays | {label: np.array(list(members)), "horizons": np.array(exp.horizons),
-                         "kinds": np.array([m.kind for m in exp.models])}
 
-    return evaluate(what, cfg, trained, compute, root)
+def score_members(cfg, members: dict, label: str, trained: dict) -> dict:
+    """Every member (``members``: label -> experiment config) scored by :func:`score_member` on its
+    test orbits and a fresh set (``cfg.fresh``, ``cfg.fresh_seed``); ``trained``: the models of
+    :func:`member_jobs`. Arrays stacked over members, their labels under ``label``."""
+    scored = [score_member(e, by_kind_seed({j: trained[j] for j in experiment_jobs(e)}), cfg) for e in members.values()]
+    exp = next(iter(members.values()))
+    arrays = {k: np.stack([m[k] for m in scored]) for k in FIELDS}
+    return arrays | {label: np.array(list(members)), "horizons": np.array(exp.horizons),
+                     "kinds": np.array([m.kind for m in exp.models])}

@@ -8,17 +8,13 @@ evaluations.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from hnnbook import config as C
 from hnnbook import integrators, metrics
-from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, train_all
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, by_kind_seed
 from hnnbook.experiments.trained import Job, experiment_jobs
-
-WHAT = "integrator_grid"
-preset = C.integrator_grid
 
 #: The grid's columns. Verlet runs as itself on a separable model and as the diagnostic on a
 #: non-separable one (:func:`method_for`); Tao's method runs on the doubled phase space.
@@ -27,6 +23,7 @@ METHODS = {"rk4": integrators.RK4_METHOD, "verlet": integrators.VERLET,
 
 
 def jobs(cfg: C.GridConfig) -> list[Job]:
+    """The main experiment's trainings, then the separable HNN's."""
     return experiment_jobs(cfg.main) + experiment_jobs(cfg.separable)
 
 
@@ -37,7 +34,7 @@ def method_for(column: str, model):
     return METHODS[column]
 
 
-def run(cfg: C.GridConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+def compute(cfg: C.GridConfig, trained: dict) -> dict:
     """Returns arrays: ``rows``, ``cols``, ``horizons``; ``drift`` and ``mse`` (R, C, S, N, H), NaN
     from the horizon a rollout had diverged at; ``diverged`` (R, C, S, N) its time (inf: never);
     ``symplectic (R, C)`` (the rollout is a symplectic map of the model's Hamiltonian);
@@ -45,36 +42,34 @@ def run(cfg: C.GridConfig | None = None, *, root: Path | None = None, progress=N
     ``diagnostic (R, C)`` (Verlet on a non-separable field); ``evals (R, C)`` field
     evaluations per step (seed 0); ``curve (R, C, K)`` seed-0 mean running drift for figures.
     """
-    cfg = cfg or preset()
     main, sep = cfg.main, cfg.separable
-    trained = train_all(jobs(cfg), root, progress)
     by = {k: t.model for k, t in by_kind_seed(trained).items()}
     rows = [m.kind for m in main.models] + [m.kind for m in sep.models]
+    ts = HeldOut.of(main)
+    R, K = len(rows), len(METHODS)
+    drift = np.empty((R, K, len(main.seeds), len(ts.x0), len(ts.idx)))
+    mse = np.empty_like(drift)
+    diverged = np.empty(drift.shape[:4])
+    curve = np.empty((R, K, (len(ts.ref) - 1) // STRIDE + 1))
+    symp, ext, diag = (np.zeros((R, K), bool) for _ in range(3))
+    evals = np.zeros((R, K))
+    for r, kind in enumerate(rows):
+        hamiltonian = kind != "mlp"
+        for c, column in enumerate(METHODS):
+            for si, s in enumerate(main.seeds):
+                method = method_for(column, by[kind, s])
+                sc = ts.score(by[kind, s], method)
+                drift[r, c, si], mse[r, c, si], diverged[r, c, si] = sc.drift, sc.mse, sc.diverged
+                if si == 0:
+                    curve[r, c] = metrics.nanmean(metrics.running_drift(sc.energy), 1)[::STRIDE]
+                    evals[r, c] = sc.evals_per_step
+                    symp[r, c] = hamiltonian and method.symplectic
+                    ext[r, c] = hamiltonian and method.symplectic_extended
+                    diag[r, c] = method.diagnostic
+    return {"rows": np.array(rows), "cols": np.array(list(METHODS)), "horizons": np.array(main.horizons),
+            "drift": drift, "mse": mse, "diverged": diverged, "symplectic": symp, "extended": ext,
+            "diagnostic": diag, "evals": evals, "curve": curve, "t_fig": ts.t_fig}
 
-    def compute():
-        ts = HeldOut.of(main)
-        R, K = len(rows), len(METHODS)
-        drift = np.empty((R, K, len(main.seeds), len(ts.x0), len(ts.idx)))
-        mse = np.empty_like(drift)
-        diverged = np.empty(drift.shape[:4])
-        curve = np.empty((R, K, (len(ts.ref) - 1) // STRIDE + 1))
-        symp, ext, diag = (np.zeros((R, K), bool) for _ in range(3))
-        evals = np.zeros((R, K))
-        for r, kind in enumerate(rows):
-            hamiltonian = kind != "mlp"
-            for c, column in enumerate(METHODS):
-                for si, s in enumerate(main.seeds):
-                    method = method_for(column, by[kind, s])
-                    sc = ts.score(by[kind, s], method)
-                    drift[r, c, si], mse[r, c, si], diverged[r, c, si] = sc.drift, sc.mse, sc.diverged
-                    if si == 0:
-                        curve[r, c] = metrics.nanmean(metrics.running_drift(sc.energy), 1)[::STRIDE]
-                        evals[r, c] = sc.evals_per_step
-                        symp[r, c] = hamiltonian and method.symplectic
-                        ext[r, c] = hamiltonian and method.symplectic_extended
-                        diag[r, c] = method.diagnostic
-        return {"rows": np.array(rows), "cols": np.array(list(METHODS)), "horizons": np.array(main.horizons),
-                "drift": drift, "mse": mse, "diverged": diverged, "symplectic": symp, "extended": ext,
-                "diagnostic": diag, "evals": evals, "curve": curve, "t_fig": ts.t_fig}
 
-    return evaluate(WHAT, cfg, trained, compute, root)
+EXPERIMENT = register(Experiment("integrator_grid", C.integrator_grid, compute, jobs, doc=__doc__))
+run, preset = EXPERIMENT.run, EXPERIMENT.preset

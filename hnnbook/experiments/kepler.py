@@ -2,28 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import torch
 
 from hnnbook import config as C
 from hnnbook import metrics
-from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, fit_mse, train_all
-from hnnbook.experiments.trained import Job, experiment_jobs
-from hnnbook.systems.kepler import R_MIN
-
-WHAT = "kepler"
-preset = C.kepler
-#: ``energy_<run>`` holds the true H along the first seed's rollout, ``L_<run>`` its angular momentum.
-LAYOUT = {"energy": "energy", "angular_momentum": "L", "dL": "dL"}
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, by_kind_seed, fit_mse
 
 
-def jobs(cfg: C.ExperimentConfig) -> list[Job]:
-    return experiment_jobs(cfg)
-
-
-def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
     """Both models under RK4 on the Kepler test orbits.
 
     Returns arrays (S seeds, N test trajectories, H horizons): ``horizons``; ``ref_drift``,
@@ -31,14 +19,11 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
     (S, N, H), NaN where that rollout had diverged by then, ``diverged`` (S, N), the time of
     divergence (inf: never), ``states`` (K, N, 6) and ``energy``, ``L`` along the first seed's
     rollout (read them with :meth:`Result.rollout`); ``test_mse`` (M, S); ``t_fig``,
-    ``states_ref``, ``energy_ref``, ``L_ref``.
+    ``states_ref``, ``energy_ref``, ``L_ref``. A rollout has diverged where it leaves the bounds of
+    :func:`hnnbook.metrics.divergence_index` or comes closer to the origin than the system's
+    ``divergence_radius``.
     """
-    cfg = cfg or preset()
-    trained = train_all(jobs(cfg), root, progress)
-    return evaluate(WHAT, cfg, trained, lambda: _compute(cfg, by_kind_seed(trained)), root, LAYOUT)
-
-
-def _compute(cfg: C.ExperimentConfig, by: dict) -> dict:
+    by = by_kind_seed(trained)
     ts = HeldOut.of(cfg)
     data, system, idx, ref, energy = ts.data, ts.system, ts.idx, ts.ref, ts.energy
 
@@ -51,7 +36,7 @@ def _compute(cfg: C.ExperimentConfig, by: dict) -> dict:
     x_te, y_te = data.pairs("test")
     for m in cfg.models:
         k = m.kind
-        stacked, scored = ts.score_seeds([by[k, s].model for s in cfg.seeds], r_min=R_MIN)
+        stacked, scored = ts.score_seeds([by[k, s].model for s in cfg.seeds])
         with np.errstate(all="ignore"):
             Ls = [ang(r.traj) for r in scored]
             stacked["dL"] = np.stack([metrics.mask_diverged(metrics.max_vector_drift(L, idx), r.first, idx)
@@ -61,3 +46,9 @@ def _compute(cfg: C.ExperimentConfig, by: dict) -> dict:
         out |= {f"{n}_{k}": v for n, v in stacked.items()}
     out["test_mse"] = np.array([fit_mse([by[m.kind, s].model for s in cfg.seeds], x_te, y_te) for m in cfg.models])
     return out
+
+
+#: ``energy_<run>`` holds the true H along the first seed's rollout, ``L_<run>`` its angular momentum.
+EXPERIMENT = register(Experiment("kepler", C.kepler, compute,
+                                 layout={"energy": "energy", "angular_momentum": "L", "dL": "dL"}, doc=__doc__))
+run, jobs, preset = EXPERIMENT.run, EXPERIMENT.jobs, EXPERIMENT.preset

@@ -6,27 +6,17 @@ Paper: §4.1 (fit), §4.3 (Tables 2-3), §4.4 (learned H), §4.5 (Table 4), §5 
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import torch
 
 from hnnbook import config as C
 from hnnbook import integrators, metrics
-from hnnbook.experiments.skeleton import STRIDE, HeldOut, Result, by_kind_seed, evaluate, fit_mse, train_all
-from hnnbook.experiments.trained import Job, experiment_jobs
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, by_kind_seed, fit_mse
 from hnnbook.training import mse
 
-WHAT = "pendulum"
-preset = C.pendulum
-#: ``energy_<run>`` holds the true H along every seed's rollout.
-LAYOUT = {"energy_seeds": "energy"}
 #: The Hamiltonian grid is GRID x GRID points over the initial-condition box.
 GRID = 200
-
-
-def jobs(cfg: C.ExperimentConfig) -> list[Job]:
-    return experiment_jobs(cfg)
 
 
 def runs(cfg: C.ExperimentConfig) -> list[tuple[str, str, object]]:
@@ -38,7 +28,7 @@ def runs(cfg: C.ExperimentConfig) -> list[tuple[str, str, object]]:
     return out
 
 
-def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
     """The main pendulum experiment.
 
     Returns arrays (S seeds, M models, N test trajectories, H horizons):
@@ -49,12 +39,7 @@ def run(cfg: C.ExperimentConfig | None = None, *, root: Path | None = None, prog
         ``cd_target_mse``, ``history (M, S, epochs, 2)``; ``t_fig (K,)``, ``states_ref (K, N, 2)``;
         and the learned-Hamiltonian grid of :func:`hamiltonian_grid`.
     """
-    cfg = cfg or preset()
-    trained = train_all(jobs(cfg), root, progress)
-    return evaluate(WHAT, cfg, trained, lambda: _compute(cfg, by_kind_seed(trained)), root, LAYOUT)
-
-
-def _compute(cfg: C.ExperimentConfig, by: dict) -> dict:
+    by = by_kind_seed(trained)
     ts = HeldOut.of(cfg)
     data, system, idx, ref, energy = ts.data, ts.system, ts.idx, ts.ref, ts.energy
     out = {"horizons": np.array(cfg.horizons), "h0": energy(ref[0]),
@@ -122,3 +107,9 @@ def hamiltonian_grid(system, hnns, box: float) -> dict:
     res |= {"grid": g, "h_range": np.array(h.max() - h.min()),
             "grad_norm_mean": np.array(float(grad_true.norm(dim=1).mean()))}
     return res
+
+
+#: ``energy_<run>`` holds the true H along every seed's rollout.
+EXPERIMENT = register(Experiment("pendulum", C.pendulum, compute, layout={"energy_seeds": "energy"},
+                                 doc=__doc__))
+run, jobs, preset = EXPERIMENT.run, EXPERIMENT.jobs, EXPERIMENT.preset

@@ -1,39 +1,29 @@
 """The stored experiments, by name: what ``reproduce``, ``verify`` and the scorecard read.
 
-Each entry is a module (or, for another experiment sharing a module's evaluation, an object in it)
-that declares ``WHAT`` (its result's name in the store), ``preset()``
-(its config under the active profile), ``jobs(cfg)`` (its trainings) and ``run(cfg)``. The
-registry stands above the experiments; the skeleton they share stands below them.
+Each experiment registers itself where it is defined (:func:`hnnbook.experiments.declare.register`);
+this module imports every module of the package (so a new experiment module needs no list edited
+anywhere), and so registers them all, module by module in alphabetical order, each module's
+experiments in the order it defines them. The registry stands above the experiments; the skeleton
+they share stands below them.
 """
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
 from pathlib import Path
 
-from hnnbook import config as C
-from hnnbook.experiments import (
-    baselines,
-    chaos,
-    data_draws,
-    double_pendulum,
-    henon_heiles,
-    integrator_grid,
-    kepler,
-    pendulum,
-    roundoff,
-    sample_efficiency,
-    separable,
-)
-from hnnbook.experiments.skeleton import result_location
+from hnnbook.experiments.declare import REGISTERED, Experiment
 
-#: Stored experiments in the order ``reproduce`` lists them.
-EXPERIMENTS = {m.WHAT: m for m in (pendulum, sample_efficiency, kepler, separable, henon_heiles, integrator_grid,
-                                   data_draws, roundoff, double_pendulum, chaos, baselines,
-                                   baselines.KEPLER, *baselines.DOUBLE_PENDULUM.values())}
+for _m in pkgutil.iter_modules([str(Path(__file__).parent)]):
+    importlib.import_module(f"hnnbook.experiments.{_m.name}")
+
+#: Stored experiments in the order ``reproduce`` lists them (the order they registered in).
+EXPERIMENTS = REGISTERED
 
 
-def get(name: str):
-    """The experiment module called ``name``.
+def get(name: str) -> Experiment:
+    """The experiment called ``name``.
 
     Raises:
         KeyError: naming the allowed experiments.
@@ -44,21 +34,26 @@ def get(name: str):
 
 
 def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:
-    """Every artifact the named experiments (default: all) need now: ``(experiment, label, path, key)``.
+    """Every artifact the named experiments (default: all) need now: ``(experiment, label, path, key)``,
+    each once. A training several experiments share is listed under the one with the fewest
+    trainings (the cheapest ``reproduce`` that makes it; the first registered on a tie).
 
     Keys are computed from configs alone, so this trains nothing.
     """
-    out, seen = [], set()
-    for name in names or EXPERIMENTS:
-        exp = get(name)
-        cfg = exp.preset()
-        keys = []
-        for j in exp.jobs(cfg):
+    names = list(names or EXPERIMENTS)
+    cfgs = {n: get(n).preset() for n in names}
+    jobs = {n: get(n).jobs(cfgs[n]) for n in names}
+    owner = {}
+    for n in sorted(names, key=lambda n: len(jobs[n])):  # stable: registration order on a tie
+        for j in jobs[n]:
+            owner.setdefault(j.location(root)[0], n)
+    out = []
+    for n in names:
+        for j in jobs[n]:
             path, key = j.location(root)
-            if path not in seen:
-                seen.add(path)
-                out.append((name, j.label, path, key))
-            keys.append(key)
-        path, key = result_location(name, C.to_json(cfg), keys, root)
-        out.append((name, f"{name} results", path, key))
+            if owner.get(path) == n:
+                del owner[path]
+                out.append((n, j.label, path, key))
+        path, key = get(n).location(cfgs[n], root)
+        out.append((n, f"{n} results", path, key))
     return out

@@ -10,15 +10,11 @@ alone moves each headline ratio.
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 from hnnbook import config as C
-from hnnbook.experiments.ensemble import run_ensemble
-from hnnbook.experiments.skeleton import Result
-from hnnbook.experiments.trained import Job, experiment_jobs
-
-WHAT = "roundoff"
-preset = C.roundoff
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.ensemble import member_jobs, score_members
+from hnnbook.experiments.trained import Job
 
 
 def member(cfg: C.RoundoffConfig, engine: str) -> C.ExperimentConfig:
@@ -27,13 +23,21 @@ def member(cfg: C.RoundoffConfig, engine: str) -> C.ExperimentConfig:
     return dataclasses.replace(exp, train=dataclasses.replace(exp.train, engine=engine))
 
 
+def members(cfg: C.RoundoffConfig) -> dict:
+    """Label -> experiment config of each member."""
+    return {k: member(cfg, k) for k in cfg.engines}
+
+
 def jobs(cfg: C.RoundoffConfig) -> list[Job]:
-    return [j for e in cfg.engines for j in experiment_jobs(member(cfg, e))]
+    return member_jobs(members(cfg))
 
 
-def run(cfg: C.RoundoffConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+def compute(cfg: C.RoundoffConfig, trained: dict) -> dict:
     """Returns ``engines (E,)`` and, stacked over engines, the arrays of
     :func:`hnnbook.experiments.data_draws.run` (``test_drift (E, M, S, N, H)``, ``fresh_mse
     (E, M, S, H)``, ...), with ``horizons`` and ``kinds``."""
-    cfg = cfg or preset()
-    return run_ensemble(WHAT, cfg, {e: member(cfg, e) for e in cfg.engines}, "engines", root, progress)
+    return score_members(cfg, members(cfg), "engines", trained)
+
+
+EXPERIMENT = register(Experiment("roundoff", C.roundoff, compute, jobs, doc=__doc__))
+run, preset = EXPERIMENT.run, EXPERIMENT.preset

@@ -2,38 +2,33 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from hnnbook import config as C
 from hnnbook.data import generate
-from hnnbook.experiments.skeleton import Result, evaluate, fit_mse, train_all
+from hnnbook.experiments.declare import Experiment, register
+from hnnbook.experiments.skeleton import fit_mse
 from hnnbook.experiments.trained import Job, experiment_jobs
-
-WHAT = "sample_efficiency"
-preset = C.sample_efficiency
 
 
 def jobs(cfg: C.SweepConfig) -> list[Job]:
+    """Every model x seed at every budget."""
     return [j for n in cfg.budgets for j in experiment_jobs(cfg.experiment, n)]
 
 
-def run(cfg: C.SweepConfig | None = None, *, root: Path | None = None, progress=None) -> Result:
+def compute(cfg: C.SweepConfig, trained: dict) -> dict:
     """Test derivative MSE of both models at each training budget.
 
     Returns arrays: ``budgets (B,)``, ``test_mse (B, M, S)``, ``val_mse (B, M, S)``.
     """
-    cfg = cfg or preset()
     exp = cfg.experiment
-    trained = train_all(jobs(cfg), root, progress)
+    x_te, y_te = generate(exp.data).pairs("test")
+    per = {(j.train.n_train_trajectories, j.model.kind, j.train.seed): t for j, t in trained.items()}
+    cell = [[[per[n, m.kind, s] for s in exp.seeds] for m in exp.models] for n in cfg.budgets]
+    return {"budgets": np.array(cfg.budgets),
+            "test_mse": np.array([[fit_mse([t.model for t in row], x_te, y_te) for row in b] for b in cell]),
+            "val_mse": np.array([[[t.best_val for t in row] for row in b] for b in cell])}
 
-    def compute():
-        x_te, y_te = generate(exp.data).pairs("test")
-        per = {(j.train.n_train_trajectories, j.model.kind, j.train.seed): t for j, t in trained.items()}
-        cell = [[[per[n, m.kind, s] for s in exp.seeds] for m in exp.models] for n in cfg.budgets]
-        return {"budgets": np.array(cfg.budgets),
-                "test_mse": np.array([[fit_mse([t.model for t in row], x_te, y_te) for row in b] for b in cell]),
-                "val_mse": np.array([[[t.best_val for t in row] for row in b] for b in cell])}
 
-    return evaluate(WHAT, cfg, trained, compute, root)
+EXPERIMENT = register(Experiment("sample_efficiency", C.sample_efficiency, compute, jobs, doc=__doc__))
+run, preset = EXPERIMENT.run, EXPERIMENT.preset

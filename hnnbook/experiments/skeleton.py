@@ -3,8 +3,8 @@ on the held-out set, keep what the figures need, cache the arrays.
 
 An experiment is a function of its config that lists its trainings (:class:`~hnnbook.experiments.trained.Job`),
 gets them through the store, and hands :func:`evaluate` a ``compute()`` that scores them: the
-arrays are cached under a key of (what, config, trained-model keys, numerics version) and come
-back as a :class:`Result`. Scoring a run is :meth:`HeldOut.score`: a rollout from the test
+arrays are cached under a key of (what, config, trained-model keys, the compute step's version,
+numerics version) and come back as a :class:`Result`. Scoring a run is :meth:`HeldOut.score`: a rollout from the test
 initial conditions, divergence detected and masked, energy drift and trajectory MSE at the
 config's horizons.
 
@@ -30,6 +30,9 @@ from hnnbook.training import TrainedModel, mse, torch_threads
 
 #: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
 STRIDE = 5
+#: A prediction is valid while ``||x̂ - x|| <=`` VALID_THRESHOLD (:meth:`HeldOut.valid`); the
+#: true system's own horizon is measured from starts PERTURBATION away (:meth:`HeldOut.valid_true`).
+VALID_THRESHOLD, PERTURBATION = 0.1, 1e-8
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,14 +76,26 @@ class Result:
     """Arrays of one experiment, with the config that produced them.
 
     ``layout`` maps :class:`Rollouts` fields to stored-array prefixes beyond
-    :data:`DEFAULT_LAYOUT`; :meth:`rollout` reads one run through it.
+    :data:`DEFAULT_LAYOUT`; :meth:`rollout` reads one run through it. ``source`` names the stored
+    experiment and its compute version (empty for a result computed on the spot).
     """
 
     config: object
     arrays: dict
     layout: dict = field(default_factory=dict)
+    source: str = ""
 
     def __getitem__(self, name: str) -> np.ndarray:
+        """The array ``name``.
+
+        Raises:
+            KeyError: naming the arrays there are and, for a stored result, what serves an old one.
+        """
+        if name not in self.arrays:
+            stale = (f"; the stored result of {self.source} lacks it: a compute step that returns it now needs its "
+                     "Experiment.version bumped, so that it is evaluated again" if self.source else "")
+            raise KeyError(f"array {name!r} is not in this result (it has {len(self.arrays)}: "
+                           f"{', '.join(sorted(self.arrays)[:8])}{', ...' if len(self.arrays) > 8 else ''}){stale}")
         return self.arrays[name]
 
     def __contains__(self, name: str) -> bool:
@@ -105,28 +120,30 @@ class Result:
         return Rollouts(**got)
 
 
-def result_location(what: str, cfg_json: str, model_keys: list[str], root: Path | None = None) -> tuple[Path, str]:
-    """Path and key of an experiment's evaluated result."""
-    key = store.make_key(what, json.dumps({"config": cfg_json, "models": model_keys}))
+def result_location(what: str, cfg_json: str, model_keys: list[str], root: Path | None = None,
+                    version: int = 1) -> tuple[Path, str]:
+    """Path and key of an experiment's evaluated result, ``version`` that of its compute step."""
+    key = store.make_key(what, json.dumps({"config": cfg_json, "models": model_keys, "version": version}))
     return (root or store.root()) / "results" / f"{what}-{key[:12]}.npz", key
 
 
 def check_result(path: Path, meta: dict) -> dict:
     """Check an evaluated result's sidecar as a whole and load its arrays.
 
-    Checked: ``key``, ``sha256``, ``what``, ``config`` (an object) and ``models`` (a list of keys)
-    present with their types; the key recomputed from the stored config and model keys; the
+    Checked: ``key``, ``sha256``, ``what``, ``config`` (an object), ``models`` (a list of keys) and
+    ``version`` (an integer) present with their types; the key recomputed from them; the
     checksum; the arrays load without pickles.
 
     Raises:
         store.StoreError: naming the file and the first thing that is wrong.
     """
-    for name, kind in (("key", str), ("sha256", str), ("what", str), ("config", dict), ("models", list)):
-        if not isinstance(meta.get(name), kind):
+    for name, kind in (("key", str), ("sha256", str), ("what", str), ("config", dict), ("models", list),
+                       ("version", int)):
+        if not isinstance(meta.get(name), kind) or isinstance(meta.get(name), bool):
             raise store.StoreError(path, f"sidecar lacks {name!r} or it is not a {kind.__name__}")
     cfg_json = json.dumps(meta["config"], sort_keys=True, separators=(",", ":"))
-    if result_location(meta["what"], cfg_json, meta["models"], path.parent.parent)[1] != meta["key"]:
-        raise store.StoreError(path, "sidecar key is not the key of its own config and models")
+    if result_location(meta["what"], cfg_json, meta["models"], path.parent.parent, meta["version"])[1] != meta["key"]:
+        raise store.StoreError(path, "sidecar key is not the key of its own config, models and version")
     if meta["sha256"] != store.sha256_file(path):
         raise store.StoreError(path, "checksum differs from its sidecar")
     try:
@@ -162,8 +179,10 @@ def by_kind_seed(trained: dict[Job, TrainedModel]) -> dict[tuple[str, int], Trai
     return {(j.model.kind, j.train.seed): t for j, t in trained.items()}
 
 
-def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Path | None, layout=None) -> Result:
-    """The cached result of ``compute()`` (a dict of arrays) for ``cfg`` and its trained models.
+def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Path | None, layout=None, *,
+             version: int = 1) -> Result:
+    """The cached result of ``compute()`` (a dict of arrays) for ``cfg``, its trained models and
+    the ``version`` of ``compute`` (see :class:`hnnbook.experiments.declare.Experiment`).
 
     A stored result is checked and loaded (:func:`hnnbook.store.fetch`); otherwise ``compute``
     runs on one torch and one BLAS thread (so the arrays do not depend on the machine's core
@@ -171,7 +190,7 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
     """
     cfg_json = C.to_json(cfg)
     model_keys = [t.meta["key"] for t in trained.values()]
-    path, key = result_location(what, cfg_json, model_keys, root)
+    path, key = result_location(what, cfg_json, model_keys, root, version)
 
     def make(path: Path) -> dict:
         with torch_threads(1), threadpool_limits(1, user_api="blas"):
@@ -179,12 +198,12 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
         store.write_arrays(path, arrays)
         store.write_json(store.sidecar_path(path), {"key": key, "sha256": store.sha256_file(path), "what": what,
                                                     "config": json.loads(cfg_json), "models": model_keys,
-                                                    "platform": host.describe()})
+                                                    "version": version, "platform": host.describe()})
         return arrays
 
     arrays = store.fetch(path, key, lambda p: check_result(p, store.read_json(store.sidecar_path(p))), make,
                          again="evaluating it again", stacklevel=3)
-    return Result(config=cfg, arrays=arrays, layout=layout or {})
+    return Result(config=cfg, arrays=arrays, layout=layout or {}, source=f"experiment {what!r} (version {version})")
 
 
 def rollout(dynamics, x0: torch.Tensor, t_max: float, dt: float, method=integrators.RK4_METHOD) -> np.ndarray:
@@ -245,25 +264,38 @@ class HeldOut:
     def t_fig(self) -> np.ndarray:
         return np.arange(len(self.ref))[::STRIDE] * self.dt
 
-    def score(self, dynamics, method=integrators.RK4_METHOD, *, r_min: float | None = None) -> Scored:
+    def score(self, dynamics, method=integrators.RK4_METHOD) -> Scored:
         """Roll ``dynamics`` out over the reference's span and score it, divergence detected
-        (:func:`hnnbook.metrics.divergence_index`) and masked, never a silent NaN or inf."""
+        (:func:`hnnbook.metrics.divergence_index`, with the system's ``divergence_radius``) and
+        masked, never a silent NaN or inf."""
         if isinstance(dynamics, torch.nn.Module):
             dynamics = models.fast(dynamics)
         with np.errstate(all="ignore"):
             sol = integrators.integrate(dynamics, self.x0, dt=self.dt, n_steps=len(self.ref) - 1, method=method)
             traj = sol.states.numpy()
-            first = metrics.divergence_index(traj, r_min=r_min)
+            first = metrics.divergence_index(traj, r_min=self.system.divergence_radius)
             e = self.energy(traj)
             drift = metrics.mask_diverged(metrics.max_energy_drift(e, self.idx), first, self.idx)
             err = metrics.mask_diverged(metrics.trajectory_mse(traj, self.ref, self.idx), first, self.idx)
         return Scored(traj=traj, energy=e, first=first, drift=drift, mse=err,
                       diverged=np.where(first < len(traj), first * self.dt, np.inf), evals_per_step=sol.evals_per_step)
 
-    def score_seeds(self, models_by_seed, method=integrators.RK4_METHOD, *, r_min: float | None = None):
+    def valid(self, scored: Scored) -> np.ndarray:
+        """Valid-prediction time of a scored rollout: its first time ``||x̂ - x|| >`` :data:`VALID_THRESHOLD`."""
+        return metrics.valid_time(scored.traj, self.ref, VALID_THRESHOLD, self.dt)
+
+    def valid_true(self, seed: int) -> np.ndarray:
+        """The same time for the *true* system started :data:`PERTURBATION` away from each test
+        initial condition (a direction drawn from ``seed``): the system's own sensitivity."""
+        d = np.random.default_rng(seed).normal(size=self.x0.shape)
+        x0p = self.x0 + torch.from_numpy(PERTURBATION * d / np.linalg.norm(d, axis=1, keepdims=True))
+        traj = rollout(self.system, x0p, (len(self.ref) - 1) * self.dt, self.dt)
+        return metrics.valid_time(traj, self.ref, VALID_THRESHOLD, self.dt)
+
+    def score_seeds(self, models_by_seed, method=integrators.RK4_METHOD):
         """:meth:`score` of one run over its seeds (in order): the stacked ``drift``, ``mse``,
         ``diverged`` and the list of :class:`Scored` (for what a run keeps beyond them)."""
-        scored = [self.score(m, method, r_min=r_min) for m in models_by_seed]
+        scored = [self.score(m, method) for m in models_by_seed]
         stacked = {"drift": np.stack([s.drift for s in scored]), "mse": np.stack([s.mse for s in scored]),
                    "diverged": np.stack([s.diverged for s in scored])}
         return stacked, scored

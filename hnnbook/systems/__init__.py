@@ -2,7 +2,8 @@
 
 Contract: a system is a frozen object with ``dim`` (degrees of freedom), ``separable``,
 ``hamiltonian(x) -> (batch,)`` and ``vector_field(x) -> dx/dt``, both on float64 tensors of
-shape ``(batch, 2*dim)`` holding ``(q, p)``. Separable systems also expose ``grad_kinetic(p)``
+shape ``(batch, 2*dim)`` holding ``(q, p)``, and ``divergence_radius`` (a rollout closer to
+the origin has diverged; None where the potential has no singularity). Separable systems also expose ``grad_kinetic(p)``
 and ``grad_potential(q)``. One module per system, so a change to one does not invalidate the
 stored results of another.
 """

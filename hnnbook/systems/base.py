@@ -13,6 +13,8 @@ class SeparableSystem:
     """H(q, p) = T(p) + V(q) with T(p) = |p|²/2; subclasses give ``potential`` and ``grad_potential``."""
 
     separable = True
+    #: A rollout closer than this to the origin has diverged (a singular potential's); None: no such radius.
+    divergence_radius = None
 
     @staticmethod
     def kinetic(p: torch.Tensor) -> torch.Tensor:

@@ -37,6 +37,8 @@ class DoublePendulum:
     name: str = "double_pendulum"
     dim: int = 2
     separable: bool = False
+    #: No singular potential: a rollout diverges only by leaving every bound.
+    divergence_radius = None
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:

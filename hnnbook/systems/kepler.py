@@ -26,6 +26,7 @@ class Kepler(SeparableSystem):
 
     name: str = "kepler"
     dim: int = 3
+    divergence_radius = R_MIN
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
