@@ -22,9 +22,10 @@ from hnnbook import (  # noqa: E402 (after the MKL pin)
     plotting,
     scorecard,
     store,
+    studies,
     systems,
     training,
 )
 
 __all__ = ["analyses", "book", "config", "data", "experiments", "host", "integrators", "metrics", "models", "names",
-           "paper", "plotting", "scorecard", "store", "systems", "training"]
+           "paper", "plotting", "scorecard", "store", "studies", "systems", "training"]

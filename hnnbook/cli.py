@@ -102,7 +102,7 @@ class UsageError(Exception):
 
 def queued_jobs(names: list[str], device: str = "cpu") -> list:
     """Every training the named experiments need, once each, longest first: the queue of a cold
-    ``reproduce`` (``benchmarks/schedule.py`` replays it)."""
+    ``reproduce`` (``benchmarks/speed/schedule.py`` replays it)."""
     jobs = []
     for name in names:
         exp = registry.get(name)

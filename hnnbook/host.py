@@ -13,7 +13,7 @@ Contract:
   rollouts differ between its AVX-512 and AVX2 loops), OpenBLAS's kernel for the products (its
   ``SkylakeX`` and ``Haswell`` kernels sum in other orders), torch's ATen capability (its
   initialisation differs between ``DEFAULT`` and ``AVX2``), the architecture and library versions.
-  ``benchmarks/host_dependence.py`` measures each of these.
+  ``tools/host_dependence.py`` measures each of these.
 - :func:`bit_promise` says whether two descriptions promise identical bits: when every field of
   :data:`DECIDES_BITS` agrees. Elsewhere only round-off agreement is promised.
 """
@@ -76,6 +76,16 @@ def pin() -> str | None:
     if fns[0](_MKL_BRANCH) != _MKL_COMPATIBLE:
         fns[1](_MKL_COMPATIBLE)
     return mkl_branch()
+
+
+def one_thread() -> None:
+    """Pin torch and NumPy's BLAS to one thread for the rest of the process: the thread counts every
+    training and evaluation of the book runs with (for scripts that time or scan them)."""
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    torch.set_num_threads(1)
+    threadpool_limits(1, user_api="blas")
 
 
 def _cpuinfo() -> dict:

@@ -35,7 +35,7 @@ from hnnbook.experiments.trained import experiment_jobs
 
 #: Epochs whose losses the round-off promise compares, and the relative tolerance. Measured on one
 #: AMD EPYC between OpenBLAS's SkylakeX and Haswell kernels and between NumPy's AVX-512 and AVX2
-#: dispatch (``benchmarks/host_dependence.py``): at most 3e-15 over the first 5 epochs, so 1e-12
+#: dispatch (``tools/host_dependence.py``): at most 3e-15 over the first 5 epochs, so 1e-12
 #: leaves a 300x margin for round-off, while a change of arithmetic beyond round-off (a 1e-7
 #: relative change of Adam's step) moved the first epochs' losses by ~1e-6 (tests/test_numerics.py).
 ROUNDOFF_EPOCHS, ROUNDOFF_RTOL = 5, 1e-12

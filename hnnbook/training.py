@@ -11,7 +11,7 @@ The hot path uses the closed-form gradients on one flat parameter vector, by the
 (:mod:`hnnbook.models.npkernels`, the default), or the torch kernels of
 :mod:`hnnbook.models.kernels` (eager or through ``torch.compile``); an Adam update that follows
 ``torch.optim.Adam``'s arithmetic exactly; and a validation pass in cache-sized blocks
-(``benchmarks/routes.py`` measures each of these against the alternatives).
+(``benchmarks/speed/routes.py`` measures each of these against the alternatives).
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ def mse(pred: torch.Tensor, target: torch.Tensor) -> float:
 
 
 #: Rows per block of the validation pass: blocks that stay in cache run ~2.4x faster than one
-#: 14,985-row product (``benchmarks/routes.py``: ``val_full`` vs ``val_blocked``).
+#: 14,985-row product (``benchmarks/speed/routes.py``: ``val_full`` vs ``val_blocked``).
 VAL_BLOCK = 1024
 
 

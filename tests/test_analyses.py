@@ -46,19 +46,30 @@ def test_every_chapter_analysis_is_named_like_its_chapter_and_glues_under_its_sl
             assert set(refs) <= glued, (path.name, set(refs) - glued)
 
 
-def test_analyses_import_no_data_models_or_experiment_internals():
+def test_analyses_import_no_data_models_or_experiment_internals_and_read_no_file():
     """An analysis is a function of results: it imports neither the data, the models, training,
-    the store nor any experiment module (an import-level check of the package's layering)."""
+    the store, the studies nor any experiment module (``from hnnbook import store`` counted too),
+    nor anything that reads a file, and calls no ``open`` or ``read_text``."""
     import ast
     import pathlib
 
-    banned = ("hnnbook.data", "hnnbook.models", "hnnbook.experiments", "hnnbook.training", "hnnbook.store")
+    banned = ("hnnbook.data", "hnnbook.models", "hnnbook.experiments", "hnnbook.training", "hnnbook.store",
+              "hnnbook.studies", "json", "pathlib", "os", "io", "pickle")
+    # the one exception: setup_values counts a model's parameters by building it from its config
+    # (no file, no training), until a model kind declares its own count
+    allowed = {("tables.py", "hnnbook.models")}
     for path in pathlib.Path(__file__).parents[1].joinpath("hnnbook", "analyses").glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             names = ([a.name for a in node.names] if isinstance(node, ast.Import)
-                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+                     else [node.module or ""] + [f"{node.module}.{a.name}" for a in node.names]
+                     if isinstance(node, ast.ImportFrom) else [])
             for n in names:
-                assert not n.startswith(banned), f"{path.name} imports {n}"
+                assert (path.name, n) in allowed or not any(n == b or n.startswith(b + ".") for b in banned), \
+                    f"{path.name} imports {n}"
+            if isinstance(node, ast.Call):
+                f = node.func
+                called = f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else ""
+                assert called not in {"open", "read_text", "read_bytes", "load", "loadtxt"}, f"{path.name} calls {called}"
 
 
 def test_the_lnn_scans_table_reads_every_scan_as_measured(tmp_path):
@@ -66,6 +77,7 @@ def test_the_lnn_scans_table_reads_every_scan_as_measured(tmp_path):
     initialisation column only where the scan scaled it, and — where a column was not recorded."""
     import json
 
+    from hnnbook import studies
     from hnnbook.analyses import baselines as A
 
     row = {"guard": 0.01, "val_first": 1.5, "val_min": 0.25, "val_last": 0.3, "guard_active": 0.5}
@@ -77,7 +89,7 @@ def test_the_lnn_scans_table_reads_every_scan_as_measured(tmp_path):
                                "rows": [row | {"a": 3.0, "h": 2.0, "init": {"definite": 0.16}}]}}
     for name, d in files.items():
         (tmp_path / name).write_text(json.dumps(d))
-    t = A.guard_scans(tmp_path)
+    t = A.guard_scans(studies.lnn_scans(tmp_path))
     assert [r[:3] for r in t.rows] == [("pendulum", "0.001", "default"), ("kepler", "0.001", "default"),
                                        ("kepler", "0.0001", "default"), ("kepler", "0.001", "a = 3, h = 2")]
     assert [r[-2:] for r in t.rows] == [("—", "—"), ("0.002", "—"), ("—", "—"), ("—", "16%")]

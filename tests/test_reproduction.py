@@ -39,7 +39,7 @@ def _fingerprint(env_update: dict) -> dict:
 #: ATen capability must change nothing either. NumPy without its AVX-512 loops is outside the bit
 #: promise on a machine that has them (its exp differs): the fingerprint then must say so through
 #: the platform and still agree to round-off. OPENBLAS_CORETYPE is not varied: some machines need
-#: the value they set (benchmarks/host_dependence.py varies it where it is unset).
+#: the value they set (tools/host_dependence.py varies it where it is unset).
 EMULATED = {
     "MKL SSE4.2": {"MKL_ENABLE_INSTRUCTIONS": "SSE4_2"},
     "MKL AVX2": {"MKL_ENABLE_INSTRUCTIONS": "AVX2"},

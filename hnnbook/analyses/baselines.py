@@ -3,13 +3,10 @@ beside the MLP, the HNN and the separable HNN under one protocol."""
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 
 from hnnbook import config as C
-from hnnbook import names, store, systems
+from hnnbook import names, systems
 from hnnbook.analyses.tables import describe_model, per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci
 from hnnbook.metrics import mean_std
@@ -23,23 +20,16 @@ ROUNDOFF = 1e-10
 GUARDED_LIMIT = 0.01
 
 
-#: The committed outputs of ``benchmarks/lnn_guard.py``: the guard scans on each system and the
-#: learning-rate scan on Kepler (measurements, read as they are: nothing here trains).
-SCANS = ("lnn_guard.json", "lnn_guard_kepler.json", "lnn_guard_kepler_lr.json", "lnn_init.json")
-
-
-def guard_scans(folder: Path | None = None) -> Table:
-    """The LNN's guard, learning-rate and initialisation scans (:data:`SCANS`, in
-    ``benchmarks/results``): per run the system, Adam's rate, the initial weights' scale (first
+def guard_scans(scans: dict[str, dict]) -> Table:
+    """The LNN's guard, learning-rate and initialisation scans (``scans``: file name -> its JSON, as
+    :func:`hnnbook.studies.lnn_scans` reads them): per run the system, Adam's rate, the initial weights' scale (first
     layer a, hidden layers h; ``default`` is PyTorch's), the guard, the validation loss after the
     first epoch and at its best, the fraction of validation states where the guard set the field and
     the median smallest |eigenvalue| of ∂²L̂/∂q̇² there, and where M is definite at initialisation
     (a scan that did not record a column shows —). The initialisation scan's unscaled runs repeat
     the guard scan's (the same numbers: a check of the scan)."""
-    folder = folder or store.REPO / "benchmarks" / "results"
     rows, epochs = [], set()
-    for name in SCANS:
-        d = json.loads((folder / name).read_text())
+    for d in scans.values():
         epochs.add(d["epochs"])
         system = d.get("system", "pendulum")
         for r in d["rows"]:
@@ -51,10 +41,10 @@ def guard_scans(folder: Path | None = None) -> Table:
                          f"{r['init']['definite']:.0%}" if "init" in r else "—"))
     return Table(("system", "learning rate", "initial weights", "guard g", "val. loss, epoch 1", "best val. loss", "guard active",
                   "median min |eig M|", "M definite at init"), tuple(rows),
-                 f"The LNN's guard, learning-rate and initialisation scans (benchmarks/lnn_guard.py and "
+                 f"The LNN's guard, learning-rate and initialisation scans (tools/lnn_guard.py and "
                  f"lnn_init.py: seed 42, "
-                 f"{', '.join(map(str, sorted(epochs)))} epochs, validation data only; files {', '.join(SCANS)} in "
-                 "benchmarks/results): the book's protocol is learning rate 0.001, the default initialisation "
+                 f"{', '.join(map(str, sorted(epochs)))} epochs, validation data only; files {', '.join(scans)} in "
+                 "data/studies): the book's protocol is learning rate 0.001, the default initialisation "
                  "and guard 0.01")
 
 

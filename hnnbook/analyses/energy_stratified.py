@@ -44,13 +44,15 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
     n = {len(b) for b in buckets.values()}
     sizes = f"{n.pop()} orbits each" if len(n) == 1 else " / ".join(str(len(b)) for b in buckets.values()) + " orbits"
     claims = Claims((
-        Claim("the MLP's mean drift grows ~4.3× from the low- to the high-energy tercile",
+        Claim(f"the MLP's mean drift grows ~{paper.STRATIFIED_GROWTH['mlp']:g}× from the low- to the high-energy "
+              "tercile",
               "MLP drift, high over low tercile", p_g["mlp"], ratio_est(hi_a, lo_a), null=1.0, kind="ratio"),
         Claim("the HNN's bucket-mean drift never exceeds 3.2e-4", "largest tercile-mean HNN drift",
               max(P[n]["drift_hnn"][0] for n in P),
               boot(lambda *b: max(x.mean() for x in b), *per_bucket_b)),
         Claim("the architectural advantage widens with orbital energy (3.3× → 5.7×); equivalently, the HNN's "
-              "drift grows less (2.5×) than the MLP's (4.3×)",
+              f"drift grows less ({paper.STRATIFIED_GROWTH['hnn']:g}×) than the MLP's "
+              f"({paper.STRATIFIED_GROWTH['mlp']:g}×)",
               "drift ratio A/B in the high tercile over that in the low", 
               (P["High"]["drift_mlp"][0] / P["High"]["drift_hnn"][0]) / (P["Low"]["drift_mlp"][0] / P["Low"]["drift_hnn"][0]),
               boot(lambda a1, b1, a0, b0: (a1.mean() / b1.mean()) / (a0.mean() / b0.mean()), hi_a, hi_b, lo_a, lo_b),

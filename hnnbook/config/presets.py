@@ -109,7 +109,7 @@ def baselines_kepler(*, lnn: bool = True) -> ExperimentConfig:
     """The Kepler experiment's models, a separable HNN and :data:`KEPLER_BASELINES`.
 
     Under this protocol the Kepler LNN does not train into an Euler–Lagrange model (its
-    singular-Hessian guard acts along its rollouts; ``benchmarks/lnn_guard.py --system kepler`` and
+    singular-Hessian guard acts along its rollouts; ``tools/lnn_guard.py --system kepler`` and
     chapter 15), and at ~33 min per model on one core it is the book's costliest training:
     ``lnn=False`` leaves it out."""
     k = kepler()

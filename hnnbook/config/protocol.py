@@ -11,7 +11,7 @@ from hnnbook.config.data import DataConfig
 
 MODEL_KINDS = ("mlp", "hnn", "separable_hnn", "lnn", "g_sympnet", "la_sympnet")
 #: The LNN's singular-Hessian guard when a config names none (:attr:`ModelConfig.guard`; our
-#: choice, measured by ``benchmarks/lnn_guard.py``: the largest guard that training leaves silent).
+#: choice, measured by ``tools/lnn_guard.py``: the largest guard that training leaves silent).
 LNN_GUARD = 0.01
 ACTIVATIONS = ("tanh",)
 #: Bounds of :attr:`ModelConfig.hidden`: at most this many entries, each at most this wide, and

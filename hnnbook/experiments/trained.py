@@ -161,7 +161,7 @@ def older_kernels(sidecars: list[Path]) -> list[str]:
             counts[(meta["kind"], *changed)] = counts.get((meta["kind"], *changed), 0) + 1
     folders = sorted({str(p.parent.parent) for p in sidecars})
     return [f"{', '.join(folders)}: {n} {kind} model(s) trained by kernel revision {then} (now {now}); a retraining "
-            "agrees with them to round-off, not bits (benchmarks/README.md, 'Kernel revisions')"
+            "agrees with them to round-off, not bits (benchmarks/speed/README.md, 'Kernel revisions')"
             for (kind, then, now), n in sorted(counts.items())]
 
 

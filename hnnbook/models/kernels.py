@@ -30,16 +30,8 @@ def tanh(z: torch.Tensor) -> torch.Tensor:
     return s.mul_(2.0).sub_(1.0)
 
 
-def shapes(sizes: tuple[int, ...]) -> list[tuple[int, ...]]:
-    """Parameter shapes ``[(out, in), (out,), ...]`` of a network with layer sizes ``sizes``."""
-    out: list[tuple[int, ...]] = []
-    for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=False):
-        out += [(n_out, n_in), (n_out,)]
-    return out
-
-
 def views(flat: torch.Tensor, shape_list) -> list[torch.Tensor]:
-    """Views into ``flat`` with the given parameter shapes (e.g. :func:`shapes` of layer sizes)."""
+    """Views into ``flat`` with the given parameter shapes ``[(out, in), (out,), ...]``."""
     out, i = [], 0
     for s in shape_list:
         n = 1

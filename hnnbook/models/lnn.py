@@ -20,7 +20,7 @@ The guard g (our choice, :attr:`hnnbook.config.ModelConfig.guard`; Cranmer et al
 pseudo-inverse and a tuned initialisation): where every eigenvalue of M has ``|λ| >= g`` the
 solve is exact, ``q̈ = M⁻¹ rhs``; elsewhere ``q̈ = V diag(λ / max(λ², g²)) Vᵀ rhs``: continuous
 in M, exact in the well-conditioned directions and bounded by ``|rhs| / g`` (at one degree of
-freedom, ``M rhs / max(M², g²)``). The choice cuts both ways, and ``benchmarks/lnn_guard.py``
+freedom, ``M rhs / max(M², g²)``). The choice cuts both ways, and ``tools/lnn_guard.py``
 measures it: a network at PyTorch's default initialisation has ``|M|`` of order 1e-2 or less,
 so a guard far below that lets the first accelerations explode and training does not recover;
 a guard above the M the network settles at lets it fit the data through the fallback, which is

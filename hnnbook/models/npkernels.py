@@ -1,7 +1,7 @@
 """The closed-form loss gradients of :mod:`hnnbook.models.kernels` in NumPy: the CPU training path.
 
 The arithmetic is that of :mod:`hnnbook.models.kernels` (same notation, same passes), with three
-changes that ``benchmarks/routes.py`` measures against the torch kernels and the plain reference:
+changes that ``benchmarks/speed/routes.py`` measures against the torch kernels and the plain reference:
 
 - the matrix products go to NumPy's OpenBLAS (``np.dot`` into preallocated buffers), which on
   this project's AMD EPYC runs a 512 x 64 x 64 float64 product in ~97 µs against ~110-125 µs
@@ -11,7 +11,7 @@ changes that ``benchmarks/routes.py`` measures against the torch kernels and the
   (``njit``, no fastmath: IEEE arithmetic in the order written), into buffers reused across
   steps (:class:`Workspace`), so a step allocates nothing; ``1 - h²`` is recomputed from ``h``
   wherever a pass needs it instead of being stored, since these passes are bound by memory
-  traffic, not arithmetic (``benchmarks/anatomy.py``), and the same expression gives the same bits.
+  traffic, not arithmetic (``benchmarks/speed/anatomy.py``), and the same expression gives the same bits.
 
 Parameters are the views of one flat float64 array in ``nn.Sequential`` layer order
 ``[W1, b1, W2, b2, ...]`` (``W`` of shape ``(out, in)``), as in :mod:`hnnbook.models.kernels`.

@@ -16,9 +16,9 @@ them; the products that reduce over the width go to OpenBLAS; tanh is NumPy's; t
 through in blocks of :data:`ROW_BLOCK` rows, so a block's tapes stay in cache. (Revision 2 of the
 kernel, :attr:`hnnbook.models.sympnet.GSympNet.kernel_revision`: revision 1 multiplied ``s ⊙ a``
 before its product, summed ∂K by OpenBLAS and took the batch whole; the same arithmetic in
-another order, 1.3–2× slower, ``benchmarks/revisions.py``.) Autograd on the same map
+another order, 1.3–2× slower, ``benchmarks/speed/revisions.py``.) Autograd on the same map
 (:func:`hnnbook.models.autodiff.numpy_kernel`) spends most of its step in ``torch.mm`` on those thin
-shapes and in temporaries (``benchmarks/price.py`` measures both). The map and the difference-form
+shapes and in temporaries (``benchmarks/speed/price.py`` measures both). The map and the difference-form
 loss are those of :mod:`hnnbook.models.sympnet`; tests assert the gradient equals autograd's.
 """
 
@@ -130,7 +130,7 @@ class GWorkspace:
 
 #: Rows of a batch taken through the map and back at a time: the module tapes of a block (8 x
 #: 128 x 360 float64 at the pendulum's widths) stay in the core's cache between the forward and
-#: the backward pass, where a whole 512-row batch's do not (``benchmarks/revisions.py``).
+#: the backward pass, where a whole 512-row batch's do not (``benchmarks/speed/revisions.py``).
 ROW_BLOCK = 128
 
 

@@ -15,7 +15,7 @@ import torch
 from torch import nn
 
 from hnnbook.models import kernels, npkernels
-from hnnbook.models.network import autograd_field, count_parameters, tanh_mlp, widths
+from hnnbook.models.network import autograd_field, tanh_mlp, widths
 
 
 def matched_width(target: int, dim: int, depth: int = 3) -> int:
@@ -89,6 +89,3 @@ class SeparableHNN(nn.Module):
 
     def widths(self) -> dict:
         return {"kinetic": widths(self.kinetic), "potential": widths(self.potential)}
-
-    def n_parameters(self) -> int:
-        return count_parameters(self)

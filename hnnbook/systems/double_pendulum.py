@@ -18,9 +18,6 @@ import torch
 
 from hnnbook.config.data import DoublePendulumIC
 
-#: The energy of the stable equilibrium (both arms hanging down): the smallest H.
-GROUND_ENERGY = -3.0
-
 
 def _kinetic_parts(q, p):
     """``(N, D, s, c)`` with T = N / (2 D): N = p1² + 2p2² − 2p1p2 cos Δ, D = 1 + sin² Δ, Δ = q1 − q2."""

@@ -1,6 +1,6 @@
 """Candidate routes to a faster training step, measured (issue 6: "to be measured, not assumed").
 
-Usage: ``python benchmarks/routes.py [--repeats 7] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/routes.py [--repeats 7] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 The book's training path is ``ours_numpy`` with ``val_blocked`` (adopted after this measured
 them; adopting a route changes every trained model's key). This script measures each route alone,

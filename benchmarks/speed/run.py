@@ -1,11 +1,11 @@
 """Speed benchmarks: the book's fast paths against the plain reference, in the same process.
 
-Usage: ``python benchmarks/run.py [--repeats 5] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/run.py [--repeats 5] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 Each benchmark times ours and the plain reference (``hnnbook.reference``: ``nn.Sequential``,
 ``autograd.grad(create_graph=True)``, ``torch.optim.Adam``) alternately, ``--repeats`` times, on
 one torch thread, and reports medians. Output: JSON lines (``name``, ``ours_s``,
-``reference_s``, ``ratio`` = reference / ours) in ``<out>/latest.jsonl``, the machine and versions
+``reference_s``, ``ratio`` = reference / ours) in ``<out>/run.jsonl``, the machine and versions
 in ``<out>/machine.json``, and a table on stdout. These are measurements, not tests.
 """
 
@@ -138,7 +138,7 @@ def main() -> None:
     rows = [training_step("mlp", args.repeats), training_step("hnn", args.repeats)]
     rows += [r for k in ("mlp", "hnn") for b in (1, 15) for r in inference_step(k, b, args.repeats)]
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "latest.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    (args.out / "run.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     (args.out / "machine.json").write_text(json.dumps(machine(), indent=1) + "\n")
     print(f"{'benchmark':28s} {'ours':>12s} {'reference':>12s} {'ratio':>7s}  ratio IQR over rounds  min of k")
     for r in rows:

@@ -1,6 +1,6 @@
 """A rewrite of the MLP and HNN kernels that keeps every bit, against the version before it.
 
-Usage: ``python benchmarks/rewrite.py [--repeats 15] [--before HEAD~1] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/rewrite.py [--repeats 15] [--before HEAD~1] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 For the MLP, the HNN and the separable HNN at the book's widths (pendulum, Kepler, Hénon–Heiles,
 each model its experiment trains),

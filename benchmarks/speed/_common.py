@@ -6,12 +6,26 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from hnnbook import host
+
+
+def machine_folder() -> Path:
+    """``results/<cpu>_<date>``: the one layout of every result, a folder per machine and day
+    (``intel_xeon_2026-12-15``), each script's file named after it (``price.jsonl``)."""
+    import datetime
+    import re
+
+    cpu = host.describe()["cpu"].lower()
+    vendor = next((v for v in ("amd epyc", "intel xeon", "intel core", "apple") if v in cpu.replace("(r)", "")), cpu)
+    slug = re.sub(r"[^a-z0-9]+", "_", vendor).strip("_")
+    return Path(__file__).parent / "results" / f"{slug}_{datetime.date.today():%Y-%m-%d}"
+
 
 def parser(doc: str, repeats: int) -> argparse.ArgumentParser:
-    """``--repeats`` (default ``repeats``) and ``--out`` (default ``benchmarks/results``)."""
+    """``--repeats`` (default ``repeats``) and ``--out`` (default :func:`machine_folder`)."""
     ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=repeats)
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    ap.add_argument("--out", type=Path, default=machine_folder())
     return ap
 
 
@@ -87,10 +101,4 @@ def pendulum_model(kind: str):
     return next(m for e in (C.pendulum(), C.separable()) for m in e.models if m.kind == kind)
 
 
-def one_thread() -> None:
-    """Pin torch and NumPy's BLAS to one thread for the rest of the process."""
-    import torch
-    from threadpoolctl import threadpool_limits
-
-    torch.set_num_threads(1)
-    threadpool_limits(1, user_api="blas")
+one_thread = host.one_thread

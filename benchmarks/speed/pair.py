@@ -1,6 +1,6 @@
 """Whether a second worker slows the first: the same two trainings alone, then side by side.
 
-Usage: ``python benchmarks/pair.py [--repeats 1] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/pair.py [--repeats 1] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 ``reproduce`` runs one training per core. If the two cores shared what a training is bound by
 (an SMT core's units, a memory bus, a cache), each training of a pair would take longer than alone,

@@ -1,6 +1,6 @@
 """How far the book's trainings are from the floor set by their matrix products.
 
-Usage: ``python benchmarks/floor.py [--repeats 7] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/floor.py [--repeats 7] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 For every committed model (``data/models/**.json``) it counts the steps of its training
 (300 epochs x ceil(pairs / 512)) and the products each step cannot avoid, in units of one

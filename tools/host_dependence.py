@@ -4,9 +4,9 @@ Runs :func:`hnnbook.reproduction.fingerprint` (pendulum data, two epochs of MLP 
 NumPy engine, an HNN rollout with its true energy, the exact pendulum solution) in a fresh process
 per setting and compares each digest with the default's. OPENBLAS_CORETYPE is varied only where the
 machine has not set it (some machines need their value: ../.library/env notes). Writes
-``benchmarks/results/host_dependence.json`` and prints a table.
+``tools/results/host_dependence.json`` and prints a table.
 
-    python benchmarks/host_dependence.py
+    python tools/host_dependence.py
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import subprocess
 import sys
 import time
 
+import _common  # tools/_common.py (the script's own folder is on sys.path)
 import numpy as np
-from _common import parser  # benchmarks/_common.py (the script's own folder is on sys.path)
 
 SETTINGS = {
     "default": {},
@@ -46,7 +46,7 @@ def run(env_update: dict) -> tuple[dict, float]:
 
 
 def main() -> None:
-    args = parser(__doc__, repeats=1).parse_args()
+    args = _common.parser(__doc__, _common.RESULTS).parse_args()
     from hnnbook import host
 
     rows, base = [], None

@@ -1,6 +1,6 @@
 """Whether a larger initialisation lets the Kepler LNN train as an Euler–Lagrange model.
 
-Usage: ``python benchmarks/lnn_init.py [--epochs 15] [--scales 1:1,3:2] [--guards 1e-3,1e-2] [--out benchmarks/results]``
+Usage: ``python tools/lnn_init.py [--epochs 15] [--scales 1:1,3:2] [--guards 1e-3,1e-2] [--out data/studies]``
 
 Cranmer et al. train their LNN from an initialisation tuned so that the first accelerations are of
 order one; the book's LNN starts from PyTorch's default. The Euler–Lagrange accelerations do not
@@ -19,11 +19,12 @@ from __future__ import annotations
 import dataclasses
 import json
 
-import _common  # benchmarks/_common.py
+import _common  # tools/_common.py
 import torch
-from lnn_guard import scan_run  # benchmarks/lnn_guard.py
+from lnn_guard import scan_run  # tools/lnn_guard.py
 
 from hnnbook import config as C
+from hnnbook import host
 from hnnbook.data import generate
 from hnnbook.models import lnn
 
@@ -55,12 +56,12 @@ def at_init(model, x: torch.Tensor) -> dict:
 
 
 def main() -> None:
-    ap = _common.parser(__doc__, 1)
+    ap = _common.parser(__doc__, _common.STUDIES)
     ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--scales", default="1:1,3:2", help="comma-separated a:h pairs")
     ap.add_argument("--guards", default="1e-3,1e-2", help="comma-separated guards")
     args = ap.parse_args()
-    _common.one_thread()
+    host.one_thread()
     cfg = C.baselines_kepler()
     model_cfg = next(m for m in cfg.models if m.kind == "lnn")
     data = generate(cfg.data)

@@ -1,6 +1,6 @@
 """A kernel revision against the one before it, in one process: what the rewrite bought.
 
-Usage: ``python benchmarks/revisions.py [--repeats 9] [--before 823e951~1] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/revisions.py [--repeats 9] [--before 823e951~1] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 For the SympNets at the book's widths (pendulum, Kepler, double pendulum), the training step
 (one loss-and-gradient evaluation on 512 float64 states, one thread) of the current kernel and of

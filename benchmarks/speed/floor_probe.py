@@ -1,6 +1,6 @@
 """A training's time against the product floor timed during that training, not before or after it.
 
-Usage: ``python benchmarks/floor_probe.py [--kinds mlp,hnn,separable_hnn] [--epochs 300] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/floor_probe.py [--kinds mlp,hnn,separable_hnn] [--epochs 300] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 ``floor.py`` times one product and compares it with sidecars recorded at other moments. On a
 shared machine that is not steady: on the Intel Xeon of 2026-12-15 the same 512 x 64 x 64 product,
@@ -21,7 +21,7 @@ import statistics
 import time
 
 import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
-import floor  # benchmarks/floor.py: the products a step cannot avoid
+import floor  # benchmarks/speed/floor.py: the products a step cannot avoid
 import numpy as np
 
 import hnnbook as hb

@@ -1,6 +1,6 @@
 """The price of a training step for every model kind the book trains, at its configured widths.
 
-Usage: ``python benchmarks/price.py [--repeats 7] [--kinds lnn,g_sympnet] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/price.py [--repeats 7] [--kinds lnn,g_sympnet] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 For each (system, model) of the book's experiments: seconds of one loss-and-gradient evaluation on
 a batch of 512 float64 states, by the training engine's kernel (``model.numpy_kernel()``: the NumPy

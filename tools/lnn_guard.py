@@ -1,6 +1,6 @@
 """How the Lagrangian network's singular-Hessian guard was chosen (``C.LNN_GUARD``).
 
-Usage: ``python benchmarks/lnn_guard.py [--system pendulum|kepler] [--epochs 15] [--guards 1e-3,1e-2] [--lrs 1e-3] [--out benchmarks/results]``
+Usage: ``python tools/lnn_guard.py [--system pendulum|kepler] [--epochs 15] [--guards 1e-3,1e-2] [--lrs 1e-3] [--out data/studies]``
 
 Trains the system's LNN (seed 42, the book's protocol and widths otherwise) for a few epochs under several
 values of ``ModelConfig.guard`` and reports each one's validation losses: a network at
@@ -19,11 +19,11 @@ import dataclasses
 import json
 import time
 
-import _common  # benchmarks/_common.py
+import _common  # tools/_common.py
 import numpy as np
 
 from hnnbook import config as C
-from hnnbook import training
+from hnnbook import host, training
 from hnnbook.data import generate
 from hnnbook.models import lnn
 
@@ -48,13 +48,13 @@ def scan_run(data, model_cfg: C.ModelConfig, train_cfg: C.TrainConfig, x_val) ->
 
 
 def main() -> None:
-    ap = _common.parser(__doc__, 1)
+    ap = _common.parser(__doc__, _common.STUDIES)
     ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--system", choices=sorted(SYSTEMS), default="pendulum")
     ap.add_argument("--guards", default=",".join(f"{g:g}" for g in GUARDS), help="comma-separated guards")
     ap.add_argument("--lrs", default=None, help="comma-separated Adam learning rates (default: the protocol's)")
     args = ap.parse_args()
-    _common.one_thread()
+    host.one_thread()
     cfg = SYSTEMS[args.system]()
     model = next(m for m in cfg.models if m.kind == "lnn")
     guards = [float(g) for g in args.guards.split(",")]

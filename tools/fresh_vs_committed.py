@@ -1,6 +1,6 @@
 """Whether a fresh store's trainings reproduce the committed ones, per (system, kind).
 
-Usage: ``python benchmarks/fresh_vs_committed.py --store DIR [--out benchmarks/results]``
+Usage: ``python tools/fresh_vs_committed.py --store DIR [--out tools/results]``
 
 For each model of the store at ``DIR`` (a cold ``HNNBOOK_STORE=DIR python -m hnnbook reproduce ...``)
 whose file name, and so whose key, a committed model shares: whether every weight is bit-equal, the
@@ -28,7 +28,7 @@ from hnnbook import reproduction
 
 
 def main() -> None:
-    ap = _common.parser(__doc__, 1)
+    ap = _common.parser(__doc__, _common.RESULTS)
     ap.add_argument("--store", type=Path, required=True)
     ap.add_argument("--committed", type=Path, default=Path(__file__).parents[1] / "data")
     args = ap.parse_args()

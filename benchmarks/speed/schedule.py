@@ -1,6 +1,6 @@
 """Whether the order in which ``reproduce`` starts its trainings costs wall time on 2 cores.
 
-Usage: ``python benchmarks/schedule.py [--workers 2] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/schedule.py [--workers 2] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 A cold ``reproduce`` hands every training of every stored experiment to a pool of workers in the
 order of ``cli.queued_jobs`` (its rough cost model, longest first). This replays that queue with

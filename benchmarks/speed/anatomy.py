@@ -1,6 +1,6 @@
 """Where one epoch of an MLP or HNN training spends its time, set against the product floor.
 
-Usage: ``python benchmarks/anatomy.py [--repeats 5] [--kinds mlp,hnn,separable_hnn] [--out benchmarks/results]``
+Usage: ``python benchmarks/speed/anatomy.py [--repeats 5] [--kinds mlp,hnn,separable_hnn] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 ``floor.py`` says that the book's trainings take 2-3x the time of their unavoidable matrix
 products; this says what the rest is. It runs the pendulum's full epoch (137 steps of 512 plus the
@@ -31,7 +31,7 @@ import statistics
 import time
 
 import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
-import floor  # benchmarks/floor.py: the floor's product and tanh timings
+import floor  # benchmarks/speed/floor.py: the floor's product and tanh timings
 import numpy as np
 
 import hnnbook as hb
