@@ -49,11 +49,6 @@ def _evaluate(name: str) -> tuple[str, float]:
     return name, time.perf_counter() - t0
 
 
-#: Experiments whose evaluation takes longest (the data draws with their fresh sets, the model x
-#: integrator grid, then Hénon-Heiles' long rollouts), started first so two workers finish together.
-_EVAL_FIRST = ("data_draws", "integrator_grid", "henon_heiles")
-
-
 def _local(fn, items: list, n_jobs: int):
     """``fn`` over ``items``, serially or in a pool of ``n_jobs`` spawned processes, yielding each
     result as it is ready.
@@ -147,7 +142,7 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
                 bar.update()
     if device != "cpu":
         return  # the book's evaluated results are those of the CPU models
-    order = [n for n in _EVAL_FIRST if n in names] + [n for n in names if n not in _EVAL_FIRST]
+    order = sorted(names, key=lambda n: -registry.get(n).priority)  # stable: registration order on a tie
     with tqdm(total=len(order), desc="evaluating", unit="experiment", file=sys.stderr) as bar:
         for name, secs in _local(_evaluate, order, n_jobs):
             bar.set_postfix_str(f"{name} {secs:.0f}s")

@@ -1,34 +1,53 @@
 """Display names and colours: the one place the book spells a run, a model or a method.
 
 Keys are the identifiers the library uses (model kinds, run labels, grid columns); values are
-what a table or a legend shows. Colours, line styles and markers are fixed per run across the
-book: truth black, MLP vermillion dashed, HNN blue solid, HNN + Verlet pink dotted.
+what a table or a legend shows. A run's label, colour, line style and marker are one
+:class:`Style` record (:data:`STYLE`), fixed across the book: truth black, MLP vermillion dashed,
+HNN blue solid, HNN + Verlet pink dotted.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 #: Models, short (table rows, titles).
 MODEL = {"mlp": "MLP", "hnn": "HNN", "separable_hnn": "separable HNN", "g_sympnet": "G-SympNet",
          "la_sympnet": "LA-SympNet", "lnn": "LNN"}
 
-#: Runs of the main comparison: the paper's roles (Model A, Model B) and the diagnostic.
-RUN = {"mlp": "Model A (MLP)", "hnn": "Model B (HNN)", "hnn_verlet": "HNN + Verlet (diagnostic)",
-       "rk4_truth": "RK4 truth", "separable_hnn": "separable HNN", "separable_hnn_verlet": "separable HNN + Verlet"}
-
 #: Integrators, by grid column.
 METHOD = {"rk4": "RK4", "verlet": "velocity Verlet", "implicit_midpoint": "implicit midpoint",
           "tao": "Tao (doubled space)"}
 
-#: Colours per run (the Okabe-Ito palette, distinct under the common colour-vision deficiencies),
-#: with a line style and a marker per run as the second cue.
-COLOR = {"rk4_truth": "black", "mlp": "#D55E00", "hnn": "#0072B2", "hnn_verlet": "#CC79A7",
-         "separable_hnn": "#009E73", "separable_hnn_verlet": "#56B4E9", "g_sympnet": "#E69F00",
-         "la_sympnet": "#999933", "lnn": "#882255"}  # the last two: Paul Tol's olive and wine
-LINESTYLE = {"rk4_truth": "-", "mlp": "--", "hnn": "-", "hnn_verlet": ":", "separable_hnn": "-.",
-             "separable_hnn_verlet": (0, (6, 1.5, 1, 1.5, 1, 1.5)), "g_sympnet": (0, (5, 2)),
-             "la_sympnet": (0, (1, 1)), "lnn": (0, (3, 1, 1, 1))}
-MARKER = {"rk4_truth": "x", "mlp": "s", "hnn": "o", "hnn_verlet": "^", "separable_hnn": "D",
-          "separable_hnn_verlet": "v", "g_sympnet": "P", "la_sympnet": "X", "lnn": "*"}
+
+@dataclass(frozen=True)
+class Style:
+    """How one run is drawn and named, the same in every figure and table: its label, its colour
+    (the Okabe-Ito palette, distinct under the common colour-vision deficiencies), and a line style
+    and a marker as the second cue."""
+
+    label: str
+    color: str
+    ls: str | tuple
+    marker: str
+
+    def line(self) -> dict:
+        """The run's line keywords for matplotlib: colour, line style and label."""
+        return {"color": self.color, "ls": self.ls, "label": self.label}
+
+
+#: Every run's style: the paper's roles (Model A, Model B), the diagnostic, the truth and the
+#: baselines. The last two colours are Paul Tol's olive and wine.
+STYLE = {
+    "rk4_truth": Style("RK4 truth", "black", "-", "x"),
+    "mlp": Style("Model A (MLP)", "#D55E00", "--", "s"),
+    "hnn": Style("Model B (HNN)", "#0072B2", "-", "o"),
+    "hnn_verlet": Style("HNN + Verlet (diagnostic)", "#CC79A7", ":", "^"),
+    "separable_hnn": Style("separable HNN", "#009E73", "-.", "D"),
+    "separable_hnn_verlet": Style("separable HNN + Verlet", "#56B4E9", (0, (6, 1.5, 1, 1.5, 1, 1.5)), "v"),
+    "g_sympnet": Style(MODEL["g_sympnet"], "#E69F00", (0, (5, 2)), "P"),
+    "la_sympnet": Style(MODEL["la_sympnet"], "#999933", (0, (1, 1)), "X"),
+    "lnn": Style(MODEL["lnn"], "#882255", (0, (3, 1, 1, 1)), "*"),
+}
 
 #: How each model kind is rolled out in the baselines chapter: the matched RK4, or its own map.
 ROLLOUT = {"mlp": "RK4", "hnn": "RK4", "separable_hnn": "RK4", "lnn": "RK4", "g_sympnet": "its learned map",
@@ -38,11 +57,6 @@ SPLIT_COLOR = {"train": "#0072B2", "val": "#E69F00", "test": "#D55E00"}
 SPLIT_LINESTYLE = {"train": "-", "val": "--", "test": ":"}
 #: Integrators' line styles in the grid figure.
 METHOD_LINESTYLE = {"rk4": "-", "verlet": "--", "implicit_midpoint": ":", "tao": "-."}
-
-
-def style(run: str) -> dict:
-    """A run's line keywords for matplotlib: colour, line style and label."""
-    return {"color": COLOR[run], "ls": LINESTYLE[run], "label": RUN[run]}
 
 
 def run_with_method(run: str) -> str:

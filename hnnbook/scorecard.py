@@ -1,61 +1,118 @@
 """The book's scorecard: every executable claim check in one table, driven by the chapter registry.
 
-It stands above the experiments and the analyses: :data:`CHAPTERS` names, for each chapter with
-claim checks, its title, its analysis and the stored results it reads. Timing claims are left
-out (they are measured live in the compute-cost chapter). Loading trains nothing that is stored.
+It stands above the experiments and the analyses: :data:`CHAPTERS` registers every chapter once,
+its file, title, part of the book, analysis and the stored results it reads; the scorecard, the
+links to each check, the table-of-contents test and the chapter tests' lists are derived from it.
+Timing claims are left out (they are measured live in the compute-cost chapter). Loading trains
+nothing that is stored.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from hnnbook import analyses as A
 from hnnbook import config as C
 from hnnbook import experiments as E
 from hnnbook.book import HYPOTHESIS_TIERS, TIERS, Claims, Report, Table
 
+#: The parts of the book, in ``_toc.yml``'s order: the root page, then each part's caption.
+PARTS = {"root": None, "paper": "The paper, reproduced", "beyond": "Beyond the paper"}
+
+
+@dataclass(frozen=True)
+class Chapter:
+    """One chapter, registered once.
+
+    Attributes:
+        stem: its file in ``chapters/`` without the suffix (``"03_long_horizon"``).
+        title: the scorecard's name for it.
+        part: a key of :data:`PARTS`.
+        analysis: its analysis module (``report(*inputs())``), None where its checks are not in the
+            scorecard (the introduction; the compute-cost chapter's live timings).
+        inputs: the arguments of ``analysis.report``, read from the store.
+        hypotheses: its checks are hypotheses of ours (the paper proposes these and reports no
+            numbers, so no table has paper values); otherwise it shows the paper's values beside ours.
+    """
+
+    stem: str
+    title: str
+    part: str
+    analysis: object = None
+    inputs: Callable[[], tuple] | None = None
+    hypotheses: bool = False
+
+    def __post_init__(self):
+        if self.part not in PARTS:
+            raise ValueError(f"Chapter.part={self.part!r} is invalid: allowed {', '.join(PARTS)}")
+        if (self.analysis is None) != (self.inputs is None):
+            raise ValueError(f"Chapter.inputs={self.inputs!r} is invalid: allowed a function exactly where "
+                             "an analysis is given")
+
+    @property
+    def page(self) -> str:
+        """Its page, relative to a chapter page."""
+        return f"{self.stem}.html"
+
 
 def _pendulum():
     return E.pendulum.run(C.pendulum())
 
 
-#: ``(title, analysis module, inputs)``: ``inputs()`` returns the arguments of ``report``.
+#: Every chapter in book order (``_toc.yml`` holds the same, a test says so).
 CHAPTERS = (
-    ("Method", A.method, lambda: (E.protocol.run(C.pendulum()),)),
-    ("Fit quality", A.fit_quality, lambda: (_pendulum(), E.protocol.cd_floor(C.pendulum().data, A.fit_quality.CD_STEPS))),
-    ("Long horizon", A.long_horizon, lambda: (_pendulum(), E.protocol.run(C.pendulum()))),
-    ("Learned Hamiltonian", A.learned_hamiltonian, lambda: (_pendulum(),)),
-    ("Energy-stratified", A.energy_stratified, lambda: (_pendulum(),)),
-    ("Sample efficiency", A.sample_efficiency, lambda: (E.sample_efficiency.run(C.sample_efficiency()),)),
-    ("Verlet diagnostic", A.verlet_diagnostic, lambda: (_pendulum(),)),
-    ("Kepler 3D", A.kepler, lambda: (E.kepler.run(C.kepler()), E.protocol.run(C.kepler()))),
-    ("Remedies (beyond)", A.remedies, lambda: (E.integrator_grid.run(C.integrator_grid()),)),
-    ("Exact references (beyond)", A.exact_references, lambda: (E.exact_reference.run(C.pendulum(), C.kepler()),)),
-    ("Hénon-Heiles (beyond)", A.henon_heiles, lambda: (E.henon_heiles.run(C.henon_heiles()),)),
-    ("Double pendulum (beyond)", A.double_pendulum, lambda: (E.double_pendulum.run(C.double_pendulum_bands()),
-                                                              E.chaos.run(C.chaos()))),
-    ("Baselines (beyond)", A.baselines, lambda: (E.baselines.run(C.baselines_pendulum()),
-                                                 E.baselines.KEPLER.run(C.baselines_kepler()),
-                                                 {b: E.baselines.DOUBLE_PENDULUM[b].run()
-                                                  for b in C.DOUBLE_PENDULUM_BANDS})),
-    ("Statistics (beyond)", A.statistics, lambda: (_pendulum(), E.kepler.run(C.kepler()),
-                                                   E.data_draws.run(C.data_draws()), E.roundoff.run(C.roundoff()))),
+    Chapter("00_intro", "Introduction", "root"),
+    Chapter("01_method", "Method", "paper", A.method, lambda: (E.protocol.run(C.pendulum()),)),
+    Chapter("02_fit_quality", "Fit quality", "paper", A.fit_quality,
+            lambda: (_pendulum(), E.protocol.cd_floor(C.pendulum().data, A.fit_quality.CD_STEPS))),
+    Chapter("03_long_horizon", "Long horizon", "paper", A.long_horizon,
+            lambda: (_pendulum(), E.protocol.run(C.pendulum()))),
+    Chapter("04_learned_hamiltonian", "Learned Hamiltonian", "paper", A.learned_hamiltonian, lambda: (_pendulum(),)),
+    Chapter("05_energy_stratified", "Energy-stratified", "paper", A.energy_stratified, lambda: (_pendulum(),)),
+    Chapter("06_sample_efficiency", "Sample efficiency", "paper", A.sample_efficiency,
+            lambda: (E.sample_efficiency.run(C.sample_efficiency()),)),
+    Chapter("07_compute_cost", "Compute cost", "paper"),
+    Chapter("08_verlet_diagnostic", "Verlet diagnostic", "paper", A.verlet_diagnostic, lambda: (_pendulum(),)),
+    Chapter("09_kepler", "Kepler 3D", "paper", A.kepler, lambda: (E.kepler.run(C.kepler()), E.protocol.run(C.kepler()))),
+    Chapter("10_remedies", "Remedies (beyond)", "beyond", A.remedies,
+            lambda: (E.integrator_grid.run(C.integrator_grid()),), hypotheses=True),
+    Chapter("11_exact_references", "Exact references (beyond)", "beyond", A.exact_references,
+            lambda: (E.exact_reference.run(C.pendulum(), C.kepler()),), hypotheses=True),
+    Chapter("12_henon_heiles", "Hénon-Heiles (beyond)", "beyond", A.henon_heiles,
+            lambda: (E.henon_heiles.run(C.henon_heiles()),), hypotheses=True),
+    Chapter("13_statistics", "Statistics (beyond)", "beyond", A.statistics,
+            lambda: (_pendulum(), E.kepler.run(C.kepler()), E.data_draws.run(C.data_draws()),
+                     E.roundoff.run(C.roundoff()))),
+    Chapter("14_double_pendulum", "Double pendulum (beyond)", "beyond", A.double_pendulum,
+            lambda: (E.double_pendulum.run(C.double_pendulum_bands()), E.chaos.run(C.chaos())), hypotheses=True),
+    Chapter("15_baselines", "Baselines (beyond)", "beyond", A.baselines,
+            lambda: (E.baselines.run(C.baselines_pendulum()), E.baselines.KEPLER.run(C.baselines_kepler()),
+                     {b: E.baselines.DOUBLE_PENDULUM[b].run() for b in C.DOUBLE_PENDULUM_BANDS}), hypotheses=True),
 )
+#: The chapters whose checks the scorecard collects, in book order.
+SCORED = tuple(c for c in CHAPTERS if c.analysis is not None)
 
 
 def collect() -> list[tuple[str, Claims]]:
-    """Each chapter's title and claim checks (every analysis of :data:`CHAPTERS` run once)."""
-    return [(title, analysis.report(*inputs()).claims) for title, analysis, inputs in CHAPTERS]
+    """Each scored chapter's title and claim checks (every analysis of :data:`SCORED` run once)."""
+    return [(c.title, c.analysis.report(*c.inputs()).claims) for c in SCORED]
 
 
 def _page(slug: str) -> str:
-    """The chapter page of ``slug`` (``03_long_horizon.html``), relative to a chapter page."""
-    from hnnbook.notebooks import chapters
-    from hnnbook.store import REPO
+    """The page of the chapter whose analysis has ``slug`` (``03_long_horizon.html``).
 
-    return next(f"{p.stem}.html" for p in chapters(REPO) if p.stem.split("_", 1)[1] == slug)
+    Raises:
+        KeyError: naming the slugs that are registered.
+    """
+    pages = {c.analysis.SLUG: c.page for c in SCORED}
+    if slug not in pages:
+        raise KeyError(f"slug={slug!r} is invalid: allowed {', '.join(pages)}")
+    return pages[slug]
 
 
 def scorecard(collected: list[tuple[str, Claims]] | None = None) -> Table:
-    """Every claim check of :data:`CHAPTERS` (or of ``collected``, from :func:`collect`): chapter,
+    """Every claim check of :data:`SCORED` (or of ``collected``, from :func:`collect`): chapter,
     verdict (first, where a reader scans for it), claim, paper, ours (95 % interval) and what is
     compared; the caption counts each tier, and each row's chapter links to the check on its
     chapter's page."""
@@ -125,7 +182,7 @@ def front_page(collected: list[tuple[str, Claims]] | None = None) -> Report:
 
 
 def ledger(collected: list[tuple[str, Claims]] | None = None) -> list[dict]:
-    """Every check of :data:`CHAPTERS` as a record: chapter, anchor, statement, what is compared,
+    """Every check of :data:`SCORED` as a record: chapter, anchor, statement, what is compared,
     whether it is a claim of the paper or a hypothesis of ours, the paper's value (or what the
     hypothesis expects), ours with its interval, the band "reproduced" needs, and the verdict.
     ``tests/claims_ledger.json`` is the committed copy a test holds this against, so a verdict that

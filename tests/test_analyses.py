@@ -29,12 +29,13 @@ def test_every_chapter_analysis_is_named_like_its_chapter_and_glues_under_its_sl
     import re
 
     from hnnbook import analyses
-    from hnnbook.scorecard import CHAPTERS, front_page
+    from hnnbook.scorecard import SCORED, front_page
 
-    for _, module, inputs in CHAPTERS:
-        assert module.SLUG in CHAPTER_SLUGS, module.__name__
+    for ch in SCORED:
+        module = ch.analysis
+        assert module.SLUG in CHAPTER_SLUGS and ch.stem == f"{ch.stem[:2]}_{module.SLUG}", module.__name__
         assert module.__name__ == f"hnnbook.analyses.{module.SLUG}"
-        report = module.report(*inputs())
+        report = module.report(*ch.inputs())
         assert report.slug == module.SLUG and all(n.startswith(module.SLUG + ".") for n in report.glue_names)
     for slug, path in CHAPTER_SLUGS.items():
         refs = re.findall(r"\{glue:text\}`([\w.]+?)(?::[^`]*)?`", path.read_text())
@@ -42,7 +43,7 @@ def test_every_chapter_analysis_is_named_like_its_chapter_and_glues_under_its_sl
         if refs and slug == "intro":  # the front page glues the scorecard's counts (their names need no data)
             glued = set(front_page([]).glue_names)
         elif refs:
-            glued = set(getattr(analyses, slug).report(*dict((m.SLUG, i) for _, m, i in CHAPTERS)[slug]()).glue_names)
+            glued = set(getattr(analyses, slug).report(*{c.analysis.SLUG: c.inputs for c in SCORED}[slug]()).glue_names)
             assert set(refs) <= glued, (path.name, set(refs) - glued)
 
 

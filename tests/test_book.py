@@ -16,13 +16,13 @@ from pathlib import Path
 
 import pytest
 
+from hnnbook import scorecard
 from hnnbook.cli import chapters
 
 ROOT = Path(__file__).resolve().parent.parent
 CHROMIUM = os.environ.get("HNNBOOK_CHROMIUM", "/usr/bin/chromium")
 #: Chapters that reproduce a paper table (the others go beyond the paper, which has no values there).
-PAPER_TABLES = {"01_method", "02_fit_quality", "03_long_horizon", "04_learned_hamiltonian", "05_energy_stratified",
-                "06_sample_efficiency", "07_compute_cost", "08_verlet_diagnostic", "09_kepler", "13_statistics"}
+PAPER_TABLES = {c.stem for c in scorecard.CHAPTERS if c.part != "root" and not c.hypotheses}
 FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
          "--disable-component-update", "--disable-sync"]
 

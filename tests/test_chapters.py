@@ -8,6 +8,7 @@ from pathlib import Path
 import jupytext
 import pytest
 
+from hnnbook import scorecard
 from hnnbook.cli import chapters
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -30,6 +31,23 @@ def test_toc_lists_every_chapter():
     files = [toc["root"]] + [c["file"] for part in toc["parts"] for c in part["chapters"]]
     assert all((ROOT / f"{f}.md").exists() for f in files)
     assert sorted(set(files) - {f"chapters/{p.stem}" for p in CHAPTERS}) == ["chapters/references"]
+
+
+def test_the_toc_is_the_chapter_registry():
+    """``_toc.yml`` lists the registered chapters (hnnbook.scorecard.CHAPTERS), each in its part, in
+    the registry's order, under the part's caption; a chapter file that is not registered fails."""
+    import yaml
+
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    roots = [c.stem for c in scorecard.CHAPTERS if c.part == "root"]
+    assert [toc["root"]] == [f"chapters/{s}" for s in roots]
+    for key, caption in scorecard.PARTS.items():
+        if caption is None:
+            continue
+        part = next(p for p in toc["parts"] if p["caption"] == caption)
+        assert [c["file"] for c in part["chapters"]] == [f"chapters/{c.stem}" for c in scorecard.CHAPTERS
+                                                         if c.part == key], caption
+    assert [p.stem for p in CHAPTERS] == [c.stem for c in scorecard.CHAPTERS]
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
@@ -69,8 +87,8 @@ def test_chapter_is_thin(path):
 
 #: Chapters that go beyond the paper (it proposes these and reports no numbers): their checks are
 #: hypotheses of ours, each stating what it expects and judged by our interval (issue 29), and no
-#: table has paper values.
-BEYOND = {"10_remedies", "11_exact_references", "12_henon_heiles", "14_double_pendulum", "15_baselines"}
+#: table has paper values (the chapter registry says which).
+BEYOND = {c.stem for c in scorecard.CHAPTERS if c.hypotheses}
 
 
 @pytest.mark.parametrize("path", [p for p in CHAPTERS if p.stem in BEYOND], ids=lambda p: p.stem)

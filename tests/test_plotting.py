@@ -6,7 +6,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from hnnbook import config as C  # noqa: E402
@@ -62,8 +61,13 @@ def test_legends_use_the_books_names_and_titles_the_seed_the_tables_use(pendulum
     assert not any("_{" in t and "$" not in t for t in _texts(plotting.drift_vs_time(pendulum)))  # no raw TeX
 
 
-def test_each_run_has_its_own_colour_and_line_style():
-    runs = list(names.COLOR)
-    assert len({names.COLOR[r] for r in runs}) == len(runs)
-    assert len({str(names.LINESTYLE[r]) for r in runs if r != "rk4_truth"}) == len(runs) - 1
-    assert np.all([names.MARKER[r] for r in runs])
+def test_each_run_has_its_own_colour_label_marker_and_line_style():
+    """One style record per run: no two runs share a colour, a label or a marker, and none but the
+    truth shares a line style; every model kind has a style under its own name."""
+    from hnnbook import config as C
+
+    runs = list(names.STYLE)
+    for field in ("color", "label", "marker"):
+        assert len({getattr(names.STYLE[r], field) for r in runs}) == len(runs), field
+    assert len({str(names.STYLE[r].ls) for r in runs if r != "rk4_truth"}) == len(runs) - 1
+    assert set(C.MODEL_KINDS) <= set(names.STYLE) and set(C.MODEL_KINDS) <= set(names.MODEL)

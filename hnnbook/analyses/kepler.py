@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hnnbook import names, paper
+from hnnbook import names, paper, systems
 from hnnbook.analyses.tables import divergence_table, mean_est
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std, nanmean
@@ -43,7 +43,7 @@ def report(res, proto=None) -> Report:
     table = Table(("T", "metric", "A (ours)", "B (ours)", "A/B per seed (ours)", "A/B of means (ours)",
                    "A (paper)", "B (paper)", "A/B (paper)"), tuple(rows),
                   "3D Kepler matched-integrator comparison, mean ± std over seeds")
-    div = divergence_table(res, {k: names.RUN[k] for k in ("mlp", "hnn")}, "|q| < 0.05 or |x| > 10³")
+    div = divergence_table(res, {k: names.STYLE[k].label for k in ("mlp", "hnn")}, f"|q| < {systems.Kepler.divergence_radius:g} or |x| > 10³")
     i = len(hs) - 1
     ref = Table(("RK4 on the true field at the last horizon", "ours (max over test trajectories)", "paper"),
                 (("energy drift", sci(res["ref_drift"][:, i].max()), sci(paper.KEPLER_RK4["drift"])),

@@ -98,7 +98,7 @@ def report(res, proto=None) -> Report:
         lo, hi, keep = training_range(res, proto)
         values |= {"n_test": len(keep), "n_above": int((res["h0"] > hi).sum()), "n_below": int((res["h0"] < lo).sum()),
                    "n_in_range": int(keep.sum())}
-    div = divergence_table(res, {k: names.RUN[k] for k in ("mlp", "hnn", "hnn_verlet")},
+    div = divergence_table(res, {k: names.STYLE[k].label for k in ("mlp", "hnn", "hnn_verlet")},
                            "a non-finite state or |x| > 10³")
     return Report(SLUG, tables={"mse": mse_table, "drift": drift_table, "verlet": verlet_table, "diverged": div}
                   | tables, claims=claims, values=values)

@@ -45,5 +45,6 @@ def compute(cfg: C.DrawsConfig, trained: dict) -> dict:
     return score_members(cfg, members(cfg), "data_seeds", trained)
 
 
-EXPERIMENT = register(Experiment("data_draws", C.data_draws, compute, jobs, doc=__doc__))
+#: The slowest evaluation (a 1,000-orbit fresh set per draw): evaluated first.
+EXPERIMENT = register(Experiment("data_draws", C.data_draws, compute, jobs, doc=__doc__, priority=3))
 run, preset = EXPERIMENT.run, EXPERIMENT.preset

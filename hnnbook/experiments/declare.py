@@ -39,6 +39,8 @@ class Experiment:
         layout: :class:`~hnnbook.experiments.skeleton.Rollouts` fields stored under another prefix.
         version: of ``compute``; bump it when the arrays it returns change.
         doc: one line for ``python -m hnnbook list``.
+        priority: ``reproduce`` evaluates a higher priority first: those whose evaluation takes
+            longest, so that two workers finish together (0: in registration order, after them).
     """
 
     name: str
@@ -48,6 +50,7 @@ class Experiment:
     layout: Mapping[str, str] = field(default_factory=dict)
     version: int = 1
     doc: str = ""
+    priority: int = 0
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
@@ -58,6 +61,8 @@ class Experiment:
                 raise ValueError(f"Experiment.{f}={getattr(self, f)!r} is invalid: allowed a callable")
         if isinstance(self.version, bool) or not isinstance(self.version, int) or self.version < 1:
             raise ValueError(f"Experiment.version={self.version!r} is invalid: allowed an integer >= 1")
+        if isinstance(self.priority, bool) or not isinstance(self.priority, int) or self.priority < 0:
+            raise ValueError(f"Experiment.priority={self.priority!r} is invalid: allowed an integer >= 0")
         object.__setattr__(self, "layout", dict(self.layout))
 
     def run(self, cfg=None, *, root: Path | None = None, progress=None) -> Result:

@@ -71,5 +71,5 @@ def compute(cfg: C.GridConfig, trained: dict) -> dict:
             "diagnostic": diag, "evals": evals, "curve": curve, "t_fig": ts.t_fig}
 
 
-EXPERIMENT = register(Experiment("integrator_grid", C.integrator_grid, compute, jobs, doc=__doc__))
+EXPERIMENT = register(Experiment("integrator_grid", C.integrator_grid, compute, jobs, doc=__doc__, priority=2))
 run, preset = EXPERIMENT.run, EXPERIMENT.preset

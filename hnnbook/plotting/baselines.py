@@ -5,7 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from hnnbook.names import COLOR, LINESTYLE, MARKER, MODEL, ROLLOUT
+from hnnbook.names import MODEL, ROLLOUT, STYLE
 from hnnbook.plotting.common import DRIFT, WIDTH, _figure
 
 
@@ -20,8 +20,8 @@ def baselines_drift(res):
         with np.errstate(all="ignore"):
             mid = np.nanmedian(curves, 0)
             lo, hi = np.nanmin(curves, 0), np.nanmax(curves, 0)
-        ax.fill_between(t[1:], lo, hi, color=COLOR[k], alpha=0.12, lw=0)
-        ax.plot(t[1:], mid, color=COLOR[k], ls=LINESTYLE[k], marker=MARKER[k], ms=4, markevery=(0.02 * j, 0.12),
+        ax.fill_between(t[1:], lo, hi, color=STYLE[k].color, alpha=0.12, lw=0)
+        ax.plot(t[1:], mid, color=STYLE[k].color, ls=STYLE[k].ls, marker=STYLE[k].marker, ms=4, markevery=(0.02 * j, 0.12),
                 label=f"{MODEL[k]} ({ROLLOUT[k].replace('its learned map', 'own map')})")
     ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
            title=f"{res.config.name.removeprefix('baselines_').replace('_', ' ').capitalize()}: energy drift vs time, median over "

@@ -9,12 +9,10 @@ import numpy as np
 from hnnbook.metrics import nanmean
 from hnnbook.names import (
     BAND,
-    LINESTYLE,
-    MARKER,
+    STYLE,
     model_with_method,
     run_with_method,
 )
-from hnnbook.names import COLOR as COLORS
 from hnnbook.plotting.common import DRIFT, WIDTH, _figure, _seed
 
 _HH_RUNS = ("mlp", "hnn", "separable_hnn", "separable_hnn_verlet")
@@ -34,7 +32,7 @@ def poincare_sections(res):
     for ax, k in zip(axes[1:], labels, strict=False):
         s = res.rollout(k).section
         ax.plot(ref[:, 0], ref[:, 1], ".", color="0.8", ms=3)
-        ax.plot(s[:, 0], s[:, 1], MARKER[k], color=COLORS[k], ms=2.5, ls="none")
+        ax.plot(s[:, 0], s[:, 1], STYLE[k].marker, color=STYLE[k].color, ms=2.5, ls="none")
         ax.set(title=run_with_method(k).replace(" (diagnostic)", ""))
     for ax in axes[len(labels) + 1:]:
         ax.set_visible(False)
@@ -54,8 +52,8 @@ def hh_drift(res):
     t = res["t_fig"]
     fig, ax = plt.subplots(figsize=(WIDTH, 3.4))
     for j, k in enumerate(labels):  # markers, staggered, so curves that coincide stay distinguishable
-        ax.plot(t[1:], nanmean(res.rollout(k).running_drift, 1)[1:], color=COLORS[k], ls=LINESTYLE[k],
-                marker=MARKER[k], ms=4, markevery=(0.025 * j, 0.1), label=run_with_method(k))
+        ax.plot(t[1:], nanmean(res.rollout(k).running_drift, 1)[1:], color=STYLE[k].color, ls=STYLE[k].ls,
+                marker=STYLE[k].marker, ms=4, markevery=(0.025 * j, 0.1), label=run_with_method(k))
     ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
            title=f"Hénon-Heiles: energy drift vs time (seed {_seed(res)})")
     ax.legend(fontsize=8)

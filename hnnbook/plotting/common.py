@@ -8,11 +8,9 @@ import functools
 import matplotlib.pyplot as plt
 import numpy as np
 
-from hnnbook.names import COLOR as COLORS
 from hnnbook.names import (
-    MARKER,
+    STYLE,
 )
-from hnnbook.names import RUN as LABELS
 
 #: Figure width in inches: the book's text column (about 690 px) at 96 px per inch.
 WIDTH = 7.2
@@ -48,6 +46,6 @@ def _points(ax, x, per_seed, run, *, offset=0.0, label=True):
     m = np.nanmean(per_seed)
     s = np.nanstd(per_seed, ddof=1) if np.isfinite(per_seed).sum() > 1 else 0.0
     lo = min(s, m * 0.999) if m > 0 else s  # a log axis cannot show a bar below zero
-    ax.errorbar(x + offset, m, yerr=[[lo], [s]], color=COLORS[run], marker=MARKER[run], ms=6, capsize=4,
-                ls="none", label=LABELS[run] if label else None)
-    ax.plot(np.full(len(per_seed), x + offset + 0.12), per_seed, ".", color=COLORS[run], ms=3.5, alpha=0.6)
+    ax.errorbar(x + offset, m, yerr=[[lo], [s]], color=STYLE[run].color, marker=STYLE[run].marker, ms=6, capsize=4,
+                ls="none", label=STYLE[run].label if label else None)
+    ax.plot(np.full(len(per_seed), x + offset + 0.12), per_seed, ".", color=STYLE[run].color, ms=3.5, alpha=0.6)

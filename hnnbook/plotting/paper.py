@@ -8,18 +8,14 @@ from matplotlib.colors import TwoSlopeNorm
 from matplotlib.ticker import NullFormatter
 
 from hnnbook.metrics import terciles
-from hnnbook.names import COLOR as COLORS
 from hnnbook.names import (
-    LINESTYLE,
-    MARKER,
     METHOD,
     METHOD_LINESTYLE,
     MODEL,
     SPLIT_COLOR,
     SPLIT_LINESTYLE,
-    style,
+    STYLE,
 )
-from hnnbook.names import RUN as LABELS
 from hnnbook.plotting.common import DRIFT, ROLLOUTS, WIDTH, _figure, _points, _seed
 
 
@@ -49,7 +45,7 @@ def drift_bar(res, horizon: float | None = None):
     for x, k in enumerate(names):
         per_seed = res["ref_drift"][None, :, i].mean(1) if k == "rk4_truth" else res.rollout(k).drift[:, :, i].mean(1)
         _points(ax, x, per_seed, k, label=False)
-    ax.set_xticks(range(len(names)), [LABELS[k].replace(" (", "\n(") for k in names])
+    ax.set_xticks(range(len(names)), [STYLE[k].label.replace(" (", "\n(") for k in names])
     ax.set_xlim(-0.5, len(names) - 0.5)
     ax.set(yscale="log", ylabel=rf"$\max_{{t \leq T}}|H(t) - H(0)|$, $T = {hs[i]:g}$",
            title=f"Energy drift at T = {hs[i]:g} (mean ± 1σ over seeds; dots: seeds)")
@@ -67,8 +63,8 @@ def drift_vs_time(res):
         e = res.rollout(k).energy_seeds  # (S, K, N)
         run = np.maximum.accumulate(np.abs(e - e[:, :1]), axis=1).mean(axis=2)  # (S, K)
         m, s = run.mean(0), run.std(0, ddof=1) if len(run) > 1 else np.zeros(run.shape[1])
-        ax.plot(t[1:], m[1:], **style(k))
-        ax.fill_between(t[1:], np.maximum(m - s, 1e-12)[1:], (m + s)[1:], color=COLORS[k], alpha=0.15)
+        ax.plot(t[1:], m[1:], **STYLE[k].line())
+        ax.fill_between(t[1:], np.maximum(m - s, 1e-12)[1:], (m + s)[1:], color=STYLE[k].color, alpha=0.15)
     ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
            title="Energy drift vs horizon (mean over test orbits, ±1σ over seeds)")
     ax.legend()
@@ -84,8 +80,8 @@ def energy_vs_time(res, *, t_max: float = 10.0, seed_index: int = 0, trajectory:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(WIDTH, 3.2))
     for k in ROLLOUTS:
         e = res.rollout(k).energy_seeds[seed_index, :n, trajectory]
-        a1.plot(t[:n], e, **style(k))
-        a2.plot(t[1:n], np.abs(e[1:] - e[0]), color=COLORS[k], ls=LINESTYLE[k])
+        a1.plot(t[:n], e, **STYLE[k].line())
+        a2.plot(t[1:n], np.abs(e[1:] - e[0]), color=STYLE[k].color, ls=STYLE[k].ls)
     a1.axhline(res["h0"][trajectory], color="black", ls="-", lw=0.8, label="true $H_0$")
     a1.set(xlabel="$t$", ylabel="$H(t)$", title=f"True energy (seed {_seed(res, seed_index)})")
     a2.set(xlabel="$t$", ylabel="$|H(t) - H(0)|$", yscale="log", title="Energy error")
@@ -100,13 +96,13 @@ def long_horizon_portrait(res, *, trajectory: int = 0):
     t = res["t_fig"]
     fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(WIDTH, 3.0))
     ref = res["states_ref"][:, trajectory]
-    a1.plot(ref[:, 0], ref[:, 1], color="black", lw=2.5, alpha=0.35, label=LABELS["rk4_truth"])
+    a1.plot(ref[:, 0], ref[:, 1], color="black", lw=2.5, alpha=0.35, label=STYLE["rk4_truth"].label)
     for k in ROLLOUTS:
         x = res.rollout(k).states[:, trajectory]
         e = res.rollout(k).energy_seeds[0, :, trajectory]
-        a1.plot(x[:, 0], x[:, 1], color=COLORS[k], ls=LINESTYLE[k], lw=0.8, label=LABELS[k])
-        a2.plot(t, e, color=COLORS[k], ls=LINESTYLE[k], lw=0.9)
-        a3.plot(t[1:], np.log10(np.abs(e[1:] - e[0]) + 1e-18), color=COLORS[k], lw=0.6)
+        a1.plot(x[:, 0], x[:, 1], color=STYLE[k].color, ls=STYLE[k].ls, lw=0.8, label=STYLE[k].label)
+        a2.plot(t, e, color=STYLE[k].color, ls=STYLE[k].ls, lw=0.9)
+        a3.plot(t[1:], np.log10(np.abs(e[1:] - e[0]) + 1e-18), color=STYLE[k].color, lw=0.6)
     a1.set(xlabel="$q$", ylabel="$p$", title="Phase space")
     a2.axhline(res["h0"][trajectory], color="black", lw=0.8)
     a2.set(xlabel="$t$", ylabel="$H(t)$", title="True energy")
@@ -124,11 +120,11 @@ def loss_curves(res, seed_index: int = 0):
     fig, axes = plt.subplots(1, len(kinds), figsize=(WIDTH, 3.2), sharey=True)
     for ax, k, hist in zip(np.atleast_1d(axes), kinds, res["history"][:, seed_index], strict=False):
         ep = np.arange(1, len(hist) + 1)
-        ax.plot(ep, hist[:, 0], color=COLORS[k], ls=LINESTYLE[k], label="train")
+        ax.plot(ep, hist[:, 0], color=STYLE[k].color, ls=STYLE[k].ls, label="train")
         ax.plot(ep, hist[:, 1], color="black", lw=0.8, label="validation")
         best = int(np.argmin(hist[:, 1]))
         ax.plot(ep[best], hist[best, 1], "k*", ms=9, label=f"best (epoch {best + 1})")
-        ax.set(yscale="log", xlabel="epoch", title=f"{LABELS[k]}, seed {res.config.seeds[seed_index]}")
+        ax.set(yscale="log", xlabel="epoch", title=f"{STYLE[k].label}, seed {res.config.seeds[seed_index]}")
         ax.legend(fontsize=8)
     np.atleast_1d(axes)[0].set_ylabel("derivative MSE")
     fig.tight_layout()
@@ -146,9 +142,9 @@ def short_horizon(res, *, t_max: float = 2.0, trajectories=(0, 1, 2)):
             ref = res["states_ref"][:n, j]
             x = res.rollout(k).states[:n, j]
             ax.plot(ref[:, 0], ref[:, 1], color="black", lw=3, alpha=0.25, label="RK4 truth" if j == trajectories[0] else None)
-            ax.plot(x[:, 0], x[:, 1], color=COLORS[k], ls=LINESTYLE[k], lw=1.1, label=LABELS[k] if j == trajectories[0] else None)
+            ax.plot(x[:, 0], x[:, 1], color=STYLE[k].color, ls=STYLE[k].ls, lw=1.1, label=STYLE[k].label if j == trajectories[0] else None)
             ax.plot(ref[0, 0], ref[0, 1], "ko", ms=3)
-        ax.set(xlabel="$q$", title=f"{LABELS[k]}, T = {t_max:g}, seed {_seed(res)}")
+        ax.set(xlabel="$q$", title=f"{STYLE[k].label}, T = {t_max:g}, seed {_seed(res)}")
         ax.legend(fontsize=8)
     axes[0].set_ylabel("$p$")
     fig.tight_layout()
@@ -228,8 +224,8 @@ def sample_efficiency(res):
     for m, k in enumerate(kinds):
         v = res["test_mse"][:, m]
         sd = v.std(1, ddof=1) if v.shape[1] > 1 else np.zeros(len(n))
-        ax.errorbar(n, v.mean(1), yerr=sd, color=COLORS[k], ls=LINESTYLE[k], marker=MARKER[k], capsize=3,
-                    label=LABELS[k])
+        ax.errorbar(n, v.mean(1), yerr=sd, color=STYLE[k].color, ls=STYLE[k].ls, marker=STYLE[k].marker, capsize=3,
+                    label=STYLE[k].label)
     ax.set(xscale="log", yscale="log", xlabel=r"training trajectories $N_{\mathrm{traj}}$",
            ylabel="test derivative MSE", title="Sample efficiency (mean ± 1σ over seeds)")
     ax.set_xticks(n, [str(int(b)) for b in n])
@@ -244,9 +240,9 @@ def kepler_orbit(res, trajectory: int = 0):
     """3D orbit of one test trajectory (first seed): truth, MLP, HNN, the central mass (paper Fig. 9a)."""
     fig = plt.figure(figsize=(WIDTH * 0.7, 4.6))
     ax = fig.add_subplot(projection="3d")
-    ax.plot(*res["states_ref"][:, trajectory, :3].T, color="black", lw=2, alpha=0.45, label=LABELS["rk4_truth"])
+    ax.plot(*res["states_ref"][:, trajectory, :3].T, color="black", lw=2, alpha=0.45, label=STYLE["rk4_truth"].label)
     for k in ("mlp", "hnn"):
-        ax.plot(*res.rollout(k).states[:, trajectory, :3].T, color=COLORS[k], ls=LINESTYLE[k], lw=1, label=LABELS[k])
+        ax.plot(*res.rollout(k).states[:, trajectory, :3].T, color=STYLE[k].color, ls=STYLE[k].ls, lw=1, label=STYLE[k].label)
     ax.scatter([0], [0], [0], color="#F0E442", s=60, edgecolor="black", label="central mass")
     ax.set(xlabel="$x$", ylabel="$y$", zlabel="$z$", title=f"Orbit to T = {res['t_fig'][-1]:g}, seed {_seed(res)}")
     ax.legend(fontsize=8, loc="upper left")
@@ -264,8 +260,8 @@ def kepler_conservation(res, trajectory: int = 0):
             e, L = res["energy_ref"][:, trajectory], res["L_ref"][:, trajectory]
         else:
             e, L = res.rollout(k).energy[:, trajectory], res.rollout(k).angular_momentum[:, trajectory]
-        a1.plot(t[1:], np.abs(e[1:] - e[0]) + 1e-18, **style(k))
-        a2.plot(t[1:], np.linalg.norm(L[1:] - L[0], axis=-1) + 1e-18, color=COLORS[k], ls=LINESTYLE[k])
+        a1.plot(t[1:], np.abs(e[1:] - e[0]) + 1e-18, **STYLE[k].line())
+        a2.plot(t[1:], np.linalg.norm(L[1:] - L[0], axis=-1) + 1e-18, color=STYLE[k].color, ls=STYLE[k].ls)
     a1.set(yscale="log", xlabel="$t$", ylabel="$|H(t) - H(0)|$", title=f"Energy drift, seed {_seed(res)}")
     a2.set(yscale="log", xlabel="$t$", ylabel=r"$\|L(t) - L(0)\|$", title="Angular-momentum drift")
     a1.legend(fontsize=8)
