@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
+from hnnbook.systems.pendulum import energy as pendulum_energy
+
 
 def pendulum(x0: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Exact pendulum states for librating initial conditions.
@@ -27,7 +29,7 @@ def pendulum(x0: np.ndarray, t: np.ndarray) -> np.ndarray:
         Shape ``(T, n, 2)``.
     """
     q0, p0 = x0[:, 0], x0[:, 1]
-    h0 = 0.5 * p0 ** 2 + 1.0 - np.cos(q0)
+    h0 = pendulum_energy(q0, p0)
     if np.any(h0 >= 2) or np.any(h0 <= 0):
         raise ValueError("exact.pendulum needs librating initial conditions, 0 < H0 < 2")
     m = h0 / 2.0

@@ -16,6 +16,18 @@ def _exp(x: float) -> int:
     return int(math.floor(math.log10(abs(x)))) if x != 0 and math.isfinite(x) else 0
 
 
+def paper_e(x: float, digits: int = 3) -> str:
+    """``5.61e-4``: a paper value as its text prints it, ``digits`` significant digits."""
+    e = _exp(x)
+    return f"{x / 10 ** e:.{digits - 1}f}e{e}"
+
+
+def paper_pm(mean: float, std: float, digits: int = 3) -> str:
+    """``2.16e-4 ± 0.90e-4``: a paper mean ± std as its text prints it, both on the mean's exponent."""
+    e = _exp(mean)
+    return f"{mean / 10 ** e:.{digits - 1}f}e{e} ± {std / 10 ** e:.{digits - 1}f}e{e}"
+
+
 def sci(x: float, digits: int = 3) -> str:
     """``2.75 × 10⁻⁴`` with ``digits`` significant digits."""
     if not math.isfinite(x):

@@ -72,8 +72,11 @@ STRATIFIED = {
     "High": {"h0_range": (0.340, 0.846), "h0_mean": 0.567, "mse_mlp": (5.07e-6, 5.38e-6),
              "mse_hnn": (9.29e-7, 7.19e-7), "drift_mlp": (1.78e-3, 1.35e-3), "drift_hnn": (3.12e-4, 1.48e-4)},
 }
-#: §4.5 text: drift growth low -> high tercile, A and B.
+#: §4.5 text: drift growth low -> high tercile, A and B; the bound it states on the HNN's tercile
+#: means; and the advantage A/B in the low and the high tercile.
 STRATIFIED_GROWTH = {"mlp": 4.3, "hnn": 2.5}
+STRATIFIED_HNN_BOUND = 3.2e-4
+STRATIFIED_ADVANTAGE = {"Low": 3.3, "High": 5.7}
 
 #: §4.6, Table 5: test derivative MSE by training budget N_traj: (A (mean, std), B (mean, std), A/B).
 SAMPLE_EFFICIENCY = {8: ((3.31e-5, 0.38e-5), (6.59e-5, 1.72e-5), 0.50), 16: ((1.04e-5, 0.09e-5), (3.46e-6, 1.45e-6), 3.0),

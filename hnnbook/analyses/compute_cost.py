@@ -51,7 +51,7 @@ def report(res, *, rollout_steps: int = 10_000) -> Report:
               "HNN + autograd: Verlet over RK4, µs per step", P["hnn_autograd_verlet"] / P["hnn_autograd_rk4"],
               ratio(ts["hnn_autograd_verlet"], ts["hnn_autograd_rk4"]), null=1.0, kind="ratio",
               note="3 against 4 field calls a step: the direction follows from the method"),
-        Claim("one RK4 step with the analytic field costs 85 µs", "µs per step, analytic RK4", P["analytic_rk4"], None,
+        Claim(f"one RK4 step with the analytic field costs {P['analytic_rk4']:g} µs", "µs per step, analytic RK4", P["analytic_rk4"], None,
               note=f"not comparable: ours is {analytic:,.0f} µs on {cpu}, another machine than the paper's"),
     ), sanity=(
         Sanity("(ours) the closed-form NumPy J∇Ĥ is several times faster than autograd at inference",

@@ -6,6 +6,7 @@ from hnnbook import paper
 from hnnbook.analyses.tables import boot, ratio_est
 from hnnbook.book import Claim, Claims, Report, Table, pm, reported
 from hnnbook.metrics import mean_std, nanmean, terciles
+from hnnbook.numbers import paper_e
 
 SLUG = "energy_stratified"
 
@@ -47,10 +48,11 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
         Claim(f"the MLP's mean drift grows ~{paper.STRATIFIED_GROWTH['mlp']:g}× from the low- to the high-energy "
               "tercile",
               "MLP drift, high over low tercile", p_g["mlp"], ratio_est(hi_a, lo_a), null=1.0, kind="ratio"),
-        Claim("the HNN's bucket-mean drift never exceeds 3.2e-4", "largest tercile-mean HNN drift",
+        Claim(f"the HNN's bucket-mean drift never exceeds {paper_e(paper.STRATIFIED_HNN_BOUND, 2)}", "largest tercile-mean HNN drift",
               max(P[n]["drift_hnn"][0] for n in P),
               boot(lambda *b: max(x.mean() for x in b), *per_bucket_b)),
-        Claim("the architectural advantage widens with orbital energy (3.3× → 5.7×); equivalently, the HNN's "
+        Claim(f"the architectural advantage widens with orbital energy ({paper.STRATIFIED_ADVANTAGE['Low']:g}× → "
+              f"{paper.STRATIFIED_ADVANTAGE['High']:g}×); equivalently, the HNN's "
               f"drift grows less ({paper.STRATIFIED_GROWTH['hnn']:g}×) than the MLP's "
               f"({paper.STRATIFIED_GROWTH['mlp']:g}×)",
               "drift ratio A/B in the high tercile over that in the low", 

@@ -9,6 +9,7 @@ from hnnbook import paper
 from hnnbook.analyses.tables import kind_index, mean_est, per_seed, ratio_est
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std
+from hnnbook.numbers import paper_pm
 
 SLUG = "fit_quality"
 #: Spacings at which the chapter measures the error of the central-difference targets (it is O(dt²)).
@@ -52,18 +53,20 @@ def report(res, cd) -> Report:
     conv = ("derivative MSE sums the squared error over the 2 components and averages over pairs "
             "(our reading: the paper does not say; averaging would halve every derivative MSE)")
     claims = Claims((
-        Claim("the HNN fits the supervised objective better: 1.8× lower test derivative MSE (ratio of means)",
+        Claim(f"the HNN fits the supervised objective better: {paper.FIT['test_ratio']:g}× lower test derivative MSE "
+              "(ratio of means)",
               "ratio of mean test derivative MSE A/B", pa[0] / pb[0], ratio_est(res["test_mse"][ia], res["test_mse"][ib]),
               null=1.0, kind="ratio"),
-        Claim("Model A's test derivative MSE is 1.97e-7 ± 0.43e-7", "mean test derivative MSE of the MLP", pa[0],
+        Claim(f"Model A's test derivative MSE is {paper_pm(*pa)}", "mean test derivative MSE of the MLP", pa[0],
               mean_est(res["test_mse"][ia]), spread=pa[1], note=conv),
-        Claim("Model B's test derivative MSE is 1.09e-7 ± 0.35e-7", "mean test derivative MSE of the HNN", pb[0],
+        Claim(f"Model B's test derivative MSE is {paper_pm(*pb)}", "mean test derivative MSE of the HNN", pb[0],
               mean_est(res["test_mse"][ib]), spread=pb[1], note=conv),
-        Claim("Model A's best validation MSE is 1.35e-7 ± 0.43e-7", "mean best validation MSE of the MLP", va[0],
+        Claim(f"Model A's best validation MSE is {paper_pm(*va)}", "mean best validation MSE of the MLP", va[0],
               mean_est(res["val_mse"][ia]), spread=va[1]),
-        Claim("Model B's best validation MSE is 7.69e-8 ± 2.06e-8", "mean best validation MSE of the HNN", vb[0],
+        Claim(f"Model B's best validation MSE is {paper_pm(*vb)}", "mean best validation MSE of the HNN", vb[0],
               mean_est(res["val_mse"][ib]), spread=vb[1]),
-        Claim("at T = 2 the HNN's trajectory MSE is lower (ratio 2.2×)", f"ratio of mean trajectory MSE A/B at T = {hs[i2]:g}",
+        Claim(f"at T = 2 the HNN's trajectory MSE is lower (ratio {paper.TRAJ_MSE['ratio'][0]:g}×)",
+              f"ratio of mean trajectory MSE A/B at T = {hs[i2]:g}",
               paper.TRAJ_MSE["ratio"][0], ratio_est(mse_a, mse_b), null=1.0, kind="ratio"),
     ), sanity=(
         Sanity("(ours) both models fit above the floor set by the targets: the CD targets' own error is far "

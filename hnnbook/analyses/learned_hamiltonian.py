@@ -6,6 +6,7 @@ from hnnbook import paper
 from hnnbook.analyses.tables import boot, mean_est, per_seed
 from hnnbook.book import Claim, Claims, Report, Table, pm, sci
 from hnnbook.metrics import mean_std
+from hnnbook.numbers import paper_e
 
 SLUG = "learned_hamiltonian"
 
@@ -27,11 +28,11 @@ def report(res) -> Report:
     p_drift = paper.DRIFT["hnn"][-1][0]
     conv = "Ĥ and H are compared mean-centred (Ĥ is defined up to a constant)"
     claims = Claims((
-        Claim("Ĥ matches H to RMSE 7.3e-5 (0.01% of the range)", "mean RMSE of Ĥ on the grid", p["rmse"][0],
+        Claim(f"Ĥ matches H to RMSE {paper_e(p['rmse'][0], 2)} ({p['rmse'][1]:.2%} of the range)", "mean RMSE of Ĥ on the grid", p["rmse"][0],
               mean_est(res["h_rmse"]), note=conv),
-        Claim("the L∞ error of Ĥ is 2.0e-4 (0.02% of the range)", "mean L∞ error of Ĥ on the grid", p["linf"][0],
+        Claim(f"the L∞ error of Ĥ is {paper_e(p['linf'][0], 2)} ({p['linf'][1]:.2%} of the range)", "mean L∞ error of Ĥ on the grid", p["linf"][0],
               mean_est(res["h_linf"]), note=conv),
-        Claim("the gradient error is 3.0e-4 on average (0.04% of ‖∇H‖)", "mean ‖∇Ĥ − ∇H‖ on the grid",
+        Claim(f"the gradient error is {paper_e(p['grad_err'][0], 2)} on average ({p['grad_err'][1]:.2%} of ‖∇H‖)", "mean ‖∇Ĥ − ∇H‖ on the grid",
               p["grad_err"][0], mean_est(res["grad_err_mean"])),
         Claim("the learned-H error is on the same order of magnitude as the saturated HNN drift",
               "L∞ error of Ĥ over the HNN's mean drift at the last horizon", p["linf"][0] / p_drift,

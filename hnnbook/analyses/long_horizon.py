@@ -6,6 +6,7 @@ from hnnbook import names, paper
 from hnnbook.analyses.tables import boot, cv_est, divergence_table, early_index, mean_est, paper_at, per_seed, ratio_est
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci, times
 from hnnbook.metrics import cv, mean_std, nanmean, ratio_of_means
+from hnnbook.numbers import paper_e, paper_pm
 
 SLUG = "long_horizon"
 
@@ -58,26 +59,27 @@ def report(res, proto=None) -> Report:
               f"HNN mean drift at {t100} over that at {t5}", PD["hnn"][p100][0] / PD["hnn"][p5][0],
               ratio_est(drift["hnn"][:, i100], drift["hnn"][:, i5]), null=2.0, kind="ratio",
               note="its direction: below 2× (bounded) against growth"),
-        Claim("the MLP's energy drift grows with the horizon (5.61e-4 → 9.08e-3)",
+        Claim(f"the MLP's energy drift grows with the horizon ({paper_e(PD['mlp'][p5][0])} → "
+              f"{paper_e(PD['mlp'][p100][0])})",
               f"MLP mean drift at {t100} over that at {t5}", PD["mlp"][p100][0] / PD["mlp"][p5][0],
               ratio_est(drift["mlp"][:, i100], drift["mlp"][:, i5]), null=1.0, kind="ratio"),
-        Claim("under matched RK4 the HNN reduces mean energy drift at T = 100 by 42×",
+        Claim(f"under matched RK4 the HNN reduces mean energy drift at T = 100 by {PD['ratio_100']:g}×",
               f"ratio of mean drift A/B at {t100}", PD["ratio_100"],
               ratio_est(drift["mlp"][:, i100], drift["hnn"][:, i100]), null=1.0, kind="ratio",
               headline=f"pendulum: energy-drift ratio MLP/HNN at {t100}"),
-        Claim("the HNN reduces mean trajectory MSE at T = 100 by 15.8×", f"ratio of mean trajectory MSE A/B at {t100}",
+        Claim(f"the HNN reduces mean trajectory MSE at T = 100 by {PM['ratio'][p100]:g}×", f"ratio of mean trajectory MSE A/B at {t100}",
               PM["ratio"][p100], ratio_est(mse["mlp"][:, i100], mse["hnn"][:, i100]), null=1.0, kind="ratio",
               note=conv, headline=f"pendulum: trajectory-MSE ratio MLP/HNN at {t100}"),
-        Claim("the HNN's drift is 2.16e-4 ± 0.90e-4 at T = 100", f"mean HNN drift at {t100}", PD["hnn"][p100][0],
+        Claim(f"the HNN's drift is {paper_pm(*PD['hnn'][p100])} at T = 100", f"mean HNN drift at {t100}", PD["hnn"][p100][0],
               mean_est(drift["hnn"][:, i100]), spread=PD["hnn"][p100][1],
               headline=f"pendulum: the HNN's mean energy drift at {t100}"),
-        Claim("the MLP's drift is 9.08e-3 ± 7.69e-3 at T = 100", f"mean MLP drift at {t100}", PD["mlp"][p100][0],
+        Claim(f"the MLP's drift is {paper_pm(*PD['mlp'][p100])} at T = 100", f"mean MLP drift at {t100}", PD["mlp"][p100][0],
               mean_est(drift["mlp"][:, i100]), spread=PD["mlp"][p100][1]),
-        Claim("the MLP's trajectory MSE is 3.49e-3 ± 5.23e-3 at T = 100", f"mean MLP trajectory MSE at {t100}",
+        Claim(f"the MLP's trajectory MSE is {paper_pm(*PM['mlp'][p100])} at T = 100", f"mean MLP trajectory MSE at {t100}",
               PM["mlp"][p100][0], mean_est(mse["mlp"][:, i100]), spread=PM["mlp"][p100][1], note=conv),
-        Claim("the HNN's trajectory MSE is 2.21e-4 ± 1.27e-4 at T = 100", f"mean HNN trajectory MSE at {t100}",
+        Claim(f"the HNN's trajectory MSE is {paper_pm(*PM['hnn'][p100])} at T = 100", f"mean HNN trajectory MSE at {t100}",
               PM["hnn"][p100][0], mean_est(mse["hnn"][:, i100]), spread=PM["hnn"][p100][1], note=conv),
-        Claim("the HNN's drift is tighter across seeds (σ/μ 42% vs 85% at T = 100)",
+        Claim(f"the HNN's drift is tighter across seeds (σ/μ {PD['cv_100']['hnn']:.0%} vs {PD['cv_100']['mlp']:.0%} at T = 100)",
               f"σ/μ of the MLP's drift over the HNN's at {t100}", PD["cv_100"]["mlp"] / PD["cv_100"]["hnn"],
               boot(lambda a, b: cv(a) / cv(b), drift["mlp"][:, i100], drift["hnn"][:, i100]), null=1.0, kind="ratio"),
         Claim("seed-to-seed variability of Model A's trajectory error is very large (σ/μ > 100% at T = 100)",

@@ -53,7 +53,8 @@ def report(res) -> Report:
              ("Model B has 8,577 trainable parameters", "trainable parameters of the HNN", paper.PARAMETERS["hnn"],
               n_par["hnn"], f"{n_par['hnn']:,}"))
     claims = Claims((
-        Claim("the test orbits lie in H0 ∈ [0.041, 0.846] (Table 4), inside the energies the models are trained on",
+        Claim(f"the test orbits lie in H0 ∈ [{paper.STRATIFIED['Low']['h0_range'][0]:.3f}, "
+              f"{paper.STRATIFIED['High']['h0_range'][1]:.3f}] (Table 4), inside the energies the models are trained on",
               "highest test H0", paper.STRATIFIED["High"]["h0_range"][1], ex(float(res["h0_test"].max())),
               kind="plain", margin=1.05,
               note=f"our training split reaches H0 = {hi:.3f}; {len(outside)} held-out orbit(s) lie outside it "

@@ -8,6 +8,7 @@ from hnnbook import paper
 from hnnbook.analyses.tables import boot, paper_at, per_seed, ratio_est
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci, times
 from hnnbook.metrics import mean_std
+from hnnbook.numbers import paper_e
 
 SLUG = "verlet_diagnostic"
 
@@ -38,12 +39,13 @@ def report(res) -> Report:
     rk_o = res.rollout("hnn").drift[0, :, i]  # seed 42, per test orbit
     vv_o = res.rollout("hnn_verlet").drift[0, :, i]
     claims = Claims((
-        Claim("HNN + Verlet does not improve on HNN + RK4 at long horizon (seed 42: 7.71e-4 vs 2.89e-4, 2.7×)",
+        Claim(f"HNN + Verlet does not improve on HNN + RK4 at long horizon (seed 42: {paper_e(p_vv)} vs {paper_e(p_rk)}, "
+              f"{p_vv / p_rk:.1f}×)",
               f"seed-42 ratio of mean drift Verlet/RK4 at T = {hs[i]:g} (interval over its test orbits)",
               p_vv / p_rk, boot(lambda v_, r_: np.nanmean(v_) / np.nanmean(r_), vv_o, rk_o), null=1.0, kind="ratio"),
-        Claim("HNN + Verlet drifts 7.71e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + Verlet at T = {hs[i]:g}",
+        Claim(f"HNN + Verlet drifts {paper_e(p_vv)} at T = 100 (seed 42)", f"seed-42 mean drift of HNN + Verlet at T = {hs[i]:g}",
               p_vv, boot(np.nanmean, vv_o), note=f"interval over the {len(vv_o)} test orbits of the one seed"),
-        Claim("HNN + RK4 drifts 2.89e-4 at T = 100 (seed 42)", f"seed-42 mean drift of HNN + RK4 at T = {hs[i]:g}",
+        Claim(f"HNN + RK4 drifts {paper_e(p_rk)} at T = 100 (seed 42)", f"seed-42 mean drift of HNN + RK4 at T = {hs[i]:g}",
               p_rk, boot(np.nanmean, rk_o), note=f"interval over the {len(rk_o)} test orbits of the one seed"),
     ), sanity=(
         Sanity(f"(ours, {n}) Verlet does not improve on RK4 on average either",

@@ -17,6 +17,7 @@ from hnnbook.names import (
     STYLE,
 )
 from hnnbook.plotting.common import DRIFT, ROLLOUTS, WIDTH, _figure, _points, _seed
+from hnnbook.systems.pendulum import energy as pendulum_energy
 
 
 @_figure
@@ -157,7 +158,7 @@ def hamiltonian_contours(res):
     colour scale centred on zero (paper Fig. 7)."""
     g = res["grid"]
     qq, pp = np.meshgrid(g, g, indexing="ij")
-    h = 0.5 * pp ** 2 + 1 - np.cos(qq)
+    h = pendulum_energy(qq, pp)
     h -= h.mean()
     hh = res["hhat_grid"]
     fig, axes = plt.subplots(1, 3, figsize=(WIDTH, 2.9), layout="constrained")

@@ -14,6 +14,12 @@ from hnnbook.config.data import PendulumIC
 from hnnbook.systems.base import SeparableSystem
 
 
+def energy(q: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """H(q, p) = p²/2 + (1 - cos q) on NumPy arrays of any (equal) shape: the one NumPy spelling of
+    the pendulum's Hamiltonian (its sampler, the exact solution and the contour figure read it)."""
+    return 0.5 * p ** 2 + 1.0 - np.cos(q)
+
+
 @dataclass(frozen=True)
 class Pendulum(SeparableSystem):
     """Unit mass, length and gravity; state ``x = (q, p)`` of shape ``(batch, 2)``."""
@@ -48,6 +54,6 @@ class Pendulum(SeparableSystem):
         out = np.empty((0, 2))
         while len(out) < n:
             x = rng.uniform(-box, box, size=(n, 2))
-            h = 0.5 * x[:, 1] ** 2 + 1.0 - np.cos(x[:, 0])
+            h = energy(x[:, 0], x[:, 1])
             out = np.concatenate([out, x[h < max_energy]])
         return out[:n]
