@@ -8,11 +8,33 @@ HNN blue solid, HNN + Verlet pink dotted.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
-#: Models, short (table rows, titles).
-MODEL = {"mlp": "MLP", "hnn": "HNN", "separable_hnn": "separable HNN", "g_sympnet": "G-SympNet",
-         "la_sympnet": "LA-SympNet", "lnn": "LNN"}
+from hnnbook import kinds
+
+
+class _ByKind(Mapping):
+    """A live view of one field of every registered model kind (:data:`hnnbook.kinds.KINDS`), so a
+    kind registered after this module was imported is named too."""
+
+    def __init__(self, field: str):
+        self._field = field
+
+    def __getitem__(self, kind: str):
+        return getattr(kinds.KINDS[kind], self._field)
+
+    def __iter__(self):
+        return iter(kinds.KINDS)
+
+    def __len__(self) -> int:
+        return len(kinds.KINDS)
+
+
+#: Models, short (table rows, titles): each kind's :attr:`~hnnbook.kinds.Kind.label`.
+MODEL = _ByKind("label")
+#: How each model kind is rolled out: the matched RK4, or its own map.
+ROLLOUT = _ByKind("rollout")
 
 #: Integrators, by grid column.
 METHOD = {"rk4": "RK4", "verlet": "velocity Verlet", "implicit_midpoint": "implicit midpoint",
@@ -35,23 +57,33 @@ class Style:
         return {"color": self.color, "ls": self.ls, "label": self.label}
 
 
-#: Every run's style: the paper's roles (Model A, Model B), the diagnostic, the truth and the
-#: baselines. The last two colours are Paul Tol's olive and wine.
-STYLE = {
-    "rk4_truth": Style("RK4 truth", "black", "-", "x"),
-    "mlp": Style("Model A (MLP)", "#D55E00", "--", "s"),
-    "hnn": Style("Model B (HNN)", "#0072B2", "-", "o"),
-    "hnn_verlet": Style("HNN + Verlet (diagnostic)", "#CC79A7", ":", "^"),
-    "separable_hnn": Style("separable HNN", "#009E73", "-.", "D"),
-    "separable_hnn_verlet": Style("separable HNN + Verlet", "#56B4E9", (0, (6, 1.5, 1, 1.5, 1, 1.5)), "v"),
-    "g_sympnet": Style(MODEL["g_sympnet"], "#E69F00", (0, (5, 2)), "P"),
-    "la_sympnet": Style(MODEL["la_sympnet"], "#999933", (0, (1, 1)), "X"),
-    "lnn": Style(MODEL["lnn"], "#882255", (0, (3, 1, 1, 1)), "*"),
-}
+class _Styles(Mapping):
+    """Every run's :class:`Style`: the runs that are not a model kind's own (the truth, the Verlet
+    runs) fixed here, each model kind's from its record (:class:`hnnbook.kinds.Kind`)."""
 
-#: How each model kind is rolled out in the baselines chapter: the matched RK4, or its own map.
-ROLLOUT = {"mlp": "RK4", "hnn": "RK4", "separable_hnn": "RK4", "lnn": "RK4", "g_sympnet": "its learned map",
-           "la_sympnet": "its learned map"}
+    def __getitem__(self, run: str) -> Style:
+        if run in _RUNS:
+            return _RUNS[run]
+        k = kinds.KINDS[run]
+        return Style(k.run_label, k.color, k.ls, k.marker)
+
+    def __iter__(self):
+        return iter([*_RUNS, *(k for k in kinds.KINDS if k not in _RUNS)])
+
+    def __len__(self) -> int:
+        return len(list(iter(self)))
+
+
+#: The runs that are not one model kind under its matched integrator.
+_RUNS = {
+    "rk4_truth": Style("RK4 truth", "black", "-", "x"),
+    "hnn_verlet": Style("HNN + Verlet (diagnostic)", "#CC79A7", ":", "^"),
+    "separable_hnn_verlet": Style("separable HNN + Verlet", "#56B4E9", (0, (6, 1.5, 1, 1.5, 1, 1.5)), "v"),
+}
+#: Every run's style: the paper's roles (Model A, Model B) and the baselines from their kinds'
+#: records, the diagnostic and the truth from :data:`_RUNS`.
+STYLE = _Styles()
+
 #: The data splits (method chapter).
 SPLIT_COLOR = {"train": "#0072B2", "val": "#E69F00", "test": "#D55E00"}
 SPLIT_LINESTYLE = {"train": "-", "val": "--", "test": ":"}

@@ -32,18 +32,22 @@ _MODEL = re.compile(r"models/[a-z_]+/[a-z_]+-seed\d+-n\d+-[0-9a-f]{12}\.(pt|json
 _RESULT = re.compile(r"results/[a-z_]+-[0-9a-f]{12}\.(npz|json)")
 _TEMP = re.compile(r"(models/[a-z_]+|results)/\.(?P<target>[^/]+)\.[^./]+\.tmp")
 _LOCK = re.compile(r"(models/[a-z_]+|results)/\.(?P<target>[^/]+)\.lock")
+#: The committed studies the book reads beside its experiments (:mod:`hnnbook.studies`): the
+#: store's, never an orphan (no experiment expects them), never removed.
+_STUDY = re.compile(r"studies/[a-z_]+\.json")
 
 
 def owned(path: Path, base: Path | None = None) -> str | None:
     """What the store's name for ``path`` says it is (``"artifact"``, ``"temporary"``,
-    ``"lock"``, ``"set aside"``), or None for a file that is not the store's."""
+    ``"lock"``, ``"set aside"``, ``"study"``), or None for a file that is not the store's."""
     try:
         rel = Path(path).relative_to(base or store.root()).as_posix()
     except ValueError:
         return None
     if rel.startswith(f"{store.SET_ASIDE}/"):
         return "set aside"
-    for kind, pattern in (("artifact", _MODEL), ("artifact", _RESULT), ("temporary", _TEMP), ("lock", _LOCK)):
+    for kind, pattern in (("artifact", _MODEL), ("artifact", _RESULT), ("temporary", _TEMP), ("lock", _LOCK),
+                          ("study", _STUDY)):
         if pattern.fullmatch(rel):
             return kind
     return None

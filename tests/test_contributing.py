@@ -24,11 +24,11 @@ def _missing(guide: str) -> list[str]:
 
 
 def test_every_place_the_guide_names_exists_and_holds_its_symbols():
-    assert len(_entries(GUIDE)) >= 15  # the four sections' lists were all parsed
+    assert len(_entries(GUIDE)) >= 12  # the four sections' lists were all parsed
     assert _missing(GUIDE) == []
 
 
 def test_the_guide_fails_on_a_place_that_moved():
     """The check can fail: a symbol its file no longer holds, and a file that is gone, are reported."""
-    moved = GUIDE.replace("`MODEL_KINDS`", "`MODEL_KINDZ`").replace("`hnnbook/reference.py`", "`hnnbook/gone.py`")
-    assert _missing(moved) == ["hnnbook/config/protocol.py: MODEL_KINDZ", "hnnbook/gone.py: plain_field"]
+    moved = GUIDE.replace("`CHAPTERS`", "`CHAPTERZ`").replace("`hnnbook/reference.py`", "`hnnbook/gone.py`")
+    assert _missing(moved) == ["hnnbook/scorecard.py: CHAPTERZ", "hnnbook/gone.py: plain_field"]

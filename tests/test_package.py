@@ -35,7 +35,8 @@ def test_no_module_is_over_400_lines(path):
     ("integrators", ("hnnbook.models", "hnnbook.systems", "hnnbook.experiments")),
     ("metrics.py", ("hnnbook",)),
     ("experiments/skeleton.py", ("hnnbook.experiments.registry",)),     # the registry stands above the skeleton
-    ("names.py", ("hnnbook",)),
+    ("names.py", ("hnnbook.config", "hnnbook.models", "hnnbook.experiments", "hnnbook.analyses")),  # kinds only
+    ("kinds.py", ("hnnbook",)),                                          # the bottom: config reads it
 ])
 def test_layering(module, banned):
     paths = [PKG / module] if module.endswith(".py") else sorted((PKG / module).glob("*.py"))

@@ -202,3 +202,18 @@ def test_ctrl_c_with_two_jobs_is_one_line_without_worker_tracebacks(tmp_path):
     assert proc.returncode == 130 and len(lines) == 1 and "interrupted" in lines[0], err[-1500:]
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err[-1500:]
     assert subprocess.run(cmd, env=env, cwd=REPO, capture_output=True, timeout=600).returncode == 0
+
+
+def test_a_committed_study_is_the_stores_and_never_an_orphan(tmp_path):
+    """data/studies/*.json (hnnbook.studies) is named by the store: verify notes nothing about it and
+    --prune never lists it, where a stranger beside it is noted and left alone."""
+    from hnnbook import upkeep
+
+    study, stranger = tmp_path / "studies" / "lnn_guard.json", tmp_path / "studies" / "notes.txt"
+    study.parent.mkdir()
+    study.write_text("{}")
+    stranger.write_text("mine")
+    assert upkeep.owned(study, tmp_path) == "study" and upkeep.owned(stranger, tmp_path) is None
+    assert study not in upkeep.orphans(tmp_path)
+    said = "\n".join(upkeep.notes(tmp_path))
+    assert str(study) not in said and f"{stranger}: not the store's" in said

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hnnbook import kinds
 from hnnbook.book import Estimate, Table, reported
 from hnnbook.metrics import nanmean
 
@@ -166,15 +167,7 @@ def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = BOOT_N, seed: int 
 def describe_model(kind: str, cfg, dim: int) -> str:
     """The architecture of ``cfg``'s model of ``kind`` in words (``"2→64→64→64→1"``)."""
     m = next(m for m in cfg.models if m.kind == kind)
-    h = m.hidden
-    if kind == "g_sympnet":
-        return f"{len(h)} gradient modules of width {h[0]}"
-    if kind == "la_sympnet":
-        return f"{len(h)} layers of {h[0]} linear sublayers + activation"
-    if kind == "separable_hnn":
-        return f"2 × ({dim}→{'→'.join(map(str, h))}→1)"
-    out = 2 * dim if kind == "mlp" else 1
-    return f"{2 * dim}→{'→'.join(map(str, h))}→{out}"
+    return kinds.get(kind).describe(m.hidden, dim)
 
 
 def setup_values(cfg) -> dict:

@@ -6,13 +6,15 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+from hnnbook import kinds
 from hnnbook.config import validate as v
 from hnnbook.config.data import DataConfig
 
-MODEL_KINDS = ("mlp", "hnn", "separable_hnn", "lnn", "g_sympnet", "la_sympnet")
-#: The LNN's singular-Hessian guard when a config names none (:attr:`ModelConfig.guard`; our
-#: choice, measured by ``tools/lnn_guard.py``: the largest guard that training leaves silent).
-LNN_GUARD = 0.01
+#: The registered model kinds' names (:data:`hnnbook.kinds.KINDS`, a live view: a kind registered
+#: later is valid too).
+MODEL_KINDS = kinds.KINDS.keys()
+#: The LNN's singular-Hessian guard when a config names none (:attr:`ModelConfig.guard`).
+LNN_GUARD = kinds.LNN_GUARD
 ACTIVATIONS = ("tanh",)
 #: Bounds of :attr:`ModelConfig.hidden`: at most this many entries, each at most this wide, and
 #: hidden-to-hidden weights (the sum of neighbouring widths' products) at most 2**27 (1 GiB of
@@ -29,17 +31,19 @@ class ModelConfig:
     """One architecture (paper §3.2).
 
     Attributes:
-        kind: ``"mlp"`` (Model A: predicts the vector field), ``"hnn"`` (Model B: predicts Ĥ),
-            ``"separable_hnn"`` (Ĥ = T̂(p) + V̂(q), two networks), ``"lnn"`` (a Lagrangian network
-            L̂(q, q̇)), ``"g_sympnet"`` or ``"la_sympnet"`` (SympNets: learned symplectic maps).
-        hidden: widths of the hidden layers (MLP, HNN, separable HNN, LNN); for a G-SympNet the
-            width of each gradient module, one entry per module; for an LA-SympNet the sublayers
-            of each layer's linear module, one entry per layer (a final linear module has
-            ``hidden[-1]`` sublayers).
+        kind: a registered model kind (:data:`hnnbook.kinds.KINDS`): ``"mlp"`` (Model A: predicts
+            the vector field), ``"hnn"`` (Model B: predicts Ĥ), ``"separable_hnn"`` (Ĥ = T̂(p) +
+            V̂(q), two networks), ``"lnn"`` (a Lagrangian network L̂(q, q̇)), ``"g_sympnet"`` or
+            ``"la_sympnet"`` (SympNets: learned symplectic maps).
+        hidden: what the kind's record says it lists (:attr:`hnnbook.kinds.Kind.hidden`): layer
+            widths (MLP, HNN, separable HNN, LNN); module widths for a G-SympNet, one entry per
+            gradient module; sublayer counts for an LA-SympNet, one entry per layer's linear
+            module (a final linear module has ``hidden[-1]`` sublayers).
         activation: hidden-layer nonlinearity.
         guard: an LNN's singular-Hessian guard (:mod:`hnnbook.models.lnn`): its Euler–Lagrange
             solve is exact where every |eigenvalue| of ∂²L̂/∂q̇² is at least ``guard``. ``None``
-            for an LNN means :data:`LNN_GUARD`; every other kind has none. It changes what the
+            means the kind's default (:attr:`hnnbook.kinds.Kind.guard`, :data:`LNN_GUARD` for an
+            LNN); a kind without a default has none. It changes what the
             LNN learns, so it is part of the LNN's key.
     """
 
@@ -50,8 +54,8 @@ class ModelConfig:
 
     def __post_init__(self):
         c = "ModelConfig"
-        if self.kind not in MODEL_KINDS:
-            v.fail(c, "kind", self.kind, f"one of {MODEL_KINDS}")
+        if self.kind not in kinds.KINDS:
+            v.fail(c, "kind", self.kind, f"one of {tuple(kinds.KINDS)}")
         if (not isinstance(self.hidden, tuple) or not 1 <= len(self.hidden) <= MAX_LAYERS
                 or any(isinstance(w, bool) or not isinstance(w, int) or not 1 <= w <= MAX_WIDTH for w in self.hidden)
                 or sum(a * b for a, b in zip(self.hidden, self.hidden[1:], strict=False)) > MAX_PRODUCTS):
@@ -60,13 +64,15 @@ class ModelConfig:
                                              "in memory)")
         if self.activation not in ACTIVATIONS:
             v.fail(c, "activation", self.activation, f"one of {ACTIVATIONS}")
-        if self.kind == "lnn":
+        default_guard = kinds.KINDS[self.kind].guard
+        if default_guard is not None:
             if self.guard is None:
-                object.__setattr__(self, "guard", LNN_GUARD)
+                object.__setattr__(self, "guard", default_guard)
             v.positive_float(c, "guard", self.guard)
             object.__setattr__(self, "guard", float(self.guard))  # 1 and 1.0: one config, one key
         elif self.guard is not None:
-            v.fail(c, "guard", self.guard, f"None for kind {self.kind!r} (only an LNN has a singular-Hessian guard)")
+            v.fail(c, "guard", self.guard, f"None for kind {self.kind!r} (only a kind with a default guard, an LNN, "
+                                           "has a singular-Hessian guard)")
 
     def __repr__(self) -> str:
         # ``guard`` only where it means something (an LNN), as in the key

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from hnnbook import config as C
-from hnnbook import host, models, store, systems
+from hnnbook import host, kinds, models, store, systems
 from hnnbook.data import generate
 from hnnbook.training import TrainedModel, train
 
@@ -152,7 +152,7 @@ def older_kernels(sidecars: list[Path]) -> list[str]:
     round-off, not bits."""
     counts: dict[tuple[str, int, int], int] = {}
     for _, meta in _sidecars(sidecars):
-        cls = models.CLASSES.get(meta.get("kind"))
+        cls = models.model_class(meta["kind"]) if meta.get("kind") in kinds.KINDS else None
         then = meta.get("kernel_revision", 1)
         if cls is None or isinstance(then, bool) or not isinstance(then, int):
             continue

@@ -22,8 +22,11 @@ Paper: §3.2 (Model A = MLP, Model B = HNN).
 
 from __future__ import annotations
 
+import importlib
+
 import torch
 
+from hnnbook import kinds
 from hnnbook.config import ModelConfig
 from hnnbook.models.hnn import HNN
 from hnnbook.models.inference import FastField, fast
@@ -33,7 +36,7 @@ from hnnbook.models.network import count_parameters, widths
 from hnnbook.models.separable import SeparableHNN, matched_width
 from hnnbook.models.sympnet import GSympNet, LASympNet
 
-__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "kernel_revision", "revision_change", "matched_width", "widths"]
+__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "model_class", "kernel_revision", "revision_change", "matched_width", "widths"]
 
 
 def kernel_revision(model) -> int:
@@ -56,9 +59,14 @@ def revision_change(meta: dict, model) -> tuple[int, int] | None:
     return None if then == now else (then, now)
 
 
-#: The model class of each :data:`hnnbook.config.MODEL_KINDS` entry.
-CLASSES = {"mlp": MLP, "hnn": HNN, "separable_hnn": SeparableHNN, "lnn": LNN, "g_sympnet": GSympNet,
-           "la_sympnet": LASympNet}
+def model_class(kind: str) -> type:
+    """The class of the registered model kind ``kind`` (its :attr:`hnnbook.kinds.Kind.cls`).
+
+    Raises:
+        ValueError: ``kind`` is not registered, naming the kinds that are.
+    """
+    module, name = kinds.get(kind).cls.split(":")
+    return getattr(importlib.import_module(module), name)
 
 
 def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = None,
@@ -74,9 +82,8 @@ def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = Non
     """
     if generator is None:
         generator = torch.Generator().manual_seed(0)
-    cls = CLASSES[cfg.kind]
-    if cfg.kind == "lnn":
-        return cls(dim, hidden=cfg.hidden, generator=generator, guard=cfg.guard)
+    cls = model_class(cfg.kind)
+    extra = {"guard": cfg.guard} if cfg.guard is not None else {}
     if getattr(cls, "is_map", False):
-        return cls(dim, hidden=cfg.hidden, generator=generator, dt=dt)
-    return cls(dim, hidden=cfg.hidden, generator=generator)
+        extra["dt"] = dt
+    return cls(dim, hidden=cfg.hidden, generator=generator, **extra)

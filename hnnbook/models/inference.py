@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from hnnbook import kinds
 from hnnbook.models import npkernels
 
 
@@ -48,10 +49,9 @@ class FastField:
         return torch.from_numpy(self.field_numpy(x.numpy()))
 
 
-#: The kinds with a NumPy inference field; the others (SympNets, LNN) roll out through torch.
-NUMPY_KINDS = ("mlp", "hnn", "separable_hnn")
-
-
 def fast(model):
-    """The NumPy inference field of ``model``, or the model itself where it has none."""
-    return FastField(model) if model.kind in NUMPY_KINDS else model
+    """The NumPy inference field of ``model`` where its kind has one
+    (:attr:`hnnbook.kinds.Kind.numpy_field`: the MLP and the HNNs), or the model itself (SympNets,
+    LNN, a kind without a record), rolled out through torch."""
+    kind = kinds.KINDS.get(getattr(model, "kind", None))
+    return FastField(model) if kind is not None and kind.numpy_field else model

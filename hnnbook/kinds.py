@@ -1,0 +1,112 @@
+"""Model kinds, declared once: what a kind is called and how it is drawn, how it is rolled out,
+what its ``hidden`` widths mean, how it is described in words, and where its class lives.
+
+A model kind is its class (a module under ``hnnbook/models/``, with the contract of
+:mod:`hnnbook.models`) and one :class:`Kind` record registered here. Everything else reads the
+record: config validation (:data:`hnnbook.config.MODEL_KINDS` is the registry's names), the display
+names and styles (:mod:`hnnbook.names`), the class a config builds (:func:`hnnbook.models.build`),
+the NumPy inference path (:func:`hnnbook.models.fast`) and the chapters' architecture prose. The
+golden values of ``tests/test_numerics.py`` cover every registered kind, so a new one fails there
+until its values are written.
+
+This module imports nothing of the package (the config, at the bottom of the import graph, reads it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+#: The LNN's singular-Hessian guard when a config names none (our choice, measured by
+#: ``tools/lnn_guard.py``: the largest guard that training leaves silent).
+LNN_GUARD = 0.01
+#: What :attr:`hnnbook.config.ModelConfig.hidden` lists, by kind.
+HIDDEN_MEANINGS = ("layer widths", "module widths", "sublayer counts")
+ROLLOUTS = ("RK4", "its learned map")
+
+
+def _layers(out: Callable[[int], int]) -> Callable[[tuple, int], str]:
+    return lambda hidden, dim: f"{2 * dim}→{'→'.join(map(str, hidden))}→{out(dim)}"
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One model kind.
+
+    Attributes:
+        name: its identifier in configs and store keys (``"hnn"``).
+        label: its short name in tables and titles (``"HNN"``).
+        run_label: the legend label of its run under the matched integrator (``"Model B (HNN)"``).
+        color, ls, marker: how its run is drawn (:class:`hnnbook.names.Style`).
+        cls: where its class lives, ``"module:Class"`` (imported when a model is built).
+        hidden: what ``ModelConfig.hidden`` lists for it, one of :data:`HIDDEN_MEANINGS`.
+        describe: its architecture in words from ``(hidden, dim)`` (``"2→64→64→64→1"``).
+        rollout: how it is rolled out, one of :data:`ROLLOUTS` (a map's own step, or the matched RK4).
+        numpy_field: it has a closed-form NumPy inference field (:class:`hnnbook.models.FastField`).
+        guard: its default singular-Hessian guard (an LNN's), None for a kind without one.
+    """
+
+    name: str
+    label: str
+    run_label: str
+    color: str
+    ls: str | tuple
+    marker: str
+    cls: str
+    hidden: str
+    describe: Callable[[tuple, int], str]
+    rollout: str = "RK4"
+    numpy_field: bool = False
+    guard: float | None = None
+
+    def __post_init__(self):
+        if self.hidden not in HIDDEN_MEANINGS:
+            raise ValueError(f"Kind.hidden={self.hidden!r} is invalid: allowed one of {HIDDEN_MEANINGS}")
+        if self.rollout not in ROLLOUTS:
+            raise ValueError(f"Kind.rollout={self.rollout!r} is invalid: allowed one of {ROLLOUTS}")
+        if ":" not in self.cls:
+            raise ValueError(f"Kind.cls={self.cls!r} is invalid: allowed 'module:Class'")
+
+
+#: Every registered kind by name, in the order of registration (the book's order).
+KINDS: dict[str, Kind] = {}
+
+
+def register(kind: Kind) -> Kind:
+    """Add ``kind`` to :data:`KINDS` and return it.
+
+    Raises:
+        ValueError: another kind holds its name.
+    """
+    if KINDS.get(kind.name, kind) is not kind:
+        raise ValueError(f"Kind.name={kind.name!r} is invalid: already registered; allowed a name not in "
+                         f"{', '.join(KINDS)}")
+    KINDS[kind.name] = kind
+    return kind
+
+
+def get(name: str) -> Kind:
+    """The kind called ``name``.
+
+    Raises:
+        ValueError: naming the registered kinds.
+    """
+    if name not in KINDS:
+        raise ValueError(f"kind={name!r} is invalid: allowed one of {tuple(KINDS)}")
+    return KINDS[name]
+
+
+register(Kind("mlp", "MLP", "Model A (MLP)", "#D55E00", "--", "s", "hnnbook.models.mlp:MLP", "layer widths",
+              _layers(lambda d: 2 * d), numpy_field=True))
+register(Kind("hnn", "HNN", "Model B (HNN)", "#0072B2", "-", "o", "hnnbook.models.hnn:HNN", "layer widths",
+              _layers(lambda d: 1), numpy_field=True))
+register(Kind("separable_hnn", "separable HNN", "separable HNN", "#009E73", "-.", "D",
+              "hnnbook.models.separable:SeparableHNN", "layer widths",
+              lambda h, d: f"2 × ({d}→{'→'.join(map(str, h))}→1)", numpy_field=True))
+register(Kind("lnn", "LNN", "LNN", "#882255", (0, (3, 1, 1, 1)), "*", "hnnbook.models.lnn:LNN", "layer widths",
+              _layers(lambda d: 1), guard=LNN_GUARD))  # Paul Tol's wine
+register(Kind("g_sympnet", "G-SympNet", "G-SympNet", "#E69F00", (0, (5, 2)), "P", "hnnbook.models.sympnet:GSympNet",
+              "module widths", lambda h, d: f"{len(h)} gradient modules of width {h[0]}", rollout="its learned map"))
+register(Kind("la_sympnet", "LA-SympNet", "LA-SympNet", "#999933", (0, (1, 1)), "X",  # Paul Tol's olive
+              "hnnbook.models.sympnet:LASympNet", "sublayer counts",
+              lambda h, d: f"{len(h)} layers of {h[0]} linear sublayers + activation", rollout="its learned map"))
