@@ -229,7 +229,7 @@ def _main(argv: list[str] | None) -> int:
         for name, exp in registry.EXPERIMENTS.items():
             js = exp.jobs(exp.preset())
             done = sum(j.done() for j in js)
-            print(f"{name:{width}s} {len(js):3d} trainings ({done} stored)  {(exp.doc or '').strip().splitlines()[0]}")
+            print(f"{name:{width}s} {len(js):3d} trainings ({done} stored)  {exp.summary}")
     if args.command == "jupyter-settings":
         try:
             path = install_jupyterlab_settings()

@@ -72,3 +72,16 @@ def test_a_bad_declaration_is_refused_naming_the_field(kw, field):
 def test_a_second_experiment_of_one_name_is_refused():
     with pytest.raises(ValueError, match="Experiment.name='pendulum' is invalid: already registered"):
         declare.register(Experiment("pendulum", _cfg, _fit))
+
+
+def test_the_summary_is_the_docs_first_sentence_whole():
+    """``list`` prints each experiment's first sentence on one line, never cut at a line break."""
+    doc = """The data-draw ensemble: the main experiment on several draws, each model
+    scored on its draw's test orbits (paper §4.5). More detail here.
+
+    And a paragraph."""
+    assert Experiment("toy", _cfg, _fit, doc=doc).summary == ("The data-draw ensemble: the main experiment on several "
+                                                             "draws, each model scored on its draw's test orbits "
+                                                             "(paper §4.5).")
+    assert Experiment("toy", _cfg, _fit).summary == ""
+    assert all(e.summary.endswith(".") for e in registry.EXPERIMENTS.values())

@@ -65,6 +65,13 @@ class Experiment:
             raise ValueError(f"Experiment.priority={self.priority!r} is invalid: allowed an integer >= 0")
         object.__setattr__(self, "layout", dict(self.layout))
 
+    @property
+    def summary(self) -> str:
+        """The first sentence of :attr:`doc`, on one line (what ``python -m hnnbook list`` prints)."""
+        text = " ".join(self.doc.split())
+        end = re.search(r"(?<=[.!?])\s", text)
+        return text[:end.start()] if end else text
+
     def run(self, cfg=None, *, root: Path | None = None, progress=None) -> Result:
         """The stored result for ``cfg`` (default: :attr:`preset`), training what the store lacks
         (``progress``: see :func:`~hnnbook.experiments.skeleton.train_all`)."""
