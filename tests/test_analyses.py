@@ -139,3 +139,24 @@ def test_no_paper_number_is_typed_in_a_claim_statement():
                     found.append(f"{path.name}:{node.lineno}: {literal[:60]}")
     assert seen >= 40 and found == []  # every chapter's claims were read
     assert typed.search("the HNN reduces mean trajectory MSE at T = 100 by 15.8×")  # what it catches
+
+
+def test_a_label_of_our_seed_names_the_seed_the_config_holds():
+    """The Verlet tables and checks name our first seed from the config, so after the seeds change no
+    label of ours still says seed 42 (the paper's one seed keeps its name where the paper's value is)."""
+    import dataclasses
+
+    from hnnbook import config as C
+    from hnnbook import experiments
+    from hnnbook.analyses import long_horizon, verlet_diagnostic
+    from hnnbook.experiments.skeleton import Result
+
+    res = experiments.pendulum.run(C.pendulum())
+    moved = Result(config=dataclasses.replace(res.config, seeds=tuple(s + 2 for s in res.config.seeds)),
+                   arrays=res.arrays, layout=res.layout)
+    vd = verlet_diagnostic.report(moved)
+    assert vd.tables["drift"].headers[1:4] == ("B+RK4 s44", "B+Verlet s44", "Verlet/RK4 s44")
+    assert all("seed-44" in c.quantity and "seed-42" not in c.quantity for c in vd.claims)
+    assert vd.values["seed_first"] == 44
+    lh = long_horizon.report(moved, experiments.protocol.run(C.pendulum()))
+    assert lh.tables["verlet"].headers[1:3] == ("B + Verlet, seed 44 (ours)", "B + Verlet, seed 42 (paper)")

@@ -40,7 +40,8 @@ def report(res, proto=None) -> Report:
                         "Maximum energy drift (the largest |H(t) − H(0)| over t ≤ T) under the true H, mean ± std over seeds")
     rows = [(f"{h:g}", sci(drift["hnn_verlet"][0, i]), paper_at(paper.DRIFT, "hnn_verlet_seed42", ph, h, sci),
              pm(*mean_std(drift["hnn_verlet"][:, i]))) for i, h in enumerate(hs)]
-    verlet_table = Table(("T", "B + Verlet, seed 42 (ours)", "B + Verlet, seed 42 (paper)", "B + Verlet, all seeds (ours)"),
+    verlet_table = Table(("T", f"B + Verlet, seed {res.config.seeds[0]} (ours)", "B + Verlet, seed 42 (paper)",
+                          "B + Verlet, all seeds (ours)"),
                          tuple(rows), "The HNN + Verlet column of the drift table (the §5 diagnostic)")
     # the paper's T = 5 and T = 100; the last horizon and the first stand in for a shorter profile
     i5, i100 = early_index(hs), len(hs) - 1
