@@ -311,6 +311,7 @@ def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
     assert e.value.code == 2
     err = capsys.readouterr().err
     assert text in err and "Traceback" not in err
+    assert err.count("\n") == 1 and "(see python -m hnnbook" in err  # one line, not argparse's usage block
 
 
 @pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="checks the refusal on a machine without CUDA")
@@ -340,3 +341,17 @@ def test_version_list_and_a_profile_that_may_not_write_the_committed_notebooks(c
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     assert main(["notebooks", "03_long_horizon"]) == 2  # refused before the table of contents is read
     assert "HNNBOOK_PROFILE='quick' is invalid for `notebooks`" in capsys.readouterr().err
+
+
+def test_help_lists_the_exit_codes_and_every_subcommand_says_what_it_does(capsys):
+    """--help ends with the exit codes main() returns; each subcommand has a description of its own."""
+    from hnnbook.cli import EXIT, _parser
+
+    parser = _parser()
+    text = parser.format_help()
+    assert all(f"{code} " in text for code in EXIT.values()) and "exit codes:" in text
+    subs = next(a for a in parser._actions if a.dest == "command").choices
+    assert set(subs) == {"list", "reproduce", "verify", "notebooks", "jupyter-settings"}
+    for name, sp in subs.items():
+        assert sp.description and len(sp.description) > 40, name
+    assert "Full profile only" in subs["notebooks"].description and "overwriting" in subs["notebooks"].description
