@@ -9,6 +9,7 @@ import dataclasses
 import pytest
 
 from hnnbook import config as C
+from hnnbook import systems
 
 BAD = [
     # (config class, field, bad value, text the message must contain)
@@ -20,7 +21,9 @@ BAD = [
     (C.DataConfig, "dt", 0.0, "DataConfig.dt"),
     (C.DataConfig, "dt", -1e-2, "DataConfig.dt"),
     (C.DataConfig, "dt", 20.0, "DataConfig.dt"),
-    (C.DataConfig, "max_energy", 2.5, "H = 2"),
+    (systems.PendulumIC, "max_energy", 2.5, "H = 2"),
+    (C.DataConfig, "ic", {"r_min": 0.8}, "DataConfig.ic"),
+    (C.DataConfig, "ic", systems.KeplerIC(), "a PendulumIC"),
     (C.DataConfig, "split", (0.5, 0.5, 0.5), "DataConfig.split"),
     (C.DataConfig, "split", (0.7, 0.3), "DataConfig.split"),
     (C.DataConfig, "seed", -1, "DataConfig.seed"),
@@ -69,11 +72,11 @@ BAD = [
 ]
 
 KEPLER_BAD = [
-    ("r_min", 0.0, "DataConfig.r_min"), ("r_min", -1.0, "DataConfig.r_min"),
-    ("r_max", 0.5, "DataConfig.r_max"), ("speed_perturbation", 0.5, "DataConfig.speed_perturbation"),
-    ("speed_perturbation", -0.1, "DataConfig.speed_perturbation"),
-    ("r_max", float("inf"), "DataConfig.r_max"), ("r_min", float("inf"), "DataConfig.r_min"),
-    ("r_min", float("nan"), "DataConfig.r_min"),
+    ("r_min", 0.0, "KeplerIC.r_min"), ("r_min", -1.0, "KeplerIC.r_min"),
+    ("r_max", 0.5, "KeplerIC.r_max"), ("speed_perturbation", 0.5, "KeplerIC.speed_perturbation"),
+    ("speed_perturbation", -0.1, "KeplerIC.speed_perturbation"),
+    ("r_max", float("inf"), "KeplerIC.r_max"), ("r_min", float("inf"), "KeplerIC.r_min"),
+    ("r_min", float("nan"), "KeplerIC.r_min"),
 ]
 
 
@@ -93,7 +96,7 @@ def test_bad_field_raises_value_error_naming_it(cls, name, value, text):
 def test_bad_kepler_setting(name, value, text):
     """Kepler radii and perturbations that are singular or unbound are refused."""
     with pytest.raises(ValueError, match="allowed") as err:
-        C.DataConfig(system="kepler", **{name: value})
+        C.DataConfig(system="kepler", ic={name: value})
     assert text in str(err.value)
 
 
@@ -129,10 +132,10 @@ def test_full_profile_is_the_paper_protocol(monkeypatch):
 
 def test_henon_heiles_energies_validated():
     """Hénon-Heiles energies at or above the escape energy 1/6 are refused."""
-    with pytest.raises(ValueError, match="DataConfig.e_max"):
-        C.DataConfig(system="henon_heiles", e_max=0.2)
-    with pytest.raises(ValueError, match="DataConfig.e_max"):
-        C.DataConfig(system="henon_heiles", e_min=0.1, e_max=0.05)
+    with pytest.raises(ValueError, match="HenonHeilesIC.e_max"):
+        C.DataConfig(system="henon_heiles", ic={"e_max": 0.2})
+    with pytest.raises(ValueError, match="HenonHeilesIC.e_max"):
+        C.DataConfig(system="henon_heiles", ic={"e_min": 0.1, "e_max": 0.05})
 
 
 @pytest.mark.parametrize("cls, kw, text", [
@@ -174,7 +177,7 @@ def test_band_configs_refuse_bad_input_by_field(cls, kw, text):
 def test_the_double_pendulum_bands_are_the_measured_ones_and_unknown_bands_are_refused():
     bands = C.double_pendulum_bands()
     assert bands.labels == ("regular", "chaotic")
-    assert [(b.data.dp_e_min, b.data.dp_e_max) for b in bands.bands] == [(-2.5, -2.0), (-1.0, -0.5)]
+    assert [(b.data.ic.e_min, b.data.ic.e_max) for b in bands.bands] == [(-2.5, -2.0), (-1.0, -0.5)]
     with pytest.raises(ValueError, match="band='wild'"):
         C.double_pendulum("wild")
 

@@ -24,7 +24,8 @@ def _missing(guide: str) -> list[str]:
 
 
 def test_every_place_the_guide_names_exists_and_holds_its_symbols():
-    assert len(_entries(GUIDE)) >= 12  # the four sections' lists were all parsed
+    sections = GUIDE.split("\n## ")[1:]
+    assert len(sections) == 4 and all(_entries(s) for s in sections)  # every section's list was parsed
     assert _missing(GUIDE) == []
 
 

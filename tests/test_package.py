@@ -37,6 +37,8 @@ def test_no_module_is_over_400_lines(path):
     ("experiments/skeleton.py", ("hnnbook.experiments.registry",)),     # the registry stands above the skeleton
     ("names.py", ("hnnbook.config", "hnnbook.models", "hnnbook.experiments", "hnnbook.analyses")),  # kinds only
     ("kinds.py", ("hnnbook",)),                                          # the bottom: config reads it
+    ("validate.py", ("hnnbook",)),                                       # the bottom: systems and config read it
+    ("systems", ("hnnbook.config", "hnnbook.models", "hnnbook.data", "hnnbook.experiments")),  # config reads them
 ])
 def test_layering(module, banned):
     paths = [PKG / module] if module.endswith(".py") else sorted((PKG / module).glob("*.py"))

@@ -29,8 +29,8 @@ def test_split_into_kinetic_and_potential():
 
 def test_initial_conditions_are_librational_and_in_box():
     """Sampled ICs lie in the box and below the energy threshold; same seed, same ICs."""
-    a = P.sample_initial_conditions(500, np.random.default_rng(1), C.PendulumIC(box=1.0, max_energy=0.5))
-    b = P.sample_initial_conditions(500, np.random.default_rng(1), C.PendulumIC(box=1.0, max_energy=0.5))
+    a = P.sample_initial_conditions(500, np.random.default_rng(1), systems.PendulumIC(box=1.0, max_energy=0.5))
+    b = P.sample_initial_conditions(500, np.random.default_rng(1), systems.PendulumIC(box=1.0, max_energy=0.5))
     h = 0.5 * a[:, 1] ** 2 + 1 - np.cos(a[:, 0])
     assert a.shape == (500, 2) and np.all(np.abs(a) <= 1) and np.all(h < 0.5)
     np.testing.assert_array_equal(a, b)
@@ -68,7 +68,7 @@ def test_kepler_true_flow_conserves_angular_momentum_and_energy():
 def test_kepler_initial_conditions_bound_and_perpendicular():
     """Sampled orbits have r0 in range, p0 ⟂ q0, speed within ±25 % of circular, and H < 0 (bound)."""
     x = K.sample_initial_conditions(2000, np.random.default_rng(2),
-                                  C.KeplerIC(r_min=0.9, r_max=1.4, speed_perturbation=0.25))
+                                  systems.KeplerIC(r_min=0.9, r_max=1.4, speed_perturbation=0.25))
     q, p = x[:, :3], x[:, 3:]
     r, v = np.linalg.norm(q, axis=1), np.linalg.norm(p, axis=1)
     assert np.all((r >= 0.9) & (r <= 1.4))
@@ -83,11 +83,11 @@ def test_kepler_initial_conditions_bound_and_perpendicular():
 ])
 def test_kepler_settings_refuse_bad_values(kw, match):
     """A non-positive radius, an empty range or a perturbation that can reach escape is refused
-    by the settings (once, naming the DataConfig field), before any sampling."""
-    with pytest.raises(ValueError, match=f"DataConfig.{match}"):
-        C.KeplerIC(**kw)
-    with pytest.raises(ValueError, match=f"DataConfig.{match}"):
-        C.DataConfig(system="kepler", **kw)
+    by the settings (once, naming the settings' field), before any sampling."""
+    with pytest.raises(ValueError, match=f"KeplerIC.{match}"):
+        systems.KeplerIC(**kw)
+    with pytest.raises(ValueError, match=f"KeplerIC.{match}"):
+        C.DataConfig(system="kepler", ic=kw)
 
 
 HH = systems.HenonHeiles()
@@ -95,7 +95,7 @@ HH = systems.HenonHeiles()
 
 def test_henon_heiles_field_and_bound_initial_conditions():
     """The Hénon-Heiles field is J∇H; sampled ICs have the requested energies inside the basin."""
-    x = torch.tensor(HH.sample_initial_conditions(200, np.random.default_rng(4), C.HenonHeilesIC(e_min=0.05, e_max=0.16)),
+    x = torch.tensor(HH.sample_initial_conditions(200, np.random.default_rng(4), systems.HenonHeilesIC(e_min=0.05, e_max=0.16)),
                      requires_grad=True)
     (g,) = torch.autograd.grad(HH.hamiltonian(x).sum(), x)
     assert torch.allclose(HH.vector_field(x.detach()), torch.cat([g[:, 2:], -g[:, :2]], 1), atol=1e-14)
@@ -103,7 +103,7 @@ def test_henon_heiles_field_and_bound_initial_conditions():
     assert np.all((h >= 0.05 - 1e-12) & (h <= 0.16 + 1e-12))
     assert np.all(np.linalg.norm(x.detach().numpy()[:, :2], axis=1) < 1)
     with pytest.raises(ValueError, match="1/6"):
-        C.HenonHeilesIC(e_max=0.2)
+        systems.HenonHeilesIC(e_max=0.2)
 
 
 DP = systems.DoublePendulum()
@@ -125,7 +125,7 @@ def test_double_pendulum_field_is_j_grad_h_and_h_is_not_separable():
 def test_double_pendulum_initial_conditions_have_their_band_energy_and_rk4_conserves_it():
     from hnnbook.integrators import RK4_METHOD, integrate
 
-    ic = C.DoublePendulumIC(e_min=-1.0, e_max=-0.5)
+    ic = systems.DoublePendulumIC(e_min=-1.0, e_max=-0.5)
     x0 = DP.sample_initial_conditions(40, np.random.default_rng(0), ic)
     h0 = DP.hamiltonian(torch.from_numpy(x0)).numpy()
     assert h0.min() >= -1.0 - 1e-12 and h0.max() <= -0.5 + 1e-12 and np.abs(x0[:, :2]).max() <= np.pi
@@ -135,9 +135,9 @@ def test_double_pendulum_initial_conditions_have_their_band_energy_and_rk4_conse
 
 
 @pytest.mark.parametrize("kw, match", [
-    ({"dp_e_min": -3.0}, "dp_e_min"), ({"dp_e_max": float("inf")}, "dp_e_max"),
-    ({"dp_e_min": -1.0, "dp_e_max": -2.0}, "dp_e_max"),
+    ({"e_min": -3.0}, "DoublePendulumIC.e_min"), ({"e_max": float("inf")}, "DoublePendulumIC.e_max"),
+    ({"e_min": -1.0, "e_max": -2.0}, "DoublePendulumIC.e_max"),
 ])
 def test_double_pendulum_settings_refuse_bad_values(kw, match):
     with pytest.raises(ValueError, match=match):
-        C.DataConfig(system="double_pendulum", **kw)
+        C.DataConfig(system="double_pendulum", ic=kw)

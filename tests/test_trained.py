@@ -36,20 +36,32 @@ def test_key_changes_with_config_and_not_with_other_systems_fields():
     assert base != trained.model_key(DATA, C.ModelConfig(kind="mlp"), C.TrainConfig(epochs=3, batch_size=256))
     assert base != trained.model_key(C.DataConfig(n_trajectories=21, t_end=2.0), C.ModelConfig(kind="mlp"), TRAIN)
     assert base != trained.model_key(DATA, C.ModelConfig(kind="hnn"), TRAIN)
-    # Kepler's and Henon-Heiles' initial-condition fields do not change pendulum data: a config
-    # that differs from DATA in exactly those fields has DATA's key
-    other = C.DataConfig(n_trajectories=20, t_end=2.0, r_min=0.5, r_max=2.0, e_min=0.01, e_max=0.1)
-    assert other != DATA and C.to_dict(other) == C.to_dict(DATA)
-    assert base == trained.model_key(other, C.ModelConfig(kind="mlp"), TRAIN)
-    # ... and the pendulum's fields do not change Kepler data, while Kepler's own do
+    # a system's own initial-condition settings change its key; the defaults given by name are the defaults
     kep = C.DataConfig(system="kepler", n_trajectories=20, t_end=2.0)
     kep_key = trained.model_key(kep, C.ModelConfig(kind="mlp"), TRAIN)
-    assert kep_key == trained.model_key(C.DataConfig(system="kepler", n_trajectories=20, t_end=2.0, ic_box=0.5,
-                                                     max_energy=1.0), C.ModelConfig(kind="mlp"), TRAIN)
-    assert kep_key != trained.model_key(C.DataConfig(system="kepler", n_trajectories=20, t_end=2.0, r_min=0.8),
+    assert kep_key == trained.model_key(C.DataConfig(system="kepler", n_trajectories=20, t_end=2.0, ic={"r_min": 0.9}),
                                         C.ModelConfig(kind="mlp"), TRAIN)
-    assert base != trained.model_key(C.DataConfig(n_trajectories=20, t_end=2.0, ic_box=0.9),
+    assert kep_key != trained.model_key(C.DataConfig(system="kepler", n_trajectories=20, t_end=2.0, ic={"r_min": 0.8}),
+                                        C.ModelConfig(kind="mlp"), TRAIN)
+    assert base != trained.model_key(C.DataConfig(n_trajectories=20, t_end=2.0, ic={"box": 0.9}),
                                       C.ModelConfig(kind="mlp"), TRAIN)
+
+
+@pytest.mark.parametrize("system, text", [
+    ("pendulum", '"ic_box":1.0,"max_energy":2.0'),
+    ("kepler", '"r_max":1.4,"r_min":0.9,"seed":0,"speed_perturbation":0.25'),
+    ("henon_heiles", '"dt":0.01,"e_max":0.16,"e_min":0.05'),
+    ("double_pendulum", '"dp_e_max":-2.0,"dp_e_min":-2.5'),
+])
+def test_the_stored_form_keeps_the_flat_settings_names_the_keys_were_made_with(system, text):
+    """The initial-condition settings left the flat DataConfig for one value per system; its stored
+    form (what a key hashes) is the flat one it was, so no committed key moved, and it reads back."""
+    data = C.DataConfig(system=system)
+    assert text in C.to_json(data) and '"ic"' not in C.to_json(data)
+    assert C.from_dict(C.to_dict(data)) == data
+    foreign = "ic_box" if system == "kepler" else "r_min"  # another system's setting
+    with pytest.raises(ValueError, match=rf"DataConfig: unknown field\(s\) \['{foreign}'\]"):
+        C.from_dict(C.to_dict(data) | {foreign: 0.5})
 
 
 def test_key_follows_the_numerics_version_not_the_source_text(monkeypatch):

@@ -7,6 +7,8 @@ trajectories; ratios are ratios of means, as in the paper.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from hnnbook import kinds
@@ -175,8 +177,8 @@ def setup_values(cfg) -> dict:
     config ``cfg``, so that a reader who changes a setting gets prose that matches: ``seeds`` (how
     many), ``seed_first``, ``seed_last``, ``epochs``, ``lr``, ``batch``, ``trajectories``, ``split``
     (trajectories in train / validation / test, ``"70/15/15"``), ``n_test``, ``dt``, ``t_end``,
-    ``horizon`` (the longest), ``e_min`` and ``e_max`` (the initial energies' range, for the systems
-    drawn by energy), and for each model kind ``arch_<kind>`` (:func:`describe_model`) and
+    ``horizon`` (the longest), every initial-condition setting of the system under its own name
+    (``e_min`` and ``e_max``, the energies' range, for the systems drawn by energy), and for each model kind ``arch_<kind>`` (:func:`describe_model`) and
     ``params_<kind>`` (its parameter count, as text with thousands separators)."""
     from hnnbook import models, systems
 
@@ -186,9 +188,7 @@ def setup_values(cfg) -> dict:
            "epochs": cfg.train.epochs, "lr": cfg.train.lr, "batch": cfg.train.batch_size,
            "trajectories": cfg.data.n_trajectories, "split": "/".join(map(str, counts)), "n_test": counts[2],
            "dt": cfg.data.dt, "t_end": cfg.data.t_end, "horizon": max(cfg.horizons)}
-    energies = {"henon_heiles": ("e_min", "e_max"), "double_pendulum": ("dp_e_min", "dp_e_max")}
-    if cfg.data.system in energies:
-        out["e_min"], out["e_max"] = (getattr(cfg.data, f) for f in energies[cfg.data.system])
+    out |= {k: val for k, val in dataclasses.asdict(cfg.data.ic).items() if k not in out}  # the system's settings
     for m in cfg.models:
         out[f"arch_{m.kind}"] = describe_model(m.kind, cfg, dim)
         out[f"params_{m.kind}"] = f"{models.count_parameters(models.build(m, dim, dt=cfg.data.dt)):,}"

@@ -9,12 +9,12 @@ allowed. Configs are values: change them with :func:`dataclasses.replace`, hash 
 Modules: :mod:`~hnnbook.config.data` (the data and each system's initial conditions),
 :mod:`~hnnbook.config.protocol` (models, training, experiments, sweeps),
 :mod:`~hnnbook.config.presets` (the book's experiments under the profile),
-:mod:`~hnnbook.config.serial` (JSON), :mod:`~hnnbook.config.validate`.
+:mod:`~hnnbook.config.serial` (JSON); the shared checks are :mod:`hnnbook.validate`.
 
 Paper: §3 (data, models, training protocol, seeds), §4.3 (horizons).
 """
 
-from hnnbook.config.data import IC, SYSTEMS, DataConfig, DoublePendulumIC, HenonHeilesIC, KeplerIC, PendulumIC
+from hnnbook.config.data import SYSTEMS, DataConfig
 from hnnbook.config.presets import (
     DOUBLE_PENDULUM_BANDS,
     DOUBLE_PENDULUM_BASELINES,
@@ -57,9 +57,9 @@ from hnnbook.config.protocol import (
     TrainConfig,
 )
 from hnnbook.config.serial import from_dict, to_dict, to_json
-from hnnbook.config.validate import SEED_LIMIT
+from hnnbook.validate import SEED_LIMIT
 
-__all__ = ["DOUBLE_PENDULUM_BASELINES", "baselines_double_pendulum", "KEPLER_BASELINES", "PENDULUM_BASELINES", "baselines_kepler", "baselines_pendulum", "BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "IC", "LNN_GUARD", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
-           "SYSTEMS", "DataConfig", "DoublePendulumIC", "DrawsConfig", "ExperimentConfig", "GridConfig", "HenonHeilesIC", "KeplerIC", "ModelConfig",
-           "PendulumIC", "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "double_pendulum", "DOUBLE_PENDULUM_BANDS", "from_dict", "henon_heiles", "integrator_grid",
+__all__ = ["DOUBLE_PENDULUM_BASELINES", "baselines_double_pendulum", "KEPLER_BASELINES", "PENDULUM_BASELINES", "baselines_kepler", "baselines_pendulum", "BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "LNN_GUARD", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
+           "SYSTEMS", "DataConfig", "DrawsConfig", "ExperimentConfig", "GridConfig", "ModelConfig",
+           "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "double_pendulum", "DOUBLE_PENDULUM_BANDS", "from_dict", "henon_heiles", "integrator_grid",
            "kepler", "pendulum", "profile", "roundoff", "sample_efficiency", "separable", "to_dict", "to_json"]

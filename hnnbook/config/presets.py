@@ -170,7 +170,7 @@ def double_pendulum(band: str) -> ExperimentConfig:
         raise ValueError(f"band={band!r} is invalid: allowed one of {tuple(DOUBLE_PENDULUM_BANDS)}")
     e_min, e_max = DOUBLE_PENDULUM_BANDS[band]
     return apply_profile(ExperimentConfig(
-        name=f"double_pendulum_{band}", data=DataConfig(system="double_pendulum", dp_e_min=e_min, dp_e_max=e_max),
+        name=f"double_pendulum_{band}", data=DataConfig(system="double_pendulum", ic={"e_min": e_min, "e_max": e_max}),
         models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
 
 
@@ -205,6 +205,6 @@ def chaos() -> ChaosConfig:
     chapter 12 and a Hénon-Heiles band near the escape energy (quick profile: T = 20)."""
     hh = henon_heiles().data
     bands = (*(c.data for c in double_pendulum_bands().bands), hh,
-             dataclasses.replace(hh, e_min=HENON_HEILES_CHAOTIC[0], e_max=HENON_HEILES_CHAOTIC[1]))
+             dataclasses.replace(hh, ic={"e_min": HENON_HEILES_CHAOTIC[0], "e_max": HENON_HEILES_CHAOTIC[1]}))
     labels = ("double_pendulum_regular", "double_pendulum_chaotic", "henon_heiles", "henon_heiles_near_escape")
     return ChaosConfig(bands=bands, labels=labels, t_max=500.0 if profile() == "full" else 20.0)

@@ -7,7 +7,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from hnnbook import kinds
-from hnnbook.config import validate as v
+from hnnbook import validate as v
 from hnnbook.config.data import DataConfig
 
 #: The registered model kinds' names (:data:`hnnbook.kinds.KINDS`, a live view: a kind registered

@@ -29,11 +29,11 @@ def to_json(cfg) -> str:
 
 def to_dict(cfg) -> dict:
     """A config as plain JSON-ready data, with its class name."""
-    d = {f.name: (to_dict(v) if dataclasses.is_dataclass(v) else
-                  [to_dict(x) if dataclasses.is_dataclass(x) else x for x in v] if isinstance(v, tuple) else v)
-         for f in dataclasses.fields(cfg) for v in [getattr(cfg, f.name)]}
-    if hasattr(cfg, "key_dict"):
-        d = {k: d[k] for k in cfg.key_dict()}
+    items = cfg.key_dict() if hasattr(cfg, "key_dict") else {f.name: getattr(cfg, f.name)
+                                                              for f in dataclasses.fields(cfg)}
+    d = {k: (to_dict(v) if dataclasses.is_dataclass(v) else
+             [to_dict(x) if dataclasses.is_dataclass(x) else x for x in v] if isinstance(v, tuple) else v)
+         for k, v in items.items()}
     d["__type__"] = type(cfg).__name__
     return d
 
@@ -48,10 +48,6 @@ def from_dict(d: dict):
         raise ValueError(f"not a stored config: __type__={d.get('__type__') if isinstance(d, dict) else d!r}; "
                          f"allowed one of {sorted(_TYPES)}")
     cls = _TYPES[d["__type__"]]
-    names = {f.name for f in dataclasses.fields(cls)}
-    extra = set(d) - names - {"__type__"}
-    if extra:
-        raise ValueError(f"{cls.__name__}: unknown field(s) {sorted(extra)}")
 
     def value(v):
         if isinstance(v, dict):
@@ -60,4 +56,10 @@ def from_dict(d: dict):
             return tuple(value(x) for x in v)
         return v
 
-    return cls(**{k: value(v) for k, v in d.items() if k != "__type__"})
+    kwargs = {k: value(v) for k, v in d.items() if k != "__type__"}
+    if hasattr(cls, "from_key_dict"):  # a config whose stored form is not its fields (DataConfig's flat settings)
+        return cls.from_key_dict(kwargs)
+    extra = set(kwargs) - {f.name for f in dataclasses.fields(cls)}
+    if extra:
+        raise ValueError(f"{cls.__name__}: unknown field(s) {sorted(extra)}")
+    return cls(**kwargs)

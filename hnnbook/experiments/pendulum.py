@@ -60,7 +60,7 @@ def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
     out["test_mse_true"] = np.array([fit_mse([t.model for t in per_kind[k]], x_te, f_true) for k in kinds])
     out["cd_target_mse"] = np.array(mse(y_te, f_true))
     if "hnn" in kinds:
-        out |= hamiltonian_grid(system, [t.model for t in per_kind["hnn"]], cfg.data.ic_box)
+        out |= hamiltonian_grid(system, [t.model for t in per_kind["hnn"]], cfg.data.ic.box)
     return out
 
 

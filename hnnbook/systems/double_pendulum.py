@@ -12,11 +12,29 @@ higher energies; the book measures which (:mod:`hnnbook.lyapunov`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 import torch
 
-from hnnbook.config.data import DoublePendulumIC
+from hnnbook import validate as v
+from hnnbook.systems.base import System, register
+
+
+@dataclass(frozen=True, kw_only=True)
+class DoublePendulumIC:
+    """Energies from U[e_min, e_max] above the ground energy −3 (both arms hanging down)."""
+
+    e_min: float = -2.5
+    e_max: float = -2.0
+
+    def __post_init__(self):
+        for name in ("e_min", "e_max"):
+            e = getattr(self, name)
+            if not (v.finite(e) and e > -3):
+                v.fail("DoublePendulumIC", name, e, "a finite energy > -3 (the double pendulum's ground energy)")
+        if self.e_max < self.e_min:
+            v.fail("DoublePendulumIC", "e_max", self.e_max, f"an energy >= e_min={self.e_min}")
 
 
 def _kinetic_parts(q, p):
@@ -27,8 +45,9 @@ def _kinetic_parts(q, p):
     return p1 * p1 + 2.0 * p2 * p2 - 2.0 * p1 * p2 * c, 1.0 + s * s, s, c
 
 
+@register
 @dataclass(frozen=True)
-class DoublePendulum:
+class DoublePendulum(System):
     """State ``x = (q1, q2, p1, p2)`` of shape ``(batch, 4)``."""
 
     name: str = "double_pendulum"
@@ -36,6 +55,9 @@ class DoublePendulum:
     separable: bool = False
     #: No singular potential: a rollout diverges only by leaving every bound.
     divergence_radius = None
+    IC = DoublePendulumIC
+    #: Stored as ``dp_e_min`` / ``dp_e_max`` (the flat config held Hénon-Heiles' ``e_min`` beside them).
+    ic_names = MappingProxyType({"e_min": "dp_e_min", "e_max": "dp_e_max"})
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
@@ -64,7 +86,7 @@ class DoublePendulum:
         [−π, π]² where V(q) < E (by rejection), the momentum in a uniformly random direction u,
         scaled so that H = E exactly (T is quadratic in p: T(q, s u) = s² T(q, u)).
 
-        ``ic`` (:class:`hnnbook.config.DoublePendulumIC`) is validated by the config: ``−3 <
+        ``ic`` (:class:`DoublePendulumIC`) is validated on construction: ``−3 <
         e_min <= e_max``.
         """
         ic = ic or DoublePendulumIC()

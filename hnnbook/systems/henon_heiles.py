@@ -12,16 +12,37 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from hnnbook.config.data import ESCAPE_ENERGY, HenonHeilesIC  # noqa: F401 (re-exported)
-from hnnbook.systems.base import SeparableSystem
+from hnnbook import validate as v
+from hnnbook.systems.base import SeparableSystem, register
+
+#: The Hénon-Heiles escape energy: above it an orbit can leave the basin.
+ESCAPE_ENERGY = 1.0 / 6.0
 
 
+@dataclass(frozen=True, kw_only=True)
+class HenonHeilesIC:
+    """Energies from U[e_min, e_max] below the escape energy 1/6."""
+
+    e_min: float = 0.05
+    e_max: float = 0.16
+
+    def __post_init__(self):
+        for name in ("e_min", "e_max"):
+            e = getattr(self, name)
+            if not (v.finite(e) and 0 < e < ESCAPE_ENERGY):
+                v.fail("HenonHeilesIC", name, e, "an energy in (0, 1/6): the Hénon-Heiles escape energy is 1/6")
+        if self.e_max < self.e_min:
+            v.fail("HenonHeilesIC", "e_max", self.e_max, f"an energy >= e_min={self.e_min}")
+
+
+@register
 @dataclass(frozen=True)
 class HenonHeiles(SeparableSystem):
     """State ``x = (x, y, px, py)`` of shape ``(batch, 4)``."""
 
     name: str = "henon_heiles"
     dim: int = 2
+    IC = HenonHeilesIC
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
@@ -40,7 +61,7 @@ class HenonHeiles(SeparableSystem):
         The position is uniform over the bounded basin {r < 1, V < E} (by rejection), the momentum
         has magnitude sqrt(2 (E - V)) in a uniformly random direction.
 
-        ``ic`` (:class:`hnnbook.config.HenonHeilesIC`) is validated by the config: ``0 < e_min <=
+        ``ic`` (:class:`HenonHeilesIC`) is validated on construction: ``0 < e_min <=
         e_max < 1/6``.
         """
         ic = ic or HenonHeilesIC()

@@ -7,19 +7,42 @@ Paper: §6 (equation 11, "Setup": near-circular initial conditions).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
-from hnnbook.config.data import MAX_SPEED_PERTURBATION, KeplerIC  # noqa: F401 (re-exported)
-from hnnbook.systems.base import SeparableSystem
+from hnnbook import validate as v
+from hnnbook.systems.base import SeparableSystem, register
+
+#: sqrt(2) - 1: a larger relative speed perturbation can reach the escape speed.
+MAX_SPEED_PERTURBATION = math.sqrt(2) - 1
 
 #: A Kepler rollout closer than this to the origin (or with a coordinate beyond 1e3) has diverged:
 #: the divergence radius every Kepler evaluation uses (chapters 09 and 15).
 R_MIN = 0.05
 
 
+@dataclass(frozen=True, kw_only=True)
+class KeplerIC:
+    """Radii from U[r_min, r_max], speed the circular speed times 1 ± ``speed_perturbation``."""
+
+    r_min: float = 0.9
+    r_max: float = 1.4
+    speed_perturbation: float = 0.25
+
+    def __post_init__(self):
+        if not (v.finite(self.r_min) and self.r_min > 0):
+            v.fail("KeplerIC", "r_min", self.r_min, "a finite radius > 0 (the potential is singular at r = 0)")
+        if not (v.finite(self.r_max) and self.r_max >= self.r_min):
+            v.fail("KeplerIC", "r_max", self.r_max, f"a finite radius >= r_min={self.r_min}")
+        if not (v.finite(self.speed_perturbation) and 0 <= self.speed_perturbation < MAX_SPEED_PERTURBATION):
+            v.fail("KeplerIC", "speed_perturbation", self.speed_perturbation,
+                   f"0 <= value < {MAX_SPEED_PERTURBATION:.4f} (sqrt(2) - 1: beyond it an orbit can escape)")
+
+
+@register
 @dataclass(frozen=True)
 class Kepler(SeparableSystem):
     """Reduced mass and gravitational constant 1; state ``x = (q, p)`` of shape ``(batch, 6)``."""
@@ -27,6 +50,7 @@ class Kepler(SeparableSystem):
     name: str = "kepler"
     dim: int = 3
     divergence_radius = R_MIN
+    IC = KeplerIC
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
@@ -53,7 +77,7 @@ class Kepler(SeparableSystem):
         Returns:
             Array of shape ``(n, 6)``, float64.
 
-        ``ic`` (:class:`hnnbook.config.KeplerIC`) is validated by the config: bound orbits only.
+        ``ic`` (:class:`KeplerIC`) is validated on construction: bound orbits only.
         """
         ic = ic or KeplerIC()
         r_min, r_max, speed_perturbation = ic.r_min, ic.r_max, ic.speed_perturbation

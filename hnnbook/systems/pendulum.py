@@ -6,12 +6,27 @@ Paper: §2 "The pendulum"; §3.1 (initial conditions restricted to libration, H0
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 import torch
 
-from hnnbook.config.data import PendulumIC
-from hnnbook.systems.base import SeparableSystem
+from hnnbook import validate as v
+from hnnbook.systems.base import SeparableSystem, register
+
+
+@dataclass(frozen=True, kw_only=True)
+class PendulumIC:
+    """U([-box, box]²) initial conditions, rejected at or above ``max_energy`` (libration: < 2)."""
+
+    box: float = 1.0
+    max_energy: float = 2.0
+
+    def __post_init__(self):
+        v.positive_float("PendulumIC", "box", self.box)
+        if not (v.finite(self.max_energy) and 0 < self.max_energy <= 2):
+            v.fail("PendulumIC", "max_energy", self.max_energy,
+                   "0 < max_energy <= 2 (the pendulum librates only below H = 2)")
 
 
 def energy(q: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -20,12 +35,15 @@ def energy(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     return 0.5 * p ** 2 + 1.0 - np.cos(q)
 
 
+@register
 @dataclass(frozen=True)
 class Pendulum(SeparableSystem):
     """Unit mass, length and gravity; state ``x = (q, p)`` of shape ``(batch, 2)``."""
 
     name: str = "pendulum"
     dim: int = 1
+    IC = PendulumIC
+    ic_names = MappingProxyType({"box": "ic_box"})
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
@@ -44,7 +62,7 @@ class Pendulum(SeparableSystem):
             n: number of initial conditions.
             rng: the data generator (seeded from ``DataConfig.seed``).
             ic: the half-width ``box`` of the sampling square and the rejection threshold
-                ``max_energy`` (2 is the separatrix), validated by the config.
+                ``max_energy`` (2 is the separatrix), validated on construction.
 
         Returns:
             Array of shape ``(n, 2)``, float64.

@@ -1,5 +1,8 @@
-"""Validation helpers every config shares: each failure names the class, the field, the value
-given and what is allowed."""
+"""Validation helpers every config and every system's initial-condition settings share: each
+failure names the class, the field, the value given and what is allowed.
+
+This module imports nothing of the package: the systems (which declare their settings) and the
+configs (which hold them) both read it."""
 
 from __future__ import annotations
 
