@@ -1,5 +1,5 @@
 """Model kinds, declared once: what a kind is called and how it is drawn, how it is rolled out,
-what its ``hidden`` widths mean, how it is described in words, and where its class lives.
+which config field holds its sizes, how it is described in words, and where its class lives.
 
 A model kind is its class (a module under ``hnnbook/models/``, with the contract of
 :mod:`hnnbook.models`) and one :class:`Kind` record registered here. Everything else reads the
@@ -20,8 +20,10 @@ from dataclasses import dataclass
 #: The LNN's singular-Hessian guard when a config names none (our choice, measured by
 #: ``tools/lnn_guard.py``: the largest guard that training leaves silent).
 LNN_GUARD = 0.01
-#: What :attr:`hnnbook.config.ModelConfig.hidden` lists, by kind.
-HIDDEN_MEANINGS = ("layer widths", "module widths", "sublayer counts")
+#: The :class:`hnnbook.config.ModelConfig` fields that hold a kind's sizes, and what each lists: one
+#: name per meaning (a kind's record names its field; a store key keeps them all under ``hidden``).
+SIZE_FIELDS = {"hidden": "layer widths", "module_widths": "module widths",
+               "sublayer_counts": "sublayer counts"}
 ROLLOUTS = ("RK4", "its learned map")
 
 
@@ -39,11 +41,12 @@ class Kind:
         run_label: the legend label of its run under the matched integrator (``"Model B (HNN)"``).
         color, ls, marker: how its run is drawn (:class:`hnnbook.names.Style`).
         cls: where its class lives, ``"module:Class"`` (imported when a model is built).
-        hidden: what ``ModelConfig.hidden`` lists for it, one of :data:`HIDDEN_MEANINGS`.
-        describe: its architecture in words from ``(hidden, dim)`` (``"2→64→64→64→1"``).
+        sizes: the ``ModelConfig`` field that holds its sizes, one of :data:`SIZE_FIELDS`.
+        describe: its architecture in words from ``(sizes, dim)`` (``"2→64→64→64→1"``).
         rollout: how it is rolled out, one of :data:`ROLLOUTS` (a map's own step, or the matched RK4).
         numpy_field: it has a closed-form NumPy inference field (:class:`hnnbook.models.FastField`).
         guard: its default singular-Hessian guard (an LNN's), None for a kind without one.
+        default_sizes: its sizes when a config names none.
     """
 
     name: str
@@ -53,15 +56,16 @@ class Kind:
     ls: str | tuple
     marker: str
     cls: str
-    hidden: str
+    sizes: str
     describe: Callable[[tuple, int], str]
     rollout: str = "RK4"
     numpy_field: bool = False
     guard: float | None = None
+    default_sizes: tuple[int, ...] = (64, 64, 64)
 
     def __post_init__(self):
-        if self.hidden not in HIDDEN_MEANINGS:
-            raise ValueError(f"Kind.hidden={self.hidden!r} is invalid: allowed one of {HIDDEN_MEANINGS}")
+        if self.sizes not in SIZE_FIELDS:
+            raise ValueError(f"Kind.sizes={self.sizes!r} is invalid: allowed one of {tuple(SIZE_FIELDS)}")
         if self.rollout not in ROLLOUTS:
             raise ValueError(f"Kind.rollout={self.rollout!r} is invalid: allowed one of {ROLLOUTS}")
         if ":" not in self.cls:
@@ -96,17 +100,19 @@ def get(name: str) -> Kind:
     return KINDS[name]
 
 
-register(Kind("mlp", "MLP", "Model A (MLP)", "#D55E00", "--", "s", "hnnbook.models.mlp:MLP", "layer widths",
+register(Kind("mlp", "MLP", "Model A (MLP)", "#D55E00", "--", "s", "hnnbook.models.mlp:MLP", "hidden",
               _layers(lambda d: 2 * d), numpy_field=True))
-register(Kind("hnn", "HNN", "Model B (HNN)", "#0072B2", "-", "o", "hnnbook.models.hnn:HNN", "layer widths",
+register(Kind("hnn", "HNN", "Model B (HNN)", "#0072B2", "-", "o", "hnnbook.models.hnn:HNN", "hidden",
               _layers(lambda d: 1), numpy_field=True))
 register(Kind("separable_hnn", "separable HNN", "separable HNN", "#009E73", "-.", "D",
-              "hnnbook.models.separable:SeparableHNN", "layer widths",
+              "hnnbook.models.separable:SeparableHNN", "hidden",
               lambda h, d: f"2 × ({d}→{'→'.join(map(str, h))}→1)", numpy_field=True))
-register(Kind("lnn", "LNN", "LNN", "#882255", (0, (3, 1, 1, 1)), "*", "hnnbook.models.lnn:LNN", "layer widths",
+register(Kind("lnn", "LNN", "LNN", "#882255", (0, (3, 1, 1, 1)), "*", "hnnbook.models.lnn:LNN", "hidden",
               _layers(lambda d: 1), guard=LNN_GUARD))  # Paul Tol's wine
 register(Kind("g_sympnet", "G-SympNet", "G-SympNet", "#E69F00", (0, (5, 2)), "P", "hnnbook.models.sympnet:GSympNet",
-              "module widths", lambda h, d: f"{len(h)} gradient modules of width {h[0]}", rollout="its learned map"))
+              "module_widths", lambda h, d: f"{len(h)} gradient modules of width {h[0]}", rollout="its learned map",
+              default_sizes=(360,) * 8))
 register(Kind("la_sympnet", "LA-SympNet", "LA-SympNet", "#999933", (0, (1, 1)), "X",  # Paul Tol's olive
-              "hnnbook.models.sympnet:LASympNet", "sublayer counts",
-              lambda h, d: f"{len(h)} layers of {h[0]} linear sublayers + activation", rollout="its learned map"))
+              "hnnbook.models.sympnet:LASympNet", "sublayer_counts",
+              lambda h, d: f"{len(h)} layers of {h[0]} linear sublayers + activation", rollout="its learned map",
+              default_sizes=(4,) * 16))

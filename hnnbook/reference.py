@@ -79,13 +79,13 @@ def plain_lnn_field(net: nn.Sequential, x: torch.Tensor) -> torch.Tensor:
     return torch.cat([x[:, d:], torch.einsum("bjk,bk->bj", torch.linalg.pinv(M), rhs)], dim=1)
 
 
-def plain_sympnet_map(kind: str, params, x: torch.Tensor, hidden) -> torch.Tensor:
+def plain_sympnet_map(kind: str, params, x: torch.Tensor, sizes: tuple[int, ...]) -> torch.Tensor:
     """A SympNet's map with plain torch operations (``torch.tanh``, ``@``), the parameters in the
     order of :mod:`hnnbook.models.sympnet`: what a straightforward port of Jin et al. computes."""
     d = x.shape[-1] // 2
     q, p = x[:, :d], x[:, d:]
     if kind == "g_sympnet":
-        for i in range(len(hidden)):
+        for i in range(len(sizes)):
             K, a, b = params[3 * i:3 * i + 3]
             if i % 2 == 0:
                 p = p + (torch.tanh(q @ K.T + b) * a) @ K
@@ -93,7 +93,7 @@ def plain_sympnet_map(kind: str, params, x: torch.Tensor, hidden) -> torch.Tenso
                 q = q + (torch.tanh(p @ K.T + b) * a) @ K
         return torch.cat([q, p], 1)
     i = 0
-    for layer, m in enumerate((*hidden, hidden[-1])):
+    for layer, m in enumerate((*sizes, sizes[-1])):
         for j in range(m):
             S = params[i + j] + params[i + j].T
             if j % 2 == 0:
@@ -102,7 +102,7 @@ def plain_sympnet_map(kind: str, params, x: torch.Tensor, hidden) -> torch.Tenso
                 q = q + p @ S
         q, p = q + params[i + m], p + params[i + m + 1]
         i += m + 2
-        if layer < len(hidden):
+        if layer < len(sizes):
             a = params[i]
             if layer % 2 == 0:
                 p = p + torch.tanh(q) * a

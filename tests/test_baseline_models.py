@@ -43,7 +43,7 @@ def _big(model):
 @pytest.mark.parametrize("d", [1, 2, 3])
 def test_every_gradient_module_is_symplectic(d):
     """Each G-SympNet module alone, with large weights, has JᵀΩJ = Ω to round-off."""
-    m = _big(models.build(C.ModelConfig(kind="g_sympnet", hidden=(7, 5, 6)), d, generator=_gen(), dt=0.01))
+    m = _big(models.build(C.ModelConfig(kind="g_sympnet", module_widths=(7, 5, 6)), d, generator=_gen(), dt=0.01))
     P = list(m.parameters())
     x = torch.randn(6, 2 * d, dtype=torch.float64, generator=_gen(1))
     noop = [torch.zeros(1, d, dtype=torch.float64), torch.zeros(1, dtype=torch.float64),
@@ -57,7 +57,7 @@ def test_every_gradient_module_is_symplectic(d):
 @pytest.mark.parametrize("d", [1, 3])
 def test_la_sympnet_modules_and_whole_map_are_symplectic(d):
     """Every linear sublayer, every activation module and the whole LA-SympNet are symplectic."""
-    m = _big(models.build(C.ModelConfig(kind="la_sympnet", hidden=(3, 2)), d, generator=_gen(), dt=0.01))
+    m = _big(models.build(C.ModelConfig(kind="la_sympnet", sublayer_counts=(3, 2)), d, generator=_gen(), dt=0.01))
     x = torch.randn(6, 2 * d, dtype=torch.float64, generator=_gen(2))
     A = torch.randn(d, d, dtype=torch.float64, generator=_gen(3))
     a = torch.randn(d, dtype=torch.float64, generator=_gen(4))
@@ -73,7 +73,7 @@ def test_la_sympnet_modules_and_whole_map_are_symplectic(d):
 def test_sympnet_map_preserves_phase_space_area(kind):
     """A quantity that is not a Jacobian identity: the area of a small triangle of states is kept by
     the map to round-off, which a non-symplectic map of the same size does not do."""
-    m = _big(models.build(C.ModelConfig(kind=kind, hidden=(4, 4, 4)), 1, generator=_gen(), dt=0.01))
+    m = _big(models.build(C.ModelConfig.of(kind, (4, 4, 4)), 1, generator=_gen(), dt=0.01))
     tri = torch.tensor([[0.3, -0.2], [0.3 + 1e-4, -0.2], [0.3, -0.2 + 1e-4]], dtype=torch.float64)
 
     def area(t):
@@ -97,11 +97,11 @@ def test_sympnet_map_preserves_phase_space_area(kind):
     ("lnn", 3, (128, 128, 128), 34_049),
 ])
 def test_baseline_parameter_counts(kind, dim, hidden, count):
-    m = models.build(C.ModelConfig(kind=kind, hidden=hidden), dim, dt=0.01)
+    m = models.build(C.ModelConfig.of(kind, hidden), dim, dt=0.01)
     assert models.count_parameters(m) == count
     presets = {1: C.baselines_pendulum, 2: lambda: C.baselines_double_pendulum("regular"),
                3: lambda: C.baselines_kepler(lnn=True)}[dim]().models
-    assert C.ModelConfig(kind=kind, hidden=hidden) in presets
+    assert C.ModelConfig.of(kind, hidden) in presets
     if kind == "g_sympnet":
         assert sympnet.g_count(dim, hidden) == count
     if kind == "la_sympnet":
@@ -117,12 +117,12 @@ def test_g_matched_width_is_closest():
 
 def test_sympnet_needs_the_step_it_learns():
     with pytest.raises(ValueError, match="dt=None"):
-        models.build(C.ModelConfig(kind="g_sympnet", hidden=(4,)), 1)
+        models.build(C.ModelConfig(kind="g_sympnet", module_widths=(4,)), 1)
 
 
 def test_sympnet_rolls_out_only_as_a_map():
     """A SympNet has no vector field for a solver; LEARNED_MAP iterates it at its own step only."""
-    m = models.build(C.ModelConfig(kind="g_sympnet", hidden=(4, 4)), 1, dt=0.01)
+    m = models.build(C.ModelConfig(kind="g_sympnet", module_widths=(4, 4)), 1, dt=0.01)
     x0 = torch.zeros(2, 2, dtype=torch.float64)
     with pytest.raises(ValueError, match="LEARNED_MAP"):
         I.integrate(m, x0, dt=0.01, n_steps=3, method=I.RK4_METHOD)
@@ -213,7 +213,7 @@ def test_numpy_kernel_gradient_equals_torch_autograd(kind, hidden, d):
     """The training gradient on NumPy views (the book's engine: the G-SympNet's and the LNN's
     closed forms, autograd for the LA-SympNet) equals plain autograd on the torch model's loss, with
     weights large enough that tanh bends."""
-    m = models.build(C.ModelConfig(kind=kind, hidden=hidden), d, generator=_gen(), dt=0.01)
+    m = models.build(C.ModelConfig.of(kind, hidden), d, generator=_gen(), dt=0.01)
     if kind != "lnn":
         m = _big(m)
     x = torch.randn(32, 2 * d, dtype=torch.float64, generator=_gen(1))
@@ -241,7 +241,7 @@ def test_g_sympnet_kernel_over_several_row_blocks_equals_autograd():
     from hnnbook.models import npsympnet
 
     B = 2 * npsympnet.ROW_BLOCK + 37
-    m = _big(models.build(C.ModelConfig(kind="g_sympnet", hidden=(7, 5, 4)), 2, generator=_gen(), dt=0.01))
+    m = _big(models.build(C.ModelConfig(kind="g_sympnet", module_widths=(7, 5, 4)), 2, generator=_gen(), dt=0.01))
     x = torch.randn(B, 4, dtype=torch.float64, generator=_gen(1))
     y = torch.randn(B, 4, dtype=torch.float64, generator=_gen(2))
     shapes = [tuple(p.shape) for p in m.parameters()]
@@ -260,7 +260,7 @@ def test_g_sympnet_kernel_over_several_row_blocks_equals_autograd():
 def test_la_kernel_on_separate_arrays_equals_it_on_views_of_one_vector():
     """The LA-SympNet kernel reads the engine's flat vector behind its views; handed separate arrays
     (no common vector) it copies them in and its gradient out, with the same result."""
-    m = _big(models.build(C.ModelConfig(kind="la_sympnet", hidden=(2, 3)), 2, generator=_gen(), dt=0.01))
+    m = _big(models.build(C.ModelConfig(kind="la_sympnet", sublayer_counts=(2, 3)), 2, generator=_gen(), dt=0.01))
     x, y = (torch.randn(16, 4, dtype=torch.float64, generator=_gen(i)).numpy() for i in (1, 2))
     shapes = [tuple(p.shape) for p in m.parameters()]
     theta = torch.cat([p.detach().reshape(-1) for p in m.parameters()]).numpy().copy()
@@ -289,7 +289,7 @@ def test_sympnet_map_equals_the_plain_reference(kind, hidden, d):
     """The map through NumPy's tanh and BLAS equals plain torch operations (``hnnbook.reference``)."""
     from hnnbook import reference
 
-    m = _big(models.build(C.ModelConfig(kind=kind, hidden=hidden), d, generator=_gen(), dt=0.01))
+    m = _big(models.build(C.ModelConfig.of(kind, hidden), d, generator=_gen(), dt=0.01))
     x = torch.randn(9, 2 * d, dtype=torch.float64, generator=_gen(1))
     with torch.no_grad():
         assert torch.allclose(m.flow_map(x), reference.plain_sympnet_map(kind, list(m.parameters()), x, hidden),

@@ -187,4 +187,23 @@ def test_hidden_sizes_that_cannot_be_built_are_refused_by_name():
     for hidden in ((2 ** 40,), (64,) * 65, (60000, 60000)):
         with pytest.raises(ValueError, match=r"ModelConfig\.hidden=.* is invalid: allowed a tuple of 1 to 64"):
             C.ModelConfig(kind="mlp", hidden=hidden)
-    assert C.ModelConfig(kind="g_sympnet", hidden=(867,) * 8).hidden == (867,) * 8
+    assert C.ModelConfig(kind="g_sympnet", module_widths=(867,) * 8).sizes == (867,) * 8
+
+
+def test_each_size_meaning_has_its_own_field_and_the_key_keeps_them_under_hidden():
+    """Layer widths, module widths and sublayer counts are three fields; a kind uses the one its
+    record names, refuses the others by name, and its stored form (what a key hashes) keeps the
+    sizes under ``hidden`` as the keys were made, reading back into the kind's own field."""
+    g = C.ModelConfig(kind="g_sympnet", module_widths=(360,) * 8)
+    assert g.sizes == (360,) * 8 and g.hidden is None and "module_widths=(360," in repr(g)
+    assert C.to_dict(g)["hidden"] == [360] * 8 and "module_widths" not in C.to_dict(g)
+    assert C.from_dict(C.to_dict(g)) == g == C.ModelConfig.of("g_sympnet", (360,) * 8)
+    la = C.ModelConfig(kind="la_sympnet")
+    assert la.sublayer_counts == (4,) * 16 and C.ModelConfig(kind="mlp").hidden == (64, 64, 64)
+    with pytest.raises(ValueError, match=r"ModelConfig.hidden=\(4,\) is invalid: allowed None for kind 'g_sympnet': "
+                                         r"its sizes are module_widths \(module widths\)"):
+        C.ModelConfig(kind="g_sympnet", hidden=(4,))
+    with pytest.raises(ValueError, match=r"ModelConfig.sublayer_counts=\(0,\) is invalid: allowed a tuple"):
+        C.ModelConfig(kind="la_sympnet", sublayer_counts=(0,))
+    with pytest.raises(ValueError, match=r"ModelConfig: unknown field\(s\) \['widths'\]"):
+        C.from_dict(C.to_dict(g) | {"widths": [1]})

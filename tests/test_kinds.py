@@ -21,7 +21,7 @@ class ToyMLP(MLP):
 
 
 TOY = kinds.Kind("toy_mlp", "toy MLP", "toy MLP (Model A')", "#117733", (0, (2, 2)), "h", f"{__name__}:ToyMLP",
-                 "layer widths", lambda h, d: f"{2 * d}→{'→'.join(map(str, h))}→{2 * d}", numpy_field=True)
+                 "hidden", lambda h, d: f"{2 * d}→{'→'.join(map(str, h))}→{2 * d}", numpy_field=True)
 
 
 @pytest.fixture
@@ -59,7 +59,7 @@ def test_a_registered_kind_trains_through_the_store_and_reaches_an_experiment(to
 def test_an_unregistered_kind_is_refused_naming_the_registered_ones():
     with pytest.raises(ValueError, match=r"ModelConfig.kind='toy_mlp' is invalid.*'mlp', 'hnn'"):
         C.ModelConfig(kind="toy_mlp")
-    with pytest.raises(ValueError, match="Kind.hidden='widths' is invalid"):
+    with pytest.raises(ValueError, match="Kind.sizes='widths' is invalid"):
         kinds.Kind("x", "x", "x", "k", "-", "o", "m:C", "widths", lambda h, d: "")
     with pytest.raises(ValueError, match="Kind.name='mlp' is invalid: already registered"):
-        kinds.register(kinds.Kind("mlp", "x", "x", "k", "-", "o", "m:C", "layer widths", lambda h, d: ""))
+        kinds.register(kinds.Kind("mlp", "x", "x", "k", "-", "o", "m:C", "hidden", lambda h, d: ""))

@@ -21,7 +21,7 @@ def _build(kind, dim=1, seed=0):
 ])
 def test_parameter_counts(kind, dim, hidden, count):
     """Exact trainable-parameter counts of the paper's architectures."""
-    m = models.build(ModelConfig(kind=kind, hidden=hidden), dim)
+    m = models.build(ModelConfig.of(kind, hidden), dim)
     assert models.count_parameters(m) == count
 
 
@@ -190,6 +190,6 @@ def test_calling_a_model_gives_its_vector_field_for_every_kind():
     """``model(x)`` has one meaning: dx/dt (the HNNs' Ĥ is ``hamiltonian(x)``)."""
     x = torch.randn(5, 2, dtype=torch.float64, generator=torch.Generator().manual_seed(0))
     for kind, hidden in (("mlp", (64, 64, 64)), ("hnn", (64, 64, 64)), ("separable_hnn", (45, 45, 45))):
-        m = models.build(ModelConfig(kind=kind, hidden=hidden), 1)
+        m = models.build(ModelConfig.of(kind, hidden), 1)
         with torch.no_grad():
             assert torch.equal(m(x), m.vector_field(x)), kind

@@ -41,14 +41,14 @@ def compute() -> dict:
     hiddens = {"separable_hnn": (45, 45, 45), "g_sympnet": (40, 30, 20), "la_sympnet": (4, 3)}
     for kind in C.MODEL_KINDS:
         hidden = hiddens.get(kind, (64, 64, 64))
-        t = training.train(data, C.ModelConfig(kind=kind, hidden=hidden),
+        t = training.train(data, C.ModelConfig.of(kind, hidden),
                            C.TrainConfig(epochs=3, batch_size=256, seed=7))
         trained[kind] = t.model
         out[f"train/{kind}/history"] = t.history.ravel().tolist()
         with torch.no_grad():  # a SympNet's field is its map: the state one step later
             field = t.model.flow_map if getattr(t.model, "is_map", False) else t.model.vector_field
             out[f"train/{kind}/field"] = field(x_probe).ravel().tolist()
-        eager = training.train(data, C.ModelConfig(kind=kind, hidden=hidden),
+        eager = training.train(data, C.ModelConfig.of(kind, hidden),
                                C.TrainConfig(epochs=2, batch_size=256, seed=7, engine="torch"))
         out[f"train/{kind}/torch_engine_history"] = eager.history.ravel().tolist()
     pend = systems.get("pendulum")

@@ -84,7 +84,7 @@ def test_sidecar_is_self_describing(store_dir):
     """The JSON sidecar names system, kind, widths, activation, seed, weights file and config."""
     t = trained.train_cached(DATA, C.ModelConfig(kind="mlp"), TRAIN)
     meta = t.meta
-    assert meta["widths"] == [2, 64, 64, 64, 2] and meta["kind"] == "mlp" and meta["activation"] == "tanh"
+    assert meta["widths"] == {"net": [2, 64, 64, 64, 2]} and meta["kind"] == "mlp" and meta["activation"] == "tanh"
     assert meta["seed"] == 42 and meta["n_train_trajectories"] == 14 and meta["weights"].endswith(".pt")
     assert meta["config"]["train"]["epochs"] == 2
     sd = torch.load(store_dir / "models" / "pendulum" / meta["weights"], weights_only=True)
@@ -213,3 +213,19 @@ def test_older_kernels_names_each_kind_trained_by_an_earlier_revision(tmp_path):
     assert len(lines) == 2
     assert "2 g_sympnet model(s) trained by kernel revision 1 (now 2)" in lines[0]
     assert "1 la_sympnet model(s) trained by kernel revision 1 (now 2)" in lines[1]
+
+
+def test_widths_have_one_type_and_older_sidecars_forms_read_as_it():
+    """``widths()`` is ``dict[str, list[int]]`` for every kind; the two forms sidecars were written in
+    before (a list, a SympNet's ``{"dim", "hidden"}``) read as today's, and nothing else is rewritten."""
+    from hnnbook import models
+
+    for m in (C.ModelConfig(kind="mlp"), C.ModelConfig(kind="separable_hnn", hidden=(4,)),
+              C.ModelConfig(kind="g_sympnet", module_widths=(3, 3)), C.ModelConfig(kind="la_sympnet")):
+        w = models.build(m, 1, dt=0.01).widths()
+        assert isinstance(w, dict) and all(isinstance(v, list) and all(isinstance(n, int) for n in v)
+                                           for v in w.values()), (m.kind, w)
+    assert trained.recorded_widths([2, 64, 2], "mlp") == {"net": [2, 64, 2]}
+    assert trained.recorded_widths({"dim": 1, "hidden": [3, 3]}, "g_sympnet") == {"module_widths": [3, 3]}
+    assert trained.recorded_widths({"dim": 1, "hidden": [4]}, "la_sympnet") == {"sublayer_counts": [4]}
+    assert trained.recorded_widths({"kinetic": [1, 4, 1]}, "separable_hnn") == {"kinetic": [1, 4, 1]}

@@ -87,7 +87,7 @@ def test_engines_train_the_same_model(small_data, kind):
     """The NumPy engine (the default), the torch kernels and their torch.compile'd form train the
     same model to round-off; each is deterministic; the engine is part of the stored model's key."""
     hidden = (45, 45, 45) if kind == "separable_hnn" else (64, 64, 64)
-    mc = C.ModelConfig(kind=kind, hidden=hidden)
+    mc = C.ModelConfig.of(kind, hidden)
     cfgs = [dataclasses.replace(QUICK, engine=e) for e in C.ENGINES]
     assert QUICK.engine == "numpy" == C.ENGINES[0]
     runs = [training.train(small_data, mc, c) for c in cfgs]

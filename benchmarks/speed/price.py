@@ -43,7 +43,7 @@ def _plain_loss(kind, model, x, y):
         return ((f - y) ** 2).sum(-1).mean()
     if kind == "lnn":
         return ((reference.plain_lnn_field(model.net, x) - y) ** 2).sum(-1).mean()
-    pred = (reference.plain_sympnet_map(kind, list(model.parameters()), x, model.hidden) - x) / model.dt
+    pred = (reference.plain_sympnet_map(kind, list(model.parameters()), x, model.sizes) - x) / model.dt
     return ((pred - y) ** 2).sum(-1).mean()
 
 
@@ -74,7 +74,7 @@ def price(label: str, cfg, kind: str, repeats: int, calls: int = 5) -> dict:
     n_train = cfg.data.split_counts[0] * (cfg.data.n_steps - 1)
     steps = -(-n_train // cfg.train.batch_size) * cfg.train.epochs
     ours_s = statistics.median(per["ours"])
-    return {"name": f"step_{label}_{kind}", "system": label, "kind": kind, "widths": list(m_cfg.hidden),
+    return {"name": f"step_{label}_{kind}", "system": label, "kind": kind, "widths": list(m_cfg.sizes),
             "n_parameters": models.count_parameters(model), "ours_s": ours_s,
             "reference_s": statistics.median(per["reference"]), "ratio": statistics.median(ratios),
             "ratio_iqr": [float(q) for q in np.quantile(ratios, [0.25, 0.75])], "steps": steps,

@@ -29,7 +29,7 @@ def _sides(kind, model, old_g):
     if kind == "la_sympnet":
         old, _ = autodiff.numpy_kernel(model._predict)
     else:
-        ws, dim, dt = old_g.GWorkspace(model.dim, model.hidden), model.dim, model.dt
+        ws, dim, dt = old_g.GWorkspace(model.dim, model.sizes), model.dim, model.dt
         old = lambda P, G, x, y: old_g.g_loss_and_grad(P, G, x, y, dim, dt, ws)  # noqa: E731
     return {"before": old, "now": new}
 
@@ -42,7 +42,7 @@ def measure(label, cfg, kind, old_g, repeats, calls=10) -> dict:
     fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old_g).items()}
     per = _common.interleaved(fns, repeats, calls)  # its warm-up call fills both gradients
     diff = float(np.max(np.abs(grads["now"] - grads["before"])) / np.max(np.abs(grads["before"])))
-    return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.hidden),
+    return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.sizes),
             "revision": models.kernel_revision(model), **_common.speedup(per),
             "max_rel_gradient_difference": diff, "cpu": host.describe()["cpu"]}
 

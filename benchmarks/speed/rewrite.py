@@ -34,10 +34,10 @@ def _step(K, kind, model, P, G, x, y):
     """``() -> loss`` of module ``K``'s kernel for ``model`` (its own workspaces)."""
     d = model.dim
     if kind == "mlp":
-        ws = K.Workspace(model.widths())
+        ws = K.Workspace(model.widths()["net"])
         return lambda: K.mlp_loss_and_grad(P, G, x, y, ws)
     if kind == "hnn":
-        ws = K.Workspace(model.widths())
+        ws = K.Workspace(model.widths()["net"])
         return lambda: K.hnn_loss_and_grad(P, G, x, y, d, ws)
     w = model.widths()
     ws_t, ws_v = K.Workspace(w["kinetic"]), K.Workspace(w["potential"])

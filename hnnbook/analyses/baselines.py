@@ -138,7 +138,7 @@ def _part(res, system: str):
     values |= {f"best_val_{k}": float(np.mean(res[f"best_val_{k}"])) for k in kinds}
     values["rollouts"] = n_total
     values["train_pairs"] = cfg.data.split_counts[0] * (cfg.data.n_steps - 1)
-    hidden = {m.kind: m.hidden for m in cfg.models}
+    hidden = {m.kind: m.sizes for m in cfg.models}
     la = hidden["la_sympnet"]
     values["la_per_layer"] = la[0] * dim * dim + 3 * dim    # one layer: m sublayers of d² and 3d more
     values["la_layers_to_match"] = round(counts["mlp"] / values["la_per_layer"])

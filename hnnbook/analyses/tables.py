@@ -169,7 +169,7 @@ def bootstrap_ratio(a: np.ndarray, b: np.ndarray, *, n: int = BOOT_N, seed: int 
 def describe_model(kind: str, cfg, dim: int) -> str:
     """The architecture of ``cfg``'s model of ``kind`` in words (``"2→64→64→64→1"``)."""
     m = next(m for m in cfg.models if m.kind == kind)
-    return kinds.get(kind).describe(m.hidden, dim)
+    return kinds.get(kind).describe(m.sizes, dim)
 
 
 def setup_values(cfg) -> dict:

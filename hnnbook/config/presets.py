@@ -86,7 +86,7 @@ def kepler() -> ExperimentConfig:
 #: 16 layers of 4 linear sublayers and an activation module, 118 parameters: at d = 1 a layer holds
 #: 7, so the MLP's count would take about 1,235 layers (our choice, stated in chapter 15). LNN: the
 #: HNN's 2→64³→1 network, 8,577 parameters.
-PENDULUM_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(360,) * 8), ModelConfig(kind="la_sympnet", hidden=(4,) * 16),
+PENDULUM_BASELINES = (ModelConfig(kind="g_sympnet", module_widths=(360,) * 8), ModelConfig(kind="la_sympnet", sublayer_counts=(4,) * 16),
                       ModelConfig(kind="lnn"))
 
 
@@ -101,7 +101,7 @@ def baselines_pendulum() -> ExperimentConfig:
 #: The same baselines on Kepler (d = 3), matched to the Kepler MLP's 34,694 and HNN's 34,049: the
 #: G-SympNet's 8 modules of width 867 (34,680), the LA-SympNet's 16 layers (762), the LNN's
 #: 6→128³→1 (34,049), and a separable HNN of two 3→90³→1 networks (33,662).
-KEPLER_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(867,) * 8), ModelConfig(kind="la_sympnet", hidden=(4,) * 16),
+KEPLER_BASELINES = (ModelConfig(kind="g_sympnet", module_widths=(867,) * 8), ModelConfig(kind="la_sympnet", sublayer_counts=(4,) * 16),
                     ModelConfig(kind="lnn", hidden=(128, 128, 128)))
 
 
@@ -178,8 +178,8 @@ def double_pendulum(band: str) -> ExperimentConfig:
 #: modules of width 278 (8 x 278 x (d + 2) = 8,896), the LA-SympNet's 16 layers of 4 sublayers (our
 #: choice, as on the other systems; not matched). No LNN: the double pendulum's momenta are not its
 #: velocities, so an LNN would need the Legendre map first (:mod:`hnnbook.models.lnn`).
-DOUBLE_PENDULUM_BASELINES = (ModelConfig(kind="g_sympnet", hidden=(278,) * 8),
-                             ModelConfig(kind="la_sympnet", hidden=(4,) * 16))
+DOUBLE_PENDULUM_BASELINES = (ModelConfig(kind="g_sympnet", module_widths=(278,) * 8),
+                             ModelConfig(kind="la_sympnet", sublayer_counts=(4,) * 16))
 
 
 def baselines_double_pendulum(band: str) -> ExperimentConfig:

@@ -16,7 +16,7 @@ MODEL_KINDS = kinds.KINDS.keys()
 #: The LNN's singular-Hessian guard when a config names none (:attr:`ModelConfig.guard`).
 LNN_GUARD = kinds.LNN_GUARD
 ACTIVATIONS = ("tanh",)
-#: Bounds of :attr:`ModelConfig.hidden`: at most this many entries, each at most this wide, and
+#: Bounds of a model's sizes (:attr:`ModelConfig.sizes`): at most this many entries, each at most this wide, and
 #: hidden-to-hidden weights (the sum of neighbouring widths' products) at most 2**27 (1 GiB of
 #: float64), so a size that cannot be built is refused here, not by the allocator (the book's
 #: widest entry is 867, the Kepler G-SympNet's modules).
@@ -35,10 +35,15 @@ class ModelConfig:
             the vector field), ``"hnn"`` (Model B: predicts Ĥ), ``"separable_hnn"`` (Ĥ = T̂(p) +
             V̂(q), two networks), ``"lnn"`` (a Lagrangian network L̂(q, q̇)), ``"g_sympnet"`` or
             ``"la_sympnet"`` (SympNets: learned symplectic maps).
-        hidden: what the kind's record says it lists (:attr:`hnnbook.kinds.Kind.hidden`): layer
-            widths (MLP, HNN, separable HNN, LNN); module widths for a G-SympNet, one entry per
-            gradient module; sublayer counts for an LA-SympNet, one entry per layer's linear
-            module (a final linear module has ``hidden[-1]`` sublayers).
+        hidden: layer widths, for the kinds made of layers (MLP, HNN, separable HNN, LNN).
+        module_widths: a G-SympNet's gradient modules' widths, one entry per module.
+        sublayer_counts: an LA-SympNet's linear sublayer counts, one entry per layer's linear
+            module (a final linear module has ``sublayer_counts[-1]`` sublayers).
+
+            A kind uses the one of these three its record names (:attr:`hnnbook.kinds.Kind.sizes`;
+            None: the record's default) and leaves the other two None; :attr:`sizes` is its value.
+            The store key holds it under ``hidden`` whatever the kind, so no key moved when the
+            three meanings got their own fields.
         activation: hidden-layer nonlinearity.
         guard: an LNN's singular-Hessian guard (:mod:`hnnbook.models.lnn`): its Euler–Lagrange
             solve is exact where every |eigenvalue| of ∂²L̂/∂q̇² is at least ``guard``. ``None``
@@ -48,7 +53,9 @@ class ModelConfig:
     """
 
     kind: str
-    hidden: tuple[int, ...] = (64, 64, 64)
+    hidden: tuple[int, ...] | None = None
+    module_widths: tuple[int, ...] | None = None
+    sublayer_counts: tuple[int, ...] | None = None
     activation: str = "tanh"
     guard: float | None = None
 
@@ -56,12 +63,20 @@ class ModelConfig:
         c = "ModelConfig"
         if self.kind not in kinds.KINDS:
             v.fail(c, "kind", self.kind, f"one of {tuple(kinds.KINDS)}")
-        if (not isinstance(self.hidden, tuple) or not 1 <= len(self.hidden) <= MAX_LAYERS
-                or any(isinstance(w, bool) or not isinstance(w, int) or not 1 <= w <= MAX_WIDTH for w in self.hidden)
-                or sum(a * b for a, b in zip(self.hidden, self.hidden[1:], strict=False)) > MAX_PRODUCTS):
-            v.fail(c, "hidden", self.hidden, f"a tuple of 1 to {MAX_LAYERS} integers in [1, {MAX_WIDTH}] whose "
-                                             f"neighbours' products sum to at most {MAX_PRODUCTS} (a model that fits "
-                                             "in memory)")
+        record = kinds.KINDS[self.kind]
+        for name in kinds.SIZE_FIELDS:
+            if name != record.sizes and getattr(self, name) is not None:
+                v.fail(c, name, getattr(self, name), f"None for kind {self.kind!r}: its sizes are "
+                       f"{record.sizes} ({kinds.SIZE_FIELDS[record.sizes]})")
+        if getattr(self, record.sizes) is None:
+            object.__setattr__(self, record.sizes, record.default_sizes)
+        sizes = self.sizes
+        if (not isinstance(sizes, tuple) or not 1 <= len(sizes) <= MAX_LAYERS
+                or any(isinstance(w, bool) or not isinstance(w, int) or not 1 <= w <= MAX_WIDTH for w in sizes)
+                or sum(a * b for a, b in zip(sizes, sizes[1:], strict=False)) > MAX_PRODUCTS):
+            v.fail(c, record.sizes, sizes, f"a tuple of 1 to {MAX_LAYERS} integers in [1, {MAX_WIDTH}] whose "
+                                           f"neighbours' products sum to at most {MAX_PRODUCTS} (a model that fits "
+                                           "in memory)")
         if self.activation not in ACTIVATIONS:
             v.fail(c, "activation", self.activation, f"one of {ACTIVATIONS}")
         default_guard = kinds.KINDS[self.kind].guard
@@ -74,17 +89,43 @@ class ModelConfig:
             v.fail(c, "guard", self.guard, f"None for kind {self.kind!r} (only a kind with a default guard, an LNN, "
                                            "has a singular-Hessian guard)")
 
+    @classmethod
+    def of(cls, kind: str, sizes: tuple[int, ...], **rest) -> ModelConfig:
+        """The config of ``kind`` with ``sizes`` in the field its record names (for code over every kind)."""
+        if kind not in kinds.KINDS:
+            v.fail("ModelConfig", "kind", kind, f"one of {tuple(kinds.KINDS)}")
+        return cls(kind=kind, **{kinds.KINDS[kind].sizes: sizes}, **rest)
+
+    @property
+    def sizes(self) -> tuple[int, ...]:
+        """The kind's sizes: its layer widths, module widths or sublayer counts (its record says which)."""
+        return getattr(self, kinds.KINDS[self.kind].sizes)
+
     def __repr__(self) -> str:
-        # ``guard`` only where it means something (an LNN), as in the key
-        return f"ModelConfig({', '.join(f'{k}={v!r}' for k, v in self.key_dict().items())})"
+        # the kind's own size field, and ``guard`` only where it means something (an LNN)
+        shown = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None}
+        return f"ModelConfig({', '.join(f'{k}={v!r}' for k, v in shown.items())})"
 
     def key_dict(self) -> dict:
-        """The fields that change this model: ``guard`` only for an LNN (so the other kinds' keys
-        are those they had before the field existed)."""
-        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        """The fields that change this model, as the keys were made: the sizes under ``hidden``
+        whatever the kind, ``guard`` only for an LNN (so the other kinds' keys are those they had
+        before either change)."""
+        d = {"kind": self.kind, "hidden": self.sizes, "activation": self.activation, "guard": self.guard}
         if self.guard is None:
             del d["guard"]
         return d
+
+    @classmethod
+    def from_key_dict(cls, d: dict) -> ModelConfig:
+        """The config :meth:`key_dict` wrote (its ``hidden`` back into the kind's own size field)."""
+        d = dict(d)
+        field = kinds.KINDS[d["kind"]].sizes if d.get("kind") in kinds.KINDS else "hidden"
+        if "hidden" in d:
+            d[field] = d.pop("hidden")
+        extra = set(d) - {f.name for f in dataclasses.fields(cls)}
+        if extra:
+            raise ValueError(f"ModelConfig: unknown field(s) {sorted(extra)}")
+        return cls(**d)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -125,7 +125,8 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
     if meta["sha256"] != store.sha256_file(path):
         bad("checksum differs from its sidecar")
     model = models.build(cfg["model"], meta["dim"], dt=cfg["data"].dt)
-    if meta["widths"] != model.widths() or meta["n_parameters"] != models.count_parameters(model):
+    if recorded_widths(meta["widths"], meta["kind"]) != model.widths() or \
+            meta["n_parameters"] != models.count_parameters(model):
         bad("sidecar widths/n_parameters do not match the model its config builds")
     try:
         model.load_state_dict(store.read_state_dict(path))
@@ -133,6 +134,17 @@ def check_sidecar(path: Path, meta: dict) -> tuple[torch.nn.Module, np.ndarray]:
         bad(f"weights do not load into the model ({type(e).__name__}: {str(e).splitlines()[0]})")
     model.eval()
     return model, history
+
+
+def recorded_widths(widths, kind: str):
+    """A sidecar's ``widths`` in the form ``model.widths()`` has now (``dict[str, list[int]]``).
+    Sidecars written before it had one type hold a layered net's as a list and a SympNet's as
+    ``{"dim": d, "hidden": sizes}``: read as ``{"net": list}`` and ``{<its size field>: sizes}``."""
+    if isinstance(widths, list):
+        return {"net": widths}
+    if isinstance(widths, dict) and set(widths) == {"dim", "hidden"} and kind in kinds.KINDS:
+        return {kinds.KINDS[kind].sizes: widths["hidden"]}
+    return widths
 
 
 def _sidecars(paths: list[Path]):

@@ -3,7 +3,7 @@
 Contract: every model is a ``torch.nn.Module`` in float64 with ``vector_field(x) -> dx/dt`` (also ``model(x)``)
 on ``(batch, 2*dim)`` tensors (the one contract the integrators use), ``separable``,
 ``kernel()`` (its closed-form loss gradient and field on a flat parameter list, in torch) and
-``numpy_kernel()`` (the same in NumPy: the CPU training path), ``widths()``, and a ``state_dict`` whose tensors are those of plain
+``numpy_kernel()`` (the same in NumPy: the CPU training path), ``widths()`` (each part's sizes, ``dict[str, list[int]]``: ``{"net": [in, hidden..., out]}`` for a layered net, ``kinetic``/``potential`` for the separable HNN's two, the SympNets' ``module_widths`` or ``sublayer_counts``), and a ``state_dict`` whose tensors are those of plain
 ``nn.Sequential`` stacks of ``Linear``/``Tanh`` layers (keys ``net.0.weight``, ``net.0.bias``,
 ``net.2.weight``, ... in layer order; ``kinetic.*`` and ``potential.*`` for the separable
 HNN), so a stored model loads without hnnbook.
@@ -86,4 +86,4 @@ def build(cfg: ModelConfig, dim: int, *, generator: torch.Generator | None = Non
     extra = {"guard": cfg.guard} if cfg.guard is not None else {}
     if getattr(cls, "is_map", False):
         extra["dt"] = dt
-    return cls(dim, hidden=cfg.hidden, generator=generator, **extra)
+    return cls(dim, **{kinds.get(cfg.kind).sizes: cfg.sizes}, generator=generator, **extra)

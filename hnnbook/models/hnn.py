@@ -58,9 +58,9 @@ class HNN(nn.Module):
 
     def numpy_kernel(self):
         """:meth:`kernel` in NumPy (:mod:`hnnbook.models.npkernels`), on NumPy views, with its own buffers."""
-        d, ws, wf = self.dim, npkernels.Workspace(self.widths()), npkernels.Workspace(self.widths())
+        d, ws, wf = self.dim, npkernels.Workspace(widths(self.net)), npkernels.Workspace(widths(self.net))
         return ((lambda P, G, x, y: npkernels.hnn_loss_and_grad(P, G, x, y, d, ws)),
                 (lambda P, x: npkernels.hnn_forward(P, x, d, wf)))
 
-    def widths(self) -> list[int]:
-        return widths(self.net)
+    def widths(self) -> dict[str, list[int]]:
+        return {"net": widths(self.net)}

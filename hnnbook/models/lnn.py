@@ -163,5 +163,5 @@ class LNN(nn.Module):
         (:mod:`hnnbook.models.nplnn`), the Euler–Lagrange solve by autograd."""
         return autodiff.numpy_kernel(self._predict_numpy)
 
-    def widths(self) -> list[int]:
-        return widths(self.net)
+    def widths(self) -> dict[str, list[int]]:
+        return {"net": widths(self.net)}

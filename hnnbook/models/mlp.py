@@ -34,9 +34,9 @@ class MLP(nn.Module):
 
     def numpy_kernel(self):
         """:meth:`kernel` in NumPy (:mod:`hnnbook.models.npkernels`), on NumPy views, with its own buffers."""
-        ws, wf = npkernels.Workspace(self.widths()), npkernels.Workspace(self.widths())
+        ws, wf = npkernels.Workspace(widths(self.net)), npkernels.Workspace(widths(self.net))
         return ((lambda P, G, x, y: npkernels.mlp_loss_and_grad(P, G, x, y, ws)),
                 (lambda P, x: npkernels.mlp_forward(P, x, wf)))
 
-    def widths(self) -> list[int]:
-        return widths(self.net)
+    def widths(self) -> dict[str, list[int]]:
+        return {"net": widths(self.net)}

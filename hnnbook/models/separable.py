@@ -87,5 +87,5 @@ class SeparableHNN(nn.Module):
         return ((lambda P, G, x, y: npkernels.separable_loss_and_grad(P[:n], G[:n], P[n:], G[n:], x, y, d, wt, wv)),
                 (lambda P, x: npkernels.separable_forward(P[:n], P[n:], x, d, ft, fv)))
 
-    def widths(self) -> dict:
+    def widths(self) -> dict[str, list[int]]:
         return {"kinetic": widths(self.kinetic), "potential": widths(self.potential)}

@@ -28,6 +28,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from hnnbook import kinds
 from hnnbook.models import autodiff, npsympnet
 
 #: Standard deviation of the initial A, K and a (Jin et al.'s reference code).
@@ -87,12 +88,12 @@ class _SympNet(nn.Module):
     #: Rolled out by iterating the map (:data:`hnnbook.integrators.LEARNED_MAP`), never by a solver.
     is_map = True
 
-    def __init__(self, dim: int, hidden: tuple[int, ...], dt: float | None):
+    def __init__(self, dim: int, sizes: tuple[int, ...], dt: float | None):
         super().__init__()
         if dt is None or not dt > 0:
             raise ValueError(f"dt={dt!r} is invalid for a {self.kind}: allowed the data's step (> 0), "
                              "the step its map is trained on")
-        self.dim, self.hidden, self.dt = dim, tuple(hidden), float(dt)
+        self.dim, self.sizes, self.dt = dim, tuple(sizes), float(dt)
 
     def _add(self, name: str, param: nn.Parameter):
         # Registered on the model itself, in the order the map reads them (``parameters()`` order).
@@ -122,22 +123,22 @@ class _SympNet(nn.Module):
     def numpy_kernel(self):
         return autodiff.numpy_kernel(self._predict)
 
-    def widths(self) -> dict:
-        return {"dim": self.dim, "hidden": list(self.hidden)}
+    def widths(self) -> dict[str, list[int]]:
+        return {kinds.get(self.kind).sizes: list(self.sizes)}
 
 
 class GSympNet(_SympNet):
-    """A G-SympNet: one gradient module per entry of ``hidden`` (its width n), alternately up and low."""
+    """A G-SympNet: one gradient module per entry of ``module_widths`` (its width n), alternately up and low."""
 
     kind = "g_sympnet"
     #: 2: ``a`` folded into K in the forward product, ``∂K``'s batch sums fused into the backward
     #: pass, the batch in row blocks (:data:`hnnbook.models.npsympnet.ROW_BLOCK`).
     kernel_revision = 2
 
-    def __init__(self, dim: int, *, hidden: tuple[int, ...] = (360,) * 8, generator: torch.Generator,
+    def __init__(self, dim: int, *, module_widths: tuple[int, ...], generator: torch.Generator,
                  dt: float | None = None):
-        super().__init__(dim, hidden, dt)
-        for i, n in enumerate(hidden):
+        super().__init__(dim, module_widths, dt)
+        for i, n in enumerate(module_widths):
             self._add(f"m{i}_K", _normal((n, dim), generator))
             self._add(f"m{i}_a", _normal((n,), generator))
             self._add(f"m{i}_b", _zeros((n,)))
@@ -147,7 +148,7 @@ class GSympNet(_SympNet):
 
     def numpy_kernel(self):
         """The closed-form gradient of :mod:`hnnbook.models.npsympnet` (the CPU training path)."""
-        ws, dim, dt = npsympnet.GWorkspace(self.dim, self.hidden), self.dim, self.dt
+        ws, dim, dt = npsympnet.GWorkspace(self.dim, self.sizes), self.dim, self.dt
 
         def loss_and_grad(P, G, x, y):
             return npsympnet.g_loss_and_grad(P, G, x, y, dim, dt, ws)
@@ -159,42 +160,42 @@ class GSympNet(_SympNet):
 
 
 class LASympNet(_SympNet):
-    """An LA-SympNet: per entry m of ``hidden``, a linear module of m sublayers and an activation
-    module, then a final linear module of ``hidden[-1]`` sublayers."""
+    """An LA-SympNet: per entry m of ``sublayer_counts``, a linear module of m sublayers and an
+    activation module, then a final linear module of ``sublayer_counts[-1]`` sublayers."""
 
     kind = "la_sympnet"
     #: 2: the compiled row-by-row map and reverse pass (1 was autograd through NumPy's tanh).
     kernel_revision = 2
 
-    def __init__(self, dim: int, *, hidden: tuple[int, ...] = (4,) * 32, generator: torch.Generator,
+    def __init__(self, dim: int, *, sublayer_counts: tuple[int, ...], generator: torch.Generator,
                  dt: float | None = None):
-        super().__init__(dim, hidden, dt)
-        for i, m in enumerate((*hidden, hidden[-1])):
+        super().__init__(dim, sublayer_counts, dt)
+        for i, m in enumerate((*sublayer_counts, sublayer_counts[-1])):
             for j in range(m):
                 self._add(f"l{i}_A{j}", _normal((dim, dim), generator))
             self._add(f"l{i}_bq", _zeros((dim,)))
             self._add(f"l{i}_bp", _zeros((dim,)))
-            if i < len(hidden):
+            if i < len(sublayer_counts):
                 self._add(f"l{i}_a", _normal((dim,), generator))
 
     def _map(self, params, x):
-        return la_sympnet_map(params, x, self.dim, self.hidden)
+        return la_sympnet_map(params, x, self.dim, self.sizes)
 
     def numpy_kernel(self):
         """The compiled row-by-row map and reverse pass of :class:`hnnbook.models.npsympnet.LAKernel`
         (the CPU training path; autograd's dispatch is most of its step at these sizes)."""
-        k = npsympnet.LAKernel(self.dim, self.hidden, self.dt)
+        k = npsympnet.LAKernel(self.dim, self.sizes, self.dt)
         return k.loss_and_grad, k.forward
 
 
-def g_count(dim: int, hidden: tuple[int, ...]) -> int:
+def g_count(dim: int, module_widths: tuple[int, ...]) -> int:
     """Parameters of a G-SympNet: n(d + 2) per module."""
-    return sum(n * (dim + 2) for n in hidden)
+    return sum(n * (dim + 2) for n in module_widths)
 
 
-def la_count(dim: int, hidden: tuple[int, ...]) -> int:
+def la_count(dim: int, sublayer_counts: tuple[int, ...]) -> int:
     """Parameters of an LA-SympNet: m d² + 2d per linear module, d per activation module."""
-    return sum(m * dim * dim + 3 * dim for m in hidden) + hidden[-1] * dim * dim + 2 * dim
+    return sum(m * dim * dim + 3 * dim for m in sublayer_counts) + sublayer_counts[-1] * dim * dim + 2 * dim
 
 
 def g_matched_width(target: int, dim: int, modules: int) -> int:
