@@ -9,13 +9,16 @@ the NumPy inference path (:func:`hnnbook.models.fast`) and the chapters' archite
 golden values of ``tests/test_numerics.py`` cover every registered kind, so a new one fails there
 until its values are written.
 
-This module imports nothing of the package (the config, at the bottom of the import graph, reads it).
+This module imports nothing of the package but :mod:`hnnbook.catalog` (the config, near the bottom of the
+import graph, reads it).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+
+from hnnbook.catalog import Catalog
 
 #: The LNN's singular-Hessian guard when a config names none (our choice, measured by
 #: ``tools/lnn_guard.py``: the largest guard that training leaves silent).
@@ -73,7 +76,7 @@ class Kind:
 
 
 #: Every registered kind by name, in the order of registration (the book's order).
-KINDS: dict[str, Kind] = {}
+KINDS: Catalog = Catalog("kind")
 
 
 def register(kind: Kind) -> Kind:
@@ -82,11 +85,7 @@ def register(kind: Kind) -> Kind:
     Raises:
         ValueError: another kind holds its name.
     """
-    if KINDS.get(kind.name, kind) is not kind:
-        raise ValueError(f"Kind.name={kind.name!r} is invalid: already registered; allowed a name not in "
-                         f"{', '.join(KINDS)}")
-    KINDS[kind.name] = kind
-    return kind
+    return KINDS.add(kind.name, kind, "Kind")
 
 
 def get(name: str) -> Kind:
@@ -95,9 +94,7 @@ def get(name: str) -> Kind:
     Raises:
         ValueError: naming the registered kinds.
     """
-    if name not in KINDS:
-        raise ValueError(f"kind={name!r} is invalid: allowed one of {tuple(KINDS)}")
-    return KINDS[name]
+    return KINDS.find(name)
 
 
 register(Kind("mlp", "MLP", "Model A (MLP)", "#D55E00", "--", "s", "hnnbook.models.mlp:MLP", "hidden",

@@ -38,7 +38,7 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
                                           "sample_efficiency", "separable"]
     for name, exp in registry.EXPERIMENTS.items():
         assert exp.name == name and exp.version >= 1 and (exp.jobs(exp.preset()) or name == "chaos")
-    with pytest.raises(KeyError, match="experiment='nope' is invalid: allowed baselines_pendulum, "):
+    with pytest.raises(KeyError, match=r"experiment='nope' is invalid: allowed one of \('baselines_pendulum', "):
         registry.get("nope")
     # every stored model and result is expected once: (models of all experiments, deduplicated) + one per result
     arts = registry.expected_artifacts()

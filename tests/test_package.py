@@ -36,7 +36,8 @@ def test_no_module_is_over_400_lines(path):
     ("metrics.py", ("hnnbook",)),
     ("experiments/skeleton.py", ("hnnbook.experiments.registry",)),     # the registry stands above the skeleton
     ("names.py", ("hnnbook.config", "hnnbook.models", "hnnbook.experiments", "hnnbook.analyses")),  # kinds only
-    ("kinds.py", ("hnnbook",)),                                          # the bottom: config reads it
+    ("catalog.py", ("hnnbook",)),                                        # the bottom: every registry is one
+    ("kinds.py", ("hnnbook.config", "hnnbook.models", "hnnbook.systems", "hnnbook.experiments")),  # config reads it
     ("validate.py", ("hnnbook",)),                                       # the bottom: systems and config read it
     ("systems", ("hnnbook.config", "hnnbook.models", "hnnbook.data", "hnnbook.experiments")),  # config reads them
 ])

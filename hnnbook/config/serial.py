@@ -5,21 +5,12 @@ from __future__ import annotations
 import dataclasses
 import json
 
-from hnnbook.config.data import DataConfig
-from hnnbook.config.protocol import (
-    BandsConfig,
-    ChaosConfig,
-    DrawsConfig,
-    ExperimentConfig,
-    GridConfig,
-    ModelConfig,
-    RoundoffConfig,
-    SweepConfig,
-    TrainConfig,
-)
+from hnnbook.config import data, protocol
 
-_TYPES = {c.__name__: c for c in (DataConfig, ModelConfig, TrainConfig, ExperimentConfig, GridConfig, SweepConfig,
-                                   DrawsConfig, RoundoffConfig, BandsConfig, ChaosConfig)}
+#: Every config class the two modules define, by name: what a stored ``__type__`` may name (a new
+#: config class is stored and read back with no list edited).
+_TYPES = {c.__name__: c for m in (data, protocol) for c in vars(m).values()
+          if isinstance(c, type) and dataclasses.is_dataclass(c) and c.__module__ == m.__name__}
 
 
 def to_json(cfg) -> str:

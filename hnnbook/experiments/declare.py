@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from hnnbook import config as C
+from hnnbook.catalog import Catalog
 from hnnbook.experiments.skeleton import Result, evaluate, result_location, train_all
 from hnnbook.experiments.trained import Job, experiment_jobs
 
@@ -93,7 +94,7 @@ def no_jobs(cfg) -> list[Job]:
 
 
 #: Every registered experiment by name, in the order of registration.
-REGISTERED: dict[str, Experiment] = {}
+REGISTERED: Catalog = Catalog("experiment", missing=KeyError)
 
 
 def register(exp: Experiment) -> Experiment:
@@ -104,8 +105,4 @@ def register(exp: Experiment) -> Experiment:
     """
     if not isinstance(exp, Experiment):
         raise ValueError(f"register({exp!r}) is invalid: allowed an Experiment")
-    if REGISTERED.get(exp.name, exp) is not exp:
-        raise ValueError(f"Experiment.name={exp.name!r} is invalid: already registered; allowed a name not in "
-                         f"{', '.join(REGISTERED)}")
-    REGISTERED[exp.name] = exp
-    return exp
+    return REGISTERED.add(exp.name, exp, "Experiment")

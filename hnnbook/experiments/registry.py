@@ -28,9 +28,7 @@ def get(name: str) -> Experiment:
     Raises:
         KeyError: naming the allowed experiments.
     """
-    if name not in EXPERIMENTS:
-        raise KeyError(f"experiment={name!r} is invalid: allowed {', '.join(EXPERIMENTS)}")
-    return EXPERIMENTS[name]
+    return EXPERIMENTS.find(name)
 
 
 def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, str, Path, str]]:

@@ -33,6 +33,4 @@ def get(name: str):
     Raises:
         ValueError: naming the registered systems.
     """
-    if name not in SYSTEMS:
-        raise ValueError(f"system={name!r} is invalid: allowed one of {tuple(SYSTEMS)}")
-    return SYSTEMS[name]()
+    return SYSTEMS.find(name)()

@@ -24,8 +24,10 @@ from types import MappingProxyType
 
 import torch
 
+from hnnbook.catalog import Catalog
+
 #: Every registered system class by name, in the order of registration.
-SYSTEMS: dict[str, type] = {}
+SYSTEMS: Catalog = Catalog("system")
 
 
 def register(cls: type) -> type:
@@ -45,11 +47,7 @@ def register(cls: type) -> type:
     if not set(cls.ic_names) <= own:
         raise ValueError(f"{cls.__name__}.ic_names={dict(cls.ic_names)!r} is invalid: allowed names of {ic.__name__}'s "
                          f"fields {sorted(own)}")
-    if SYSTEMS.get(name, cls) is not cls:
-        raise ValueError(f"{cls.__name__}.name={name!r} is invalid: already registered; allowed a name not in "
-                         f"{', '.join(SYSTEMS)}")
-    SYSTEMS[name] = cls
-    return cls
+    return SYSTEMS.add(name, cls, cls.__name__)
 
 
 def stored_names(cls: type) -> dict[str, str]:
