@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from hnnbook import cli, cluster, store, upkeep
+from hnnbook import cli, cluster, runner, store, upkeep
 
 
 def _weights(root):
@@ -24,12 +24,12 @@ def test_dask_cluster_sweep_is_identical_to_local(tmp_path, monkeypatch):
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path / "local"))
-    cli.reproduce(["pendulum"], 1)
+    runner.reproduce(["pendulum"], 1)
     local = _weights(tmp_path / "local")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path / "dask"))
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster:
-        cli.reproduce(["pendulum"], 1, scheduler=cluster.scheduler_address)
+        runner.reproduce(["pendulum"], 1, scheduler=cluster.scheduler_address)
     remote = _weights(tmp_path / "dask")
     assert sorted(local) == sorted(remote) and len(local) == 4
     for name in local:
@@ -48,7 +48,7 @@ def test_parallel_reproduce_equals_serial(tmp_path, monkeypatch):
     for n_jobs in (1, 2):
         root = tmp_path / f"jobs{n_jobs}"
         monkeypatch.setenv("HNNBOOK_STORE", str(root))
-        cli.reproduce(names, n_jobs)
+        runner.reproduce(names, n_jobs)
         arrays = {p.name: store.read_arrays(p) for p in sorted((root / "results").glob("*.npz"))}
         runs[n_jobs] = (_weights(root), arrays)
     (w1, a1), (w2, a2) = runs[1], runs[2]
@@ -67,12 +67,12 @@ def test_reproduce_resumes_without_retraining(tmp_path, monkeypatch):
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
     names = ["pendulum"]
-    assert len(cli.pending_jobs(names)) == 4
-    cli.reproduce(names, 1)
-    assert cli.pending_jobs(names) == []
+    assert len(runner.pending_jobs(names)) == 4
+    runner.reproduce(names, 1)
+    assert runner.pending_jobs(names) == []
     victim = sorted((tmp_path / "models").rglob("*.pt"))[0]
     victim.unlink()
-    assert [j.location()[0].name for j in cli.pending_jobs(names)] == [victim.name]
+    assert [j.location()[0].name for j in runner.pending_jobs(names)] == [victim.name]
 
 
 def test_cuda_jobs_train_on_the_torch_engine(tmp_path, monkeypatch):
@@ -80,7 +80,7 @@ def test_cuda_jobs_train_on_the_torch_engine(tmp_path, monkeypatch):
     off the CPU), under keys of their own; the CPU jobs keep the book's NumPy engine."""
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
-    cpu, cuda = cli.pending_jobs(["pendulum"]), cli.pending_jobs(["pendulum"], "cuda")
+    cpu, cuda = runner.pending_jobs(["pendulum"]), runner.pending_jobs(["pendulum"], "cuda")
     assert {j.train.engine for j in cpu} == {"numpy"} and {j.train.engine for j in cuda} == {"torch"}
     assert {j.train.device for j in cuda} == {"cuda"} and len(cpu) == len(cuda) == 4
 
@@ -89,7 +89,7 @@ def test_verify_names_each_bad_file_and_the_fix(tmp_path, monkeypatch, capsys):
     """verify exits 1, naming a corrupted file, a missing one, a stale one and the command to fix them."""
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
-    cli.reproduce(["pendulum"], 1)
+    runner.reproduce(["pendulum"], 1)
     pts = sorted((tmp_path / "models").rglob("*.pt"))
     pts[0].write_bytes(b"not a model")
     pts[1].unlink()
@@ -222,7 +222,7 @@ def test_an_artifact_from_a_worker_is_checked_against_what_was_asked(tmp_path, m
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
-    job = cli.pending_jobs(["pendulum"])[0]
+    job = runner.pending_jobs(["pendulum"])[0]
     path, key = job.location()
     weights = b"weights"
     good = {"key": key, "weights": path.name, "sha256": hashlib.sha256(weights).hexdigest(),

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from hnnbook import cli, store, upkeep
+from hnnbook import cli, runner, store, upkeep
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -23,7 +23,7 @@ def quick_store(tmp_path, monkeypatch):
     """The quick profile's pendulum, reproduced into a scratch store."""
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path / "store"))
-    cli.reproduce(["pendulum"], 1)
+    runner.reproduce(["pendulum"], 1)
     return tmp_path / "store"
 
 

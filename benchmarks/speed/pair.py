@@ -30,7 +30,7 @@ def main() -> None:
     args = _common.parser(__doc__, 1).parse_args()
     tmp = tempfile.mkdtemp(prefix="hnnbook-pair-")
     os.environ["HNNBOOK_STORE"] = tmp  # before hnnbook is imported; the spawned workers inherit it
-    from hnnbook import cli, host
+    from hnnbook import host, runner
     from hnnbook.experiments import registry
 
     jobs = [pick(registry, "double_pendulum"), pick(registry, "henon_heiles")]
@@ -41,7 +41,7 @@ def main() -> None:
             for tag, todo, n in (("alone", jobs[:1], 1), ("alone", jobs[1:], 1), ("pair", jobs, 2)):
                 shutil.rmtree(tmp, ignore_errors=True)
                 os.makedirs(tmp)
-                for label, secs in cli._local(cli._run, todo, n):
+                for label, secs in runner._local(runner._run, todo, n):
                     r[f"{tag} {label}"] = secs
             rounds.append(r)
             print(r, flush=True)

@@ -3,7 +3,7 @@
 Usage: ``python benchmarks/speed/schedule.py [--workers 2] [--out benchmarks/speed/results/<cpu>_<date>]``
 
 A cold ``reproduce`` hands every training of every stored experiment to a pool of workers in the
-order of ``cli.queued_jobs`` (its rough cost model, longest first). This replays that queue with
+order of ``runner.queued_jobs`` (its rough cost model, longest first). This replays that queue with
 each training's duration as its sidecar recorded it (CPU seconds on one core, so a replay, not a
 measurement of the pool) and compares the makespan with two bounds: the ideal (total / workers)
 and the true longest-first order. If the three agree, the workers' imbalance at the end of the queue
@@ -17,7 +17,7 @@ import json
 
 import _common  # benchmarks/_common.py
 
-from hnnbook import cli, store
+from hnnbook import runner, store
 from hnnbook.experiments import registry
 
 
@@ -34,7 +34,7 @@ def main() -> None:
     ap = _common.parser(__doc__, 1)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    jobs = cli.queued_jobs(list(registry.EXPERIMENTS))  # reproduce's cold queue, in its order
+    jobs = runner.queued_jobs(list(registry.EXPERIMENTS))  # reproduce's cold queue, in its order
     seconds, missing = {}, []
     for j in jobs:
         side = store.sidecar_path(j.location()[0])
