@@ -120,24 +120,28 @@ def test_setup_values_read_the_protocol_and_architecture_from_the_config():
     assert "e_min" not in setup_values(C.pendulum())
 
 
-def test_no_paper_number_is_typed_in_a_claim_statement():
-    """A claim's statement reads the paper's numbers from hnnbook.paper (f-string fields), never
-    types them: no literal part of a Claim's first argument holds a decimal, an exponent or a ×."""
+def test_no_paper_number_is_typed_in_a_claim_statement_or_note():
+    """A claim's or sanity check's statement, and a note, read the paper's numbers from
+    hnnbook.paper (f-string fields), never type them: no literal part of a Claim's or Sanity's first
+    argument, or of a ``note=``, holds a decimal, an exponent or a ×."""
     import ast
     import pathlib
     import re
 
     typed = re.compile(r"\d\.\d|\de-?\d|\d×")
+
+    def literal(node) -> str:
+        parts = node.values if isinstance(node, ast.JoinedStr) else [node]
+        return "".join(p.value for p in parts if isinstance(p, ast.Constant) and isinstance(p.value, str))
+
     found, seen = [], 0
     for path in pathlib.Path(__file__).parents[1].joinpath("hnnbook", "analyses").glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "Claim" and node.args:
-                first, seen = node.args[0], seen + 1
-                parts = first.values if isinstance(first, ast.JoinedStr) else [first]
-                literal = "".join(p.value for p in parts if isinstance(p, ast.Constant) and isinstance(p.value, str))
-                if typed.search(literal):
-                    found.append(f"{path.name}:{node.lineno}: {literal[:60]}")
-    assert seen >= 40 and found == []  # every chapter's claims were read
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) in ("Claim", "Sanity") and node.args:
+                texts = [node.args[0]] + [k.value for k in node.keywords if k.arg == "note"]
+                seen += 1
+                found += [f"{path.name}:{node.lineno}: {literal(t)[:60]}" for t in texts if typed.search(literal(t))]
+    assert seen >= 55 and found == []  # every chapter's claims and sanity checks were read
     assert typed.search("the HNN reduces mean trajectory MSE at T = 100 by 15.8×")  # what it catches
 
 

@@ -11,6 +11,9 @@ from hnnbook.analyses.tables import boot
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, times
 
 SLUG = "compute_cost"
+#: Our sanity margins (the speed-ups that hold with room to spare on both machines seen): the
+#: closed-form field against autograd, and a compiled step against the plain path.
+CLOSED_FORM, COMPILED = 2, 5
 
 
 def report(res, *, rollout_steps: int = 10_000) -> Report:
@@ -55,12 +58,13 @@ def report(res, *, rollout_steps: int = 10_000) -> Report:
               note=f"not comparable: ours is {analytic:,.0f} µs on {cpu}, another machine than the paper's"),
     ), sanity=(
         Sanity("(ours) the closed-form NumPy J∇Ĥ is several times faster than autograd at inference",
-               "closed-form + RK4 at least 2× faster than autograd + RK4, and the same for Verlet",
-               f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster", bool(2 * fast_rk < h_rk and 2 * fast_vv < h_vv)),
-        Sanity("(ours) compiled with the field, an RK4 step of either learned model is ≥ 5× cheaper than the plain path",
-               "MLP: compiled vs forward + RK4, HNN: compiled vs autograd + RK4, both ≥ 5× faster per step",
+               f"closed-form + RK4 at least {CLOSED_FORM}× faster than autograd + RK4, and the same for Verlet",
+               f"{times(h_rk / fast_rk)} and {times(h_vv / fast_vv)} faster", bool(CLOSED_FORM * fast_rk < h_rk and CLOSED_FORM * fast_vv < h_vv)),
+        Sanity(f"(ours) compiled with the field, an RK4 step of either learned model is ≥ {COMPILED}× cheaper than the "
+               "plain path", f"MLP: compiled vs forward + RK4, HNN: compiled vs autograd + RK4, both ≥ {COMPILED}× "
+               "faster per step",
                f"MLP {times(a_rk / mean['mlp_compiled_rk4'])}, HNN {times(h_rk / mean['hnn_compiled_rk4'])} faster",
-               bool(a_rk >= 5 * mean["mlp_compiled_rk4"] and h_rk >= 5 * mean["hnn_compiled_rk4"])),
+               bool(a_rk >= COMPILED * mean["mlp_compiled_rk4"] and h_rk >= COMPILED * mean["hnn_compiled_rk4"])),
     ))
     # timings vary run to run: only the claims with a wide margin are shown where nbval compares
     robust = claims.items[:2]

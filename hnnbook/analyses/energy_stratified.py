@@ -60,7 +60,7 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
               boot(lambda a1, b1, a0, b0: (a1.mean() / b1.mean()) / (a0.mean() / b0.mean()), hi_a, hi_b, lo_a, lo_b),
               null=1.0, kind="ratio",
               note="the two statements are one quantity, (A_high/A_low)/(B_high/B_low); "
-                   f"terciles of our test set's H0 (sorted, {sizes}); ours reach {h0.max():.3f}, the paper's 0.846"),
+                   f"terciles of our test set's H0 (sorted, {sizes}); ours reach {h0.max():.3f}, the paper's {P['High']['h0_range'][1]:.3f}"),
     ))
     values = {"growth_mlp": ga, "growth_hnn": gb}
     return Report(SLUG, tables={"ours": t_ours, "paper": t_paper}, claims=claims, values=values)

@@ -74,7 +74,8 @@ def report(res, proto=None) -> Report:
                              "are the paper's)", f"{int(counts[k]):,}", int(counts[k]) == paper.KEPLER_PARAMETERS[k])
                       for k in ("mlp", "hnn"))
     claims = Claims(tuple(items), sanity=built + (
-        Sanity("RK4 on the analytic field conserves energy (~7e-12) and L (~1e-12) at T = 10 on the first orbit",
+        Sanity(f"RK4 on the analytic field conserves energy (~{sci(paper.KEPLER_RK4['drift'])}) and L "
+               f"(~{sci(paper.KEPLER_RK4['dL'])}) at T = 10 on the first orbit",
                "both below 1e-10 on the first test orbit (the paper's Figure 9 shows one orbit)",
                f"{sci(first[0])}, {sci(first[1])} (max over the test orbits: {sci(res['ref_drift'][:, i].max())}, "
                f"{sci(res['ref_dL'][:, i].max())})", bool(max(first) < 1e-10)),

@@ -9,6 +9,8 @@ from hnnbook.metrics import cv, mean_std, nanmean, ratio_of_means
 from hnnbook.numbers import paper_e, paper_pm
 
 SLUG = "long_horizon"
+#: Ours: a drift that less than doubles from T = 5 to T = 100 counts as bounded.
+BOUNDED = 2.0
 
 
 def report(res, proto=None) -> Report:
@@ -58,8 +60,8 @@ def report(res, proto=None) -> Report:
     claims = Claims((
         Claim("the HNN's energy drift is bounded: it saturates by T = 5 and stays there through T = 100",
               f"HNN mean drift at {t100} over that at {t5}", PD["hnn"][p100][0] / PD["hnn"][p5][0],
-              ratio_est(drift["hnn"][:, i100], drift["hnn"][:, i5]), null=2.0, kind="ratio",
-              note="its direction: below 2× (bounded) against growth"),
+              ratio_est(drift["hnn"][:, i100], drift["hnn"][:, i5]), null=BOUNDED, kind="ratio",
+              note=f"its direction: below {BOUNDED:g}× (bounded, our threshold) against growth"),
         Claim(f"the MLP's energy drift grows with the horizon ({paper_e(PD['mlp'][p5][0])} → "
               f"{paper_e(PD['mlp'][p100][0])})",
               f"MLP mean drift at {t100} over that at {t5}", PD["mlp"][p100][0] / PD["mlp"][p5][0],
@@ -87,8 +89,9 @@ def report(res, proto=None) -> Report:
               f"σ/μ of the MLP's trajectory MSE at {t100}", PM["mlp"][p100][1] / PM["mlp"][p100][0],
               cv_est(mse["mlp"][:, i100]), null=1.0, kind="plain"),
     ), sanity=(
-        Sanity("the RK4 reference conserves energy at the double-precision floor (~1e-11 over T = 100)",
-               "RK4-truth drift at the last horizon below 1e-10 (paper: 5.00e-11)", sci(truth[i100]),
+        Sanity("the RK4 reference conserves energy at the double-precision floor (the paper: "
+               f"{sci(min(paper.DRIFT['rk4_truth']))} to {sci(max(paper.DRIFT['rk4_truth']))} over T = 100)",
+               f"RK4-truth drift at the last horizon below 1e-10 (paper: {paper_e(paper.DRIFT['rk4_truth'][-1])})", sci(truth[i100]),
                bool(truth[i100] < 1e-10)),
     ))
     values = {"drift_ratio_100": float(r_drift), "mse_ratio_100": float(r_mse),

@@ -32,7 +32,8 @@ def report(res) -> Report:
         pp = paper.SAMPLE_EFFICIENCY.get(n)
         est = ratio_est(res["test_mse"][k, ia], res["test_mse"][k, ib])
         if k == 0:
-            text = f"a low-data crossover: at N_traj = {n} the MLP is ~2× better than the HNN"
+            by = f" ~{1 / pp[2]:.0f}×" if pp else ""
+            text = f"a low-data crossover: at N_traj = {n} the MLP is{by} better than the HNN"
         else:
             text = f"above the smallest budget the HNN wins: at N_traj = {n}"
         claims.append(Claim(text, f"ratio of mean test derivative MSE A/B at N_traj = {n}",

@@ -81,10 +81,11 @@ class Experiment:
         return evaluate(self.name, cfg, trained, lambda: self.compute(cfg, trained), root, self.layout,
                         version=self.version)
 
-    def location(self, cfg=None, root: Path | None = None) -> tuple[Path, str]:
-        """Path and key of the result for ``cfg`` (default: :attr:`preset`), from configs alone."""
+    def location(self, cfg=None, root: Path | None = None, jobs: list[Job] | None = None) -> tuple[Path, str]:
+        """Path and key of the result for ``cfg`` (default: :attr:`preset`), from configs alone
+        (``jobs``: its trainings, where the caller has them already)."""
         cfg = self.preset() if cfg is None else cfg
-        keys = [j.location(root)[1] for j in self.jobs(cfg)]
+        keys = [j.location(root)[1] for j in (self.jobs(cfg) if jobs is None else jobs)]
         return result_location(self.name, C.to_json(cfg), keys, root, self.version)
 
 

@@ -52,6 +52,6 @@ def expected_artifacts(names=None, root: Path | None = None) -> list[tuple[str, 
             if owner.get(path) == n:
                 del owner[path]
                 out.append((n, j.label, path, key))
-        path, key = get(n).location(cfgs[n], root)
+        path, key = get(n).location(cfgs[n], root, jobs[n])
         out.append((n, f"{n} results", path, key))
     return out
