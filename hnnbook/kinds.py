@@ -113,3 +113,9 @@ register(Kind("la_sympnet", "LA-SympNet", "LA-SympNet", "#999933", (0, (1, 1)), 
               "hnnbook.models.sympnet:LASympNet", "sublayer_counts",
               lambda h, d: f"{len(h)} layers of {h[0]} linear sublayers + activation", rollout="its learned map",
               default_sizes=(4,) * 16))
+register(Kind("second_order", "second-order net", "second-order net", "#332288", (0, (4, 1, 1, 1, 1, 1)), "p",
+              "hnnbook.models.second_order:SecondOrder", "hidden",
+              lambda h, d: f"q̇ = p, ṗ = {2 * d}→{'→'.join(map(str, h))}→{d}"))  # Paul Tol's indigo
+register(Kind("newtonian", "Newtonian net", "Newtonian net", "#44AA99", (0, (6, 2)), "d",
+              "hnnbook.models.second_order:Newtonian", "hidden",
+              lambda h, d: f"q̇ = p, ṗ = {d}→{'→'.join(map(str, h))}→{d} of q"))  # Paul Tol's teal

@@ -23,9 +23,13 @@ def plain_network(sizes: tuple[int, ...], generator: torch.Generator) -> nn.Sequ
 
 
 def plain_field(kind: str, net: nn.Sequential, x: torch.Tensor, *, create_graph: bool) -> torch.Tensor:
-    """The model's vector field the plain way (MLP: ``net(x)``; HNN: autograd J∇Ĥ)."""
+    """The model's vector field the plain way (MLP: ``net(x)``; HNN: autograd J∇Ĥ; the second-order
+    and Newtonian nets: ``(p, net(x))`` and ``(p, net(q))``)."""
     if kind == "mlp":
         return net(x)
+    d = x.shape[-1] // 2
+    if kind in ("second_order", "newtonian"):
+        return torch.cat([x[..., d:], net(x if kind == "second_order" else x[..., :d])], dim=-1)
     return autograd_field(net, x, x.shape[-1] // 2, create_graph=create_graph)
 
 

@@ -26,7 +26,10 @@ freedom; ``u = 1`` without a spread). Then:
 
 A hypothesis of our own (no paper value; ``expects`` says on which side of ``null`` it puts the
 quantity) is **supported** when our interval lies wholly on that side, **contradicted** when it
-lies wholly on the other, and **inconclusive** when it spans the null.
+lies wholly on the other, and **inconclusive** when it spans the null. An equivalence hypothesis
+(``expects="="``: "A matches B") is **supported** when our interval lies inside the band
+``[null / m, null · m]`` of the margin ``m``, **contradicted** when it lies wholly outside it, and
+**inconclusive** when it overlaps it.
 """
 
 from __future__ import annotations
@@ -110,10 +113,12 @@ class Claim:
             the margin (:data:`MARGIN`).
         note: what a reader should know to judge the check (a convention, a subset).
         expects: for a hypothesis of ours (``paper`` None): ``">"`` or ``"<"``, the side of
-            ``null`` it predicts.
+            ``null`` it predicts, or ``"="``: within the margin of ``null`` (an equivalence).
         margin: the equivalence factor, where not the kind's (:data:`MARGIN`).
         headline: for one of the paper's headline claims, a short label ("pendulum: drift ratio
             MLP/HNN at T = 100"): the front page's bottom line lists these.
+        key: an identifier the front page's prose glues this check's verdict under
+            (``intro.verdict_<key>``), for a check of ours it cites.
     """
 
     statement: str
@@ -127,14 +132,15 @@ class Claim:
     expects: str | None = None
     margin: float | None = None
     headline: str = ""
+    key: str = ""
 
     def __post_init__(self):
         if self.kind not in MARGIN:
             raise ValueError(f"Claim.kind={self.kind!r} is invalid: allowed one of {tuple(MARGIN)}")
-        if self.expects not in (None, ">", "<") or (self.expects is not None and (self.null is None
-                                                                                   or self.paper is not None)):
-            raise ValueError(f"Claim.expects={self.expects!r} is invalid: allowed '>' or '<' with a null and no "
-                             "paper value (a hypothesis of ours), else None")
+        if self.expects not in (None, ">", "<", "=") or (self.expects is not None and (
+                self.null is None or self.paper is not None)):
+            raise ValueError(f"Claim.expects={self.expects!r} is invalid: allowed '>', '<' or '=' with a null and "
+                             "no paper value (a hypothesis of ours), else None")
         if self.margin is not None and not self.margin >= 1:
             raise ValueError(f"Claim.margin={self.margin!r} is invalid: allowed a factor >= 1")
 
@@ -147,6 +153,9 @@ class Claim:
     def band(self) -> tuple[float, float] | None:
         """The paper's value widened by the margin and the uncertainty of its mean (None without a
         paper value)."""
+        if self.expects == "=":  # an equivalence of ours: the margin around the null
+            m = self.margin or MARGIN[self.kind]
+            return (self.null / m, self.null * m) if self.null > 0 else (self.null * m, self.null / m)
         if self.paper is None:
             return None
         p, m = self.paper, self.margin or MARGIN[self.kind]
@@ -163,6 +172,11 @@ class Claim:
         e = self.ours
         if e is None or not math.isfinite(e.value) or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
             return HYPOTHESIS_TIERS[2] if self.hypothesis and e is not None and math.isfinite(e.value) else TIERS[4]
+        if self.expects == "=":
+            lo, hi = self.band
+            if lo <= e.lo and e.hi <= hi:
+                return HYPOTHESIS_TIERS[0]
+            return HYPOTHESIS_TIERS[1] if e.hi < lo or e.lo > hi else HYPOTHESIS_TIERS[2]
         if self.hypothesis:
             above, below = e.lo > self.null, e.hi < self.null
             if (above and self.expects == ">") or (below and self.expects == "<"):
@@ -200,11 +214,18 @@ class Claim:
     @property
     def paper_text(self) -> str:
         """The paper's value (and ±), or for a hypothesis of ours what it expects."""
+        if self.expects == "=":
+            return f"(ours) expects within {self.margin or MARGIN[self.kind]:g}× of {_fmt(self.null, self.kind)}"
         if self.hypothesis:
             return f"(ours) expects {self.expects} {_fmt(self.null, self.kind)}"
         if self.paper is None:
             return "not reported"
         return _fmt(self.paper, self.kind) + (f" ± {_fmt(self.spread, self.kind)}" if self.spread is not None else "")
+
+    @property
+    def band_label(self) -> str:
+        """What the band is for: "reproduced needs", or an equivalence hypothesis's "supported needs"."""
+        return "supported needs" if self.expects == "=" else "reproduced needs"
 
     @property
     def band_text(self) -> str:
@@ -220,7 +241,7 @@ class Claim:
         """The check as HTML: its verdict badge, the claim, then what is compared and both values."""
         note = f"; <em>note:</em> {html.escape(self.note)}" if self.note else ""
         ident = f' id="{anchor}"' if anchor else ""
-        band = f"; <em>reproduced needs</em> {nowrap(self.band_text)}" if self.band_text else ""
+        band = f"; <em>{self.band_label}</em> {nowrap(self.band_text)}" if self.band_text else ""
         return (f'<div class="hnn-claim"{ident} style="margin:0.6em 0">{badge(self.tier, self.verdict)} '
                 f"{html.escape(self.statement)}<br><small><em>{html.escape(self.quantity)}</em>: "
                 f"<em>paper</em> {nowrap(self.paper_text)}; <em>ours (95% interval)</em> {nowrap(self.ours_text)}"
@@ -229,13 +250,13 @@ class Claim:
     def _repr_markdown_(self) -> str:
         mark = MARK[self.tier]
         note = f"; *note:* {self.note}" if self.note else ""
-        band = f"; *reproduced needs:* {self.band_text}" if self.band_text else ""
+        band = f"; *{self.band_label}:* {self.band_text}" if self.band_text else ""
         return (f"{mark} **{self.verdict}**: {self.statement}  \n"
                 f"*{self.quantity}* — *paper:* {self.paper_text}; *ours (95% interval):* {self.ours_text}{band}{note}")
 
     def __repr__(self) -> str:
         note = f" | note: {self.note}" if self.note else ""
-        band = f" | reproduced needs: {self.band_text}" if self.band_text else ""
+        band = f" | {self.band_label}: {self.band_text}" if self.band_text else ""
         return (f"[{self.verdict}] {self.statement} | {self.quantity} | paper: {self.paper_text} | "
                 f"ours: {self.ours_text}{band}{note}")
 

@@ -179,3 +179,21 @@ def test_the_intervals_cover_nearly_as_stated_at_five_seeds_and_the_old_bootstra
             assert coverage(cv, which=which, reps=1000) > coverage(cv, which=which, method="percentile", reps=1000)
     with pytest.raises(ValueError, match="method='bca' is invalid"):
         coverage(0.4, method="bca", reps=10)
+
+
+def test_an_equivalence_hypothesis_is_supported_inside_its_band_contradicted_outside_and_else_inconclusive():
+    """expects '=' ("A matches B"): supported when the interval lies inside [null/m, null·m],
+    contradicted when it lies wholly outside, inconclusive when it overlaps the band's edge."""
+    from hnnbook.book import Estimate
+
+    def tier(lo, hi):
+        return Claim("A matches B", "ratio A/B", None, Estimate((lo * hi) ** 0.5, lo, hi), null=1.0, kind="ratio",
+                     expects="=").tier
+
+    assert tier(0.8, 1.6) == "supported" and tier(2.5, 4.0) == "contradicted" and tier(0.1, 0.3) == "contradicted"
+    assert tier(1.2, 3.0) == "inconclusive" and tier(0.3, 3.0) == "inconclusive"
+    c = Claim("A matches B", "ratio A/B", None, Estimate(1.0, 0.9, 1.1), null=1.0, kind="ratio", expects="=",
+              margin=1.5)
+    assert c.band == (1 / 1.5, 1.5) and "supported needs" in c.html() and "within 1.5× of" in c.paper_text
+    with pytest.raises(ValueError, match="Claim.expects='~' is invalid"):
+        Claim("x", "y", None, None, null=1.0, expects="~")

@@ -31,12 +31,13 @@ def _experiments():
     """(label, experiment config) of every experiment that trains a model kind at its widths."""
     return [("pendulum", C.pendulum()), ("pendulum", C.baselines_pendulum()), ("kepler", C.kepler()),
             ("kepler", C.baselines_kepler(lnn=True)),
-            ("henon_heiles", C.henon_heiles()), ("double_pendulum", C.baselines_double_pendulum("regular"))]
+            ("henon_heiles", C.henon_heiles()), ("double_pendulum", C.baselines_double_pendulum("regular")),
+            *((system, C.ladder(system)) for system in C.LADDER_WIDTHS)]
 
 
 def _plain_loss(kind, model, x, y):
     """The plain reference's loss for ``model``'s parameters (a fresh autograd graph each call)."""
-    if kind in ("mlp", "hnn"):
+    if kind in ("mlp", "hnn", "second_order", "newtonian"):
         return ((reference.plain_field(kind, model.net, x, create_graph=True) - y) ** 2).sum(-1).mean()
     if kind == "separable_hnn":
         f = model.vector_field_autograd(x, create_graph=True)
