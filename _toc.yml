@@ -22,6 +22,7 @@ parts:
       - file: chapters/13_statistics
       - file: chapters/14_double_pendulum
       - file: chapters/15_baselines
+      - file: chapters/16_ladder
   - caption: Apparatus
     chapters:
       - file: chapters/references

@@ -89,6 +89,8 @@ CHAPTERS = (
     Chapter("15_baselines", "Baselines (beyond)", "beyond", A.baselines,
             lambda: (E.baselines.run(C.baselines_pendulum()), E.baselines.KEPLER.run(C.baselines_kepler()),
                      {b: E.baselines.DOUBLE_PENDULUM[b].run() for b in C.DOUBLE_PENDULUM_BANDS}), hypotheses=True),
+    Chapter("16_ladder", "Which structure does the work (beyond)", "beyond", A.ladder,
+            lambda: ({s: E.baselines.LADDER[s].run() for s in C.LADDER_WIDTHS},), hypotheses=True),
 )
 #: The chapters whose checks the scorecard collects, in book order.
 SCORED = tuple(c for c in CHAPTERS if c.analysis is not None)
@@ -166,8 +168,9 @@ def tiers(collected: list[tuple[str, Claims]] | None = None) -> Table:
 def front_page(collected: list[tuple[str, Claims]] | None = None) -> Report:
     """The front page's bottom line as a report (slug ``intro``): the tables :func:`bottom_line`,
     :func:`disagreements`, :func:`tiers` and :func:`scorecard`; the headline claims as its claim
-    checks (so their counts per verdict are glued as ``intro.claims_*``); and the counts of every
-    check by verdict (``paper_<verdict>``, ``ours_<verdict>``, spaces as underscores)."""
+    checks (so their counts per verdict are glued as ``intro.claims_*``); the counts of every
+    check by verdict (``paper_<verdict>``, ``ours_<verdict>``, spaces as underscores); and the
+    verdict of each check with a :attr:`~hnnbook.verdicts.Claim.key` (``verdict_<key>``)."""
     collected = collect() if collected is None else collected
     heads = Claims(tuple(c for _, cl in collected for c in cl if c.headline))
     every = [c for _, cl in collected for c in cl]
@@ -176,6 +179,7 @@ def front_page(collected: list[tuple[str, Claims]] | None = None) -> Report:
     values |= {f"ours_{t}": sum(c.tier == t and c.hypothesis for c in every) for t in HYPOTHESIS_TIERS}
     values |= {"n_checks": len(every), "n_paper": sum(not c.hypothesis for c in every),
                "n_ours": sum(c.hypothesis for c in every), "n_sanity": sum(len(cl.sanity) for _, cl in collected)}
+    values |= {f"verdict_{c.key}": c.tier for c in every if c.key}
     return Report("intro", tables={"bottom_line": bottom_line(collected), "disagreements": disagreements(collected),
                                    "tiers": tiers(collected), "scorecard": scorecard(collected)},
                   claims=heads, values=values)

@@ -33,7 +33,8 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
     from hnnbook import experiments
 
     assert list(registry.EXPERIMENTS) == ["baselines_pendulum", "baselines_kepler", "baselines_double_pendulum_regular",
-                                          "baselines_double_pendulum_chaotic", "chaos", "data_draws", "double_pendulum",
+                                          "baselines_double_pendulum_chaotic", "ladder_pendulum", "ladder_henon_heiles",
+                                          "ladder_kepler", "chaos", "data_draws", "double_pendulum",
                                           "henon_heiles", "integrator_grid", "kepler", "pendulum", "roundoff",
                                           "sample_efficiency", "separable"]
     for name, exp in registry.EXPERIMENTS.items():
@@ -72,12 +73,12 @@ def test_fresh_initial_conditions_lie_in_the_training_range_or_are_refused():
     from hnnbook.experiments import data_draws, ensemble
 
     cfg = C.DrawsConfig(fresh=200)
-    x = ensemble.fresh_set(cfg, C.DataConfig(), (0.1, 0.5))
+    x = ensemble.fresh_set(cfg.fresh, cfg.fresh_seed, C.DataConfig(), (0.1, 0.5))
     h = systems.Pendulum().hamiltonian(x).numpy()
     assert x.shape == (200, 2) and h.min() >= 0.1 and h.max() <= 0.5
-    assert torch.equal(x, ensemble.fresh_set(cfg, C.DataConfig(), (0.1, 0.5)))  # seeded by the config
+    assert torch.equal(x, ensemble.fresh_set(cfg.fresh, cfg.fresh_seed, C.DataConfig(), (0.1, 0.5)))  # seeded by the config
     with pytest.raises(ValueError, match="DrawsConfig.fresh=200 is invalid here"):
-        ensemble.fresh_set(cfg, C.DataConfig(), (0.1, 0.1001))
+        ensemble.fresh_set(cfg.fresh, cfg.fresh_seed, C.DataConfig(), (0.1, 0.1001))
     assert [d.data.seed for d in map(lambda s: data_draws.draw(cfg, s), cfg.data_seeds)] == [0, 1, 2, 3, 4]
 
 

@@ -20,6 +20,7 @@ from hnnbook.analyses import (
                               fit_quality,
                               henon_heiles,
                               kepler,
+                              ladder,
                               learned_hamiltonian,
                               long_horizon,
                               method,
@@ -30,6 +31,6 @@ from hnnbook.analyses import (
                               verlet_diagnostic,
 )
 
-__all__ = ["baselines", "compute_cost", "double_pendulum", "energy_stratified", "exact_references", "fit_quality", "henon_heiles", "kepler",
+__all__ = ["baselines", "compute_cost", "double_pendulum", "energy_stratified", "exact_references", "fit_quality", "henon_heiles", "kepler", "ladder",
            "learned_hamiltonian", "long_horizon", "method", "remedies", "sample_efficiency", "statistics", "tables",
            "verlet_diagnostic"]

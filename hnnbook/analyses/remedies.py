@@ -8,8 +8,8 @@ import math
 import numpy as np
 
 from hnnbook import names
-from hnnbook.analyses.tables import kind_index, mean_est, ratio_est
-from hnnbook.book import Claim, Claims, Estimate, Report, Table, pm, sci
+from hnnbook.analyses.tables import kind_index, late_slope, ratio_est
+from hnnbook.book import Claim, Claims, Report, Table, pm, sci
 from hnnbook.metrics import mean_std, nanmean
 
 SLUG = "remedies"
@@ -131,11 +131,3 @@ def report(res) -> Report:
 
 #: The late window of the boundedness criterion starts here (our choice: past the first period).
 LATE_FROM = 10.0
-
-
-def late_slope(per_seed_drift, horizons, late) -> Estimate:
-    """Least-squares slope of log(drift) against log(T) over the ``late`` horizons, per seed
-    (``(S, H)`` in), as a mean over seeds with its interval."""
-    x = np.log(np.asarray(horizons, dtype=float)[late])
-    slopes = np.array([np.polyfit(x, np.log(row[late]), 1)[0] for row in per_seed_drift])
-    return mean_est(slopes)

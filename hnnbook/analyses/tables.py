@@ -193,3 +193,11 @@ def setup_values(cfg) -> dict:
         out[f"arch_{m.kind}"] = describe_model(m.kind, cfg, dim)
         out[f"params_{m.kind}"] = f"{models.count_parameters(models.build(m, dim, dt=cfg.data.dt)):,}"
     return out
+
+
+def late_slope(per_seed_drift, horizons, late) -> Estimate:
+    """Least-squares slope of log(drift) against log(T) over the ``late`` horizons, per seed
+    (``(S, H)`` in), as a mean over seeds with its interval."""
+    x = np.log(np.asarray(horizons, dtype=float)[late])
+    slopes = np.array([np.polyfit(x, np.log(row[late]), 1)[0] for row in per_seed_drift])
+    return mean_est(slopes)

@@ -135,6 +135,28 @@ def henon_heiles() -> ExperimentConfig:
         models=(ModelConfig(kind="mlp"), ModelConfig(kind="hnn"), SEPARABLE)))
 
 
+#: The rungs between the MLP and the HNN (issue 31), parameter-matched to each system's MLP within
+#: 1 % (counts in chapter 16): the second-order net's acceleration 2d→w³→d and the Newtonian net's
+#: force d→w³→d, at the widths that come closest with (near-)equal layers.
+LADDER_WIDTHS = {"pendulum": {"second_order": (64, 64, 64), "newtonian": (64, 64, 65)},
+                 "henon_heiles": {"second_order": (64, 64, 65), "newtonian": (65, 65, 65)},
+                 "kepler": {"second_order": (129, 129, 129), "newtonian": (129, 129, 129)}}
+
+
+def ladder(system: str) -> ExperimentConfig:
+    """MLP → second-order net → Newtonian net → separable HNN → HNN on ``system`` (one of
+    :data:`LADDER_WIDTHS`: those whose momentum is the velocity), under that system's protocol: the
+    MLP, separable HNN and HNN are the committed models of its own experiment."""
+    if system not in LADDER_WIDTHS:
+        raise ValueError(f"system={system!r} is invalid: allowed one of {tuple(LADDER_WIDTHS)} (the ladder needs "
+                         "q̇ = p: unit masses, T = |p|²/2)")
+    base = {"pendulum": baselines_pendulum, "henon_heiles": henon_heiles, "kepler": baselines_kepler}[system]()
+    by = {m.kind: m for m in base.models}
+    rungs = tuple(ModelConfig(kind=k, hidden=w) for k, w in LADDER_WIDTHS[system].items())
+    return dataclasses.replace(base, name=f"ladder_{system}",
+                               models=(by["mlp"], *rungs, by["separable_hnn"], by["hnn"]))
+
+
 def integrator_grid() -> GridConfig:
     """The model x integrator grid: the main experiment's models and the separable HNN's."""
     return apply_profile(GridConfig(main=ExperimentConfig(),

@@ -7,7 +7,9 @@ initial conditions at the same Δt, for the same horizons).
 Four stored experiments share this evaluation (:func:`compute`), each an
 :class:`~hnnbook.experiments.declare.Experiment` of its own config: :data:`EXPERIMENT`
 (``baselines_pendulum``), :data:`KEPLER` (``baselines_kepler``) and the two bands of
-:data:`DOUBLE_PENDULUM`."""
+:data:`DOUBLE_PENDULUM`. The ladder between the MLP and the HNN (:data:`LADDER`, issue 31) adds to
+it Verlet rollouts of the separable rungs and, on Kepler, the angular-momentum drift
+(:func:`ladder_compute`)."""
 
 from __future__ import annotations
 
@@ -19,7 +21,8 @@ import torch
 from hnnbook import config as C
 from hnnbook import integrators, metrics
 from hnnbook.experiments.declare import Experiment, register
-from hnnbook.experiments.skeleton import STRIDE, HeldOut, by_kind_seed
+from hnnbook.experiments.ensemble import fresh_set
+from hnnbook.experiments.skeleton import STRIDE, HeldOut, by_kind_seed, rollout
 from hnnbook.models import lnn
 
 #: The model kinds that are maps, rolled out by :data:`hnnbook.integrators.LEARNED_MAP`.
@@ -104,3 +107,68 @@ DOUBLE_PENDULUM = {band: register(Experiment(f"baselines_double_pendulum_{band}"
                                              partial(C.baselines_double_pendulum, band), compute,
                                              doc=f"The SympNets on the double pendulum ({band} band) beside chapter 14's models."))
                    for band in C.DOUBLE_PENDULUM_BANDS}
+
+
+#: The ladder systems scored on a fresh set too (our choice: the pendulum, where the book's other
+#: fresh sets are), and its size and generator seed (the data draws' pool, chapter 13).
+LADDER_FRESH = {"pendulum": 1000}
+FRESH_SEED = 20261214
+
+
+def ladder_compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
+    """:func:`compute`, and per separable rung ``k`` (its q-part of p alone, its p-part of q alone:
+    the Newtonian net, the separable HNN) the same arrays of its velocity-Verlet rollout under
+    ``<name>_<k>_verlet``; on a system with angular momentum, ``dL_<run>`` (S, N, H) its largest
+    drift up to each horizon (NaN once diverged), and ``ref_dL`` (N, H) the RK4 reference's. On a
+    system of :data:`LADDER_FRESH`, per kind ``fresh_drift_<k>`` and ``fresh_mse_<k>`` (S, H), each
+    seed's mean over the fresh initial conditions (those whose H0 lies in the training range) that
+    had not diverged, ``fresh_diverged_<k>`` (S,) how many had, and ``fresh_h0`` their H0 range."""
+    out = compute(cfg, trained)
+    by = by_kind_seed(trained)
+    ts = HeldOut.of(cfg)
+    if cfg.data.system in LADDER_FRESH:
+        out |= _fresh(cfg, by, ts, LADDER_FRESH[cfg.data.system])
+    ang = getattr(ts.system, "angular_momentum", None)
+    if ang is not None:
+        out["ref_dL"] = metrics.max_vector_drift(ang(torch.from_numpy(ts.ref)).numpy(), ts.idx)
+    for m in cfg.models:
+        k = m.kind
+        models = [by[k, s].model for s in cfg.seeds]
+        runs = {k: ts.score_seeds(models, method_of(k))[1]} if ang is not None else {}  # dL needs the paths
+        if getattr(models[0], "separable", False) and k not in MAPS:
+            stacked, scored = ts.score_seeds(models, integrators.VERLET)
+            out |= {f"{n}_{k}_verlet": v for n, v in stacked.items()}
+            out |= {f"valid_{k}_verlet": np.stack([ts.valid(s) for s in scored]),
+                    f"curve_{k}_verlet": np.stack([metrics.nanmean(metrics.running_drift(s.energy), 1)[::STRIDE]
+                                                   for s in scored])}
+            runs[f"{k}_verlet"] = scored
+        if ang is not None:
+            with np.errstate(all="ignore"):
+                for run, scored in runs.items():
+                    out[f"dL_{run}"] = np.stack([metrics.mask_diverged(metrics.max_vector_drift(
+                        ang(torch.from_numpy(s.traj)).numpy(), ts.idx), s.first, ts.idx) for s in scored])
+    return out
+
+
+def _fresh(cfg, by, ts, n: int) -> dict:
+    """The fresh-set arrays of :func:`ladder_compute` (RK4 for every kind)."""
+    h_train = ts.data.system.hamiltonian(ts.data.initial_conditions("train")).numpy()
+    x_f = fresh_set(n, FRESH_SEED, cfg.data, (float(h_train.min()), float(h_train.max())))
+    fresh = HeldOut(data=ts.data, system=ts.system, dt=ts.dt, x0=x_f, idx=ts.idx,
+                    ref=rollout(ts.system, x_f, cfg.t_max, ts.dt))
+    h0 = fresh.energy(fresh.ref[0])
+    out = {"fresh_h0": np.array([h0.min(), h0.max()])}
+    for m in cfg.models:
+        f, _ = fresh.score_seeds([by[m.kind, s].model for s in cfg.seeds], method_of(m.kind))
+        out |= {f"fresh_drift_{m.kind}": metrics.nanmean(f["drift"], 1), f"fresh_mse_{m.kind}": metrics.nanmean(f["mse"], 1),
+                f"fresh_diverged_{m.kind}": np.isfinite(f["diverged"]).sum(1)}
+    return out
+
+
+#: ``ladder_<system>``: MLP → second-order net → Newtonian net → separable HNN → HNN (chapter 16).
+#: Version 2 on the pendulum: its fresh set (:data:`LADDER_FRESH`).
+LADDER = {system: register(Experiment(f"ladder_{system}", partial(C.ladder, system), ladder_compute,
+                                      doc=f"The ladder from the MLP to the HNN on {system.replace('_', '-')}: "
+                                          "second-order and Newtonian nets between them.",
+                                      version=2 if system in LADDER_FRESH else 1))
+          for system in C.LADDER_WIDTHS}

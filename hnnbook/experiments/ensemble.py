@@ -17,21 +17,21 @@ from hnnbook.experiments.skeleton import HeldOut, by_kind_seed, fit_mse, rollout
 from hnnbook.experiments.trained import Job, experiment_jobs
 
 
-def fresh_set(cfg: C.DrawsConfig, data_cfg: C.DataConfig, train_range: tuple[float, float]) -> torch.Tensor:
-    """``cfg.fresh`` initial conditions from the draw's distribution (seed ``cfg.fresh_seed``), the
+def fresh_set(n: int, seed: int, data_cfg: C.DataConfig, train_range: tuple[float, float]) -> torch.Tensor:
+    """``n`` initial conditions from ``data_cfg``'s distribution (generator seed ``seed``), the
     first of a larger pool whose H0 lies within ``train_range``.
 
     Raises:
         ValueError: the pool holds too few in range, naming how many it found.
     """
     system = generate(data_cfg).system
-    pool = system.sample_initial_conditions(4 * cfg.fresh, np.random.default_rng(cfg.fresh_seed), data_cfg.ic)
+    pool = system.sample_initial_conditions(4 * n, np.random.default_rng(seed), data_cfg.ic)
     h0 = system.hamiltonian(torch.from_numpy(pool)).numpy()
     keep = pool[(h0 >= train_range[0]) & (h0 <= train_range[1])]
-    if len(keep) < cfg.fresh:
-        raise ValueError(f"DrawsConfig.fresh={cfg.fresh} is invalid here: only {len(keep)} of {len(pool)} fresh "
+    if len(keep) < n:
+        raise ValueError(f"DrawsConfig.fresh={n} is invalid here: only {len(keep)} of {len(pool)} fresh "
                          f"initial conditions lie in the training energy range {train_range}")
-    return torch.from_numpy(np.ascontiguousarray(keep[:cfg.fresh]))
+    return torch.from_numpy(np.ascontiguousarray(keep[:n]))
 
 
 #: What :func:`score_member` returns per member, stacked by :func:`score_members` along the first axis.
@@ -47,7 +47,7 @@ def score_member(exp: C.ExperimentConfig, by: dict, fresh_cfg: C.DrawsConfig) ->
     h_train = data.system.hamiltonian(data.initial_conditions("train")).numpy()
     lo, hi = float(h_train.min()), float(h_train.max())
     h0 = ts.energy(ts.ref[0])
-    x_f = fresh_set(fresh_cfg, exp.data, (lo, hi))
+    x_f = fresh_set(fresh_cfg.fresh, fresh_cfg.fresh_seed, exp.data, (lo, hi))
     fresh = HeldOut(data=data, system=data.system, dt=ts.dt, x0=x_f, idx=ts.idx,
                     ref=rollout(data.system, x_f, exp.t_max, ts.dt))
     x_te, y_te = data.pairs("test")

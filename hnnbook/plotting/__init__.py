@@ -10,6 +10,7 @@ mathtext. :func:`hnnbook.book.setup` draws them at twice the screen's resolution
 from hnnbook.plotting.baselines import baselines_drift
 from hnnbook.plotting.chaos import double_pendulum_drift, hh_drift, lyapunov_exponents, poincare_sections
 from hnnbook.plotting.common import DRIFT, WIDTH
+from hnnbook.plotting.ladder import ladder_ratios
 from hnnbook.plotting.paper import (
     data_phase_portrait,
     drift_bar,
@@ -28,6 +29,6 @@ from hnnbook.plotting.paper import (
 )
 
 __all__ = ["DRIFT", "WIDTH", "baselines_drift", "data_phase_portrait", "double_pendulum_drift", "drift_bar", "drift_vs_time",
-           "energy_vs_time", "grid_curves", "hamiltonian_contours", "hh_drift", "kepler_conservation", "kepler_orbit",
+           "energy_vs_time", "grid_curves", "hamiltonian_contours", "hh_drift", "kepler_conservation", "kepler_orbit", "ladder_ratios",
            "long_horizon_portrait", "loss_curves", "lyapunov_exponents", "mixed_derivative", "poincare_sections",
            "sample_efficiency", "short_horizon", "stratified_drift"]

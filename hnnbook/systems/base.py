@@ -11,6 +11,7 @@ class carries its declaration:
   (the pendulum's ``box`` is stored as ``ic_box``), so no key moved when the settings left the
   flat :class:`~hnnbook.config.DataConfig`;
 - ``divergence_radius``: a rollout closer to the origin has diverged (None: no singularity);
+- ``label``: how prose, tables and figures name it (default: its name with spaces);
 - ``hamiltonian``, ``vector_field`` and ``sample_initial_conditions(n, rng, ic)``.
 
 A separable system defines ``potential`` and ``grad_potential``; :class:`SeparableSystem` turns
@@ -47,6 +48,8 @@ def register(cls: type) -> type:
     if not set(cls.ic_names) <= own:
         raise ValueError(f"{cls.__name__}.ic_names={dict(cls.ic_names)!r} is invalid: allowed names of {ic.__name__}'s "
                          f"fields {sorted(own)}")
+    if cls.label is None:
+        cls.label = name.replace("_", " ")
     return SYSTEMS.add(name, cls, cls.__name__)
 
 
@@ -58,6 +61,8 @@ def stored_names(cls: type) -> dict[str, str]:
 class System:
     """What a system declares beyond its physics (see the module's docstring)."""
 
+    #: How prose, tables and figures name it (its ``name`` where that reads well).
+    label = None
     #: Settings whose stored name differs from their own (setting -> stored name).
     ic_names = MappingProxyType({})
     #: A rollout closer than this to the origin has diverged (a singular potential's); None: no such radius.

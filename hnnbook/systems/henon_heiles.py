@@ -43,6 +43,7 @@ class HenonHeiles(SeparableSystem):
     name: str = "henon_heiles"
     dim: int = 2
     IC = HenonHeilesIC
+    label = "Hénon–Heiles"
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:

@@ -51,6 +51,7 @@ class Kepler(SeparableSystem):
     dim: int = 3
     divergence_radius = R_MIN
     IC = KeplerIC
+    label = "Kepler"
 
     @staticmethod
     def potential(q: torch.Tensor) -> torch.Tensor:
