@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import names, systems
-from hnnbook.analyses.tables import describe_model, late_slope, mean_est, per_seed, ratio_est, setup_values
+from hnnbook.analyses.tables import describe_model, late_slope, late_slopes, mean_est, per_seed, ratio_est, setup_values
 from hnnbook.book import Claim, Claims, Report, Table, pm
 from hnnbook.metrics import mean_std
 
@@ -146,12 +146,8 @@ def _system(res, key: str):
 
 def _slope_gap(drift, hs, late, dim: int):
     """The Newtonian net's late slope (d = 1), or its excess over the separable HNN's, seeds paired."""
-    x = np.log(np.asarray(hs, dtype=float)[late])
-
-    def slopes(k):
-        return np.array([np.polyfit(x, np.log(row[late]), 1)[0] for row in drift[k]])
-
-    return mean_est(slopes("newtonian") if dim == 1 else slopes("newtonian") - slopes("separable_hnn"))
+    newton = late_slopes(drift["newtonian"], hs, late)
+    return mean_est(newton if dim == 1 else newton - late_slopes(drift["separable_hnn"], hs, late))
 
 
 def report(results: dict) -> Report:

@@ -195,9 +195,13 @@ def setup_values(cfg) -> dict:
     return out
 
 
-def late_slope(per_seed_drift, horizons, late) -> Estimate:
-    """Least-squares slope of log(drift) against log(T) over the ``late`` horizons, per seed
-    (``(S, H)`` in), as a mean over seeds with its interval."""
+def late_slopes(per_seed_drift, horizons, late) -> np.ndarray:
+    """Least-squares slope of log(drift) against log(T) over the ``late`` horizons, one per seed
+    (``(S, H)`` in, ``(S,)`` out)."""
     x = np.log(np.asarray(horizons, dtype=float)[late])
-    slopes = np.array([np.polyfit(x, np.log(row[late]), 1)[0] for row in per_seed_drift])
-    return mean_est(slopes)
+    return np.array([np.polyfit(x, np.log(row[late]), 1)[0] for row in per_seed_drift])
+
+
+def late_slope(per_seed_drift, horizons, late) -> Estimate:
+    """:func:`late_slopes` as a mean over seeds with its interval."""
+    return mean_est(late_slopes(per_seed_drift, horizons, late))
