@@ -1,5 +1,6 @@
 """hnnbook.experiments: each experiment's own computations, on cases with known answers, and the registry."""
 
+import numpy as np
 import torch
 
 from hnnbook import systems
@@ -34,7 +35,7 @@ def test_the_registry_lists_every_stored_experiment_by_its_result_name():
 
     assert list(registry.EXPERIMENTS) == ["baselines_pendulum", "baselines_kepler", "baselines_double_pendulum_regular",
                                           "baselines_double_pendulum_chaotic", "ladder_pendulum", "ladder_henon_heiles",
-                                          "ladder_kepler", "chaos", "data_draws", "double_pendulum",
+                                          "ladder_kepler", "chaos", "data_draws", "kepler_draws", "double_pendulum",
                                           "henon_heiles", "integrator_grid", "kepler", "pendulum", "roundoff",
                                           "sample_efficiency", "separable"]
     for name, exp in registry.EXPERIMENTS.items():
@@ -80,6 +81,34 @@ def test_fresh_initial_conditions_lie_in_the_training_range_or_are_refused():
     with pytest.raises(ValueError, match="DrawsConfig.fresh=200 is invalid here"):
         ensemble.fresh_set(cfg.fresh, cfg.fresh_seed, C.DataConfig(), (0.1, 0.1001))
     assert [d.data.seed for d in map(lambda s: data_draws.draw(cfg, s), cfg.data_seeds)] == [0, 1, 2, 3, 4]
+
+
+def test_the_kepler_ensemble_scores_angular_momentum_on_test_and_fresh_orbits(tmp_path):
+    """Issue 29, item 4: Kepler's data-draw ensemble (a tiny one: 2 draws, 1 seed, 2 epochs, 20 fresh
+    orbits) holds what the pendulum's does and the angular-momentum drift: per test orbit, equal to
+    ``max ||L(t) - L(0)||`` of the model's own rollout, and on the fresh set its mean over orbits;
+    its first draw's models are the Kepler experiment's (the same store keys)."""
+    import dataclasses
+
+    from hnnbook import config as C
+    from hnnbook.experiments import data_draws
+    from hnnbook.experiments.skeleton import HeldOut, by_kind_seed, train_all
+    from hnnbook.experiments.trained import experiment_jobs
+
+    k = C.kepler()
+    k = dataclasses.replace(k, data=dataclasses.replace(k.data, n_trajectories=20, t_end=1.0), seeds=(42,),
+                            train=dataclasses.replace(k.train, epochs=2), horizons=(0.5, 1.0))
+    cfg = dataclasses.replace(C.kepler_draws(), experiment=k, data_seeds=(0, 1), fresh=20)
+    assert C.kepler_draws().experiment == C.kepler() and C.kepler_draws().data_seeds == (0, 1, 2, 3, 4)
+    assert set(experiment_jobs(k)) <= set(data_draws.jobs(cfg))
+    res = data_draws.KEPLER.run(cfg, root=tmp_path, progress=False)
+    assert res["test_dL"].shape == res["test_drift"].shape == (2, 2, 1, len(res["h0_test"][0]), 2)
+    assert res["fresh_dL"].shape == res["fresh_drift"].shape == (2, 2, 1, 2)
+    models = by_kind_seed({j: m for j, m in train_all(experiment_jobs(k), tmp_path, False).items()})
+    ts = HeldOut.of(k)
+    direct = ts.angular_drift(ts.score(models["hnn", 42].model))
+    np.testing.assert_array_equal(res["test_dL"][0, 1, 0], direct)
+    assert np.all(np.nan_to_num(res["test_dL"], nan=1.0) > 0)
 
 
 def test_the_double_pendulum_experiment_rolls_every_model_out_by_every_method_in_each_band(tmp_path):

@@ -34,6 +34,7 @@ from hnnbook.config.presets import (
     henon_heiles,
     integrator_grid,
     kepler,
+    kepler_draws,
     ladder,
     pendulum,
     profile,
@@ -64,4 +65,4 @@ from hnnbook.validate import SEED_LIMIT
 __all__ = ["DOUBLE_PENDULUM_BASELINES", "baselines_double_pendulum", "KEPLER_BASELINES", "LADDER_WIDTHS", "ladder", "PENDULUM_BASELINES", "baselines_kepler", "baselines_pendulum", "BandsConfig", "ChaosConfig", "chaos", "double_pendulum_bands", "ACTIVATIONS", "DEVICES", "ENGINES", "LNN_GUARD", "MODEL_KINDS", "PROFILES", "QUICK", "SEED_LIMIT", "SEPARABLE",
            "SYSTEMS", "DataConfig", "DrawsConfig", "ExperimentConfig", "GridConfig", "ModelConfig",
            "RoundoffConfig", "SweepConfig", "TrainConfig", "apply_profile", "data_draws", "double_pendulum", "DOUBLE_PENDULUM_BANDS", "from_dict", "henon_heiles", "integrator_grid",
-           "kepler", "pendulum", "profile", "roundoff", "sample_efficiency", "separable", "to_dict", "to_json"]
+           "kepler", "kepler_draws", "pendulum", "profile", "roundoff", "sample_efficiency", "separable", "to_dict", "to_json"]

@@ -72,13 +72,21 @@ def pendulum() -> ExperimentConfig:
     return apply_profile(ExperimentConfig())
 
 
+#: The Kepler experiment's horizon cap under the quick profile.
+KEPLER_QUICK_HORIZON = 2.0
+
+
+def _kepler() -> ExperimentConfig:
+    return ExperimentConfig(
+        name="kepler", data=DataConfig(system="kepler", n_trajectories=60, t_end=6.0),
+        models=(ModelConfig(kind="mlp", hidden=(128, 128, 128)), ModelConfig(kind="hnn", hidden=(128, 128, 128))),
+        horizons=(1.0, 2.0, 5.0, 10.0))
+
+
 def kepler() -> ExperimentConfig:
     """The paper's §6 Kepler experiment: 60 near-circular orbits of T = 6, 6→128³→{6, 1} networks
     (quick profile: horizons up to T = 2)."""
-    return apply_profile(ExperimentConfig(
-        name="kepler", data=DataConfig(system="kepler", n_trajectories=60, t_end=6.0),
-        models=(ModelConfig(kind="mlp", hidden=(128, 128, 128)), ModelConfig(kind="hnn", hidden=(128, 128, 128))),
-        horizons=(1.0, 2.0, 5.0, 10.0)), max_horizon=2.0)
+    return apply_profile(_kepler(), max_horizon=KEPLER_QUICK_HORIZON)
 
 
 #: The baselines the paper names (limitation (ii)), on the pendulum. G-SympNet: 8 gradient modules
@@ -172,6 +180,13 @@ def data_draws() -> DrawsConfig:
     """The main pendulum experiment on 5 draws of the data (seeds 0-4), scored on its 15 test orbits
     and on 1,000 fresh initial conditions within each draw's training energy range."""
     return apply_profile(DrawsConfig())
+
+
+def kepler_draws() -> DrawsConfig:
+    """The Kepler experiment on 5 draws of the data (seeds 0-4; the first is the committed one),
+    scored on its test orbits and on 1,000 fresh initial conditions within each draw's training
+    energy range."""
+    return apply_profile(DrawsConfig(experiment=_kepler()), max_horizon=KEPLER_QUICK_HORIZON)
 
 
 def roundoff() -> RoundoffConfig:

@@ -37,6 +37,8 @@ def fresh_set(n: int, seed: int, data_cfg: C.DataConfig, train_range: tuple[floa
 #: What :func:`score_member` returns per member, stacked by :func:`score_members` along the first axis.
 FIELDS = ("h0_test", "train_h0", "in_range", "test_drift", "test_mse", "test_diverged", "fresh_drift", "fresh_mse",
           "fresh_diverged", "fresh_h0", "val_mse", "fit_test_mse")
+#: What it adds on a system with angular momentum: ``test_dL (M, S, N, H)`` and ``fresh_dL (M, S, H)``.
+ANGULAR = ("test_dL", "fresh_dL")
 
 
 def score_member(exp: C.ExperimentConfig, by: dict, fresh_cfg: C.DrawsConfig) -> dict:
@@ -51,23 +53,29 @@ def score_member(exp: C.ExperimentConfig, by: dict, fresh_cfg: C.DrawsConfig) ->
     fresh = HeldOut(data=data, system=data.system, dt=ts.dt, x0=x_f, idx=ts.idx,
                     ref=rollout(data.system, x_f, exp.t_max, ts.dt))
     x_te, y_te = data.pairs("test")
-    per = {n: [] for n in ("td", "tm", "tv", "fd", "fm", "fv", "val", "fit")}
+    angular = hasattr(data.system, "angular_momentum")
+    per = {n: [] for n in ("td", "tm", "tv", "fd", "fm", "fv", "val", "fit", "tL", "fL")}
     for m in exp.models:
         models = [by[m.kind, s].model for s in exp.seeds]
-        test, _ = ts.score_seeds(models)
+        test, runs = ts.score_seeds(models)
         per["td"].append(test["drift"])
         per["tm"].append(test["mse"])
         per["tv"].append(test["diverged"])
-        f, _ = fresh.score_seeds(models)
+        f, fruns = fresh.score_seeds(models)
         per["fd"].append(metrics.nanmean(f["drift"], 1))
         per["fm"].append(metrics.nanmean(f["mse"], 1))
         per["fv"].append(np.isfinite(f["diverged"]).sum(1))
         per["val"].append([by[m.kind, s].best_val for s in exp.seeds])
         per["fit"].append(fit_mse(models, x_te, y_te))
+        if angular:
+            per["tL"].append([ts.angular_drift(r) for r in runs])
+            per["fL"].append([metrics.nanmean(fresh.angular_drift(r), 0) for r in fruns])
+        del runs, fruns
     fh0 = fresh.energy(fresh.ref[0])
     got = (h0, [lo, hi], (h0 >= lo) & (h0 <= hi), per["td"], per["tm"], per["tv"], per["fd"], per["fm"], per["fv"],
            [fh0.min(), fh0.max()], per["val"], per["fit"])
-    return {k: np.asarray(v) for k, v in zip(FIELDS, got, strict=True)}
+    out = {k: np.asarray(v) for k, v in zip(FIELDS, got, strict=True)}
+    return out | (dict(zip(ANGULAR, (np.asarray(per["tL"]), np.asarray(per["fL"])), strict=True)) if angular else {})
 
 
 def member_jobs(members: dict) -> list[Job]:
@@ -81,6 +89,6 @@ def score_members(cfg, members: dict, label: str, trained: dict) -> dict:
     :func:`member_jobs`. Arrays stacked over members, their labels under ``label``."""
     scored = [score_member(e, by_kind_seed({j: trained[j] for j in experiment_jobs(e)}), cfg) for e in members.values()]
     exp = next(iter(members.values()))
-    arrays = {k: np.stack([m[k] for m in scored]) for k in FIELDS}
+    arrays = {k: np.stack([m[k] for m in scored]) for k in scored[0]}
     return arrays | {label: np.array(list(members)), "horizons": np.array(exp.horizons),
                      "kinds": np.array([m.kind for m in exp.models])}

@@ -280,6 +280,16 @@ class HeldOut:
         return Scored(traj=traj, energy=e, first=first, drift=drift, mse=err,
                       diverged=np.where(first < len(traj), first * self.dt, np.inf), evals_per_step=sol.evals_per_step)
 
+    def angular_drift(self, scored: Scored) -> np.ndarray | None:
+        """``max_{t <= T} ||L(t) - L(0)||`` of a scored rollout ``(N, H)``, NaN once it had diverged;
+        None on a system without angular momentum."""
+        ang = getattr(self.system, "angular_momentum", None)
+        if ang is None:
+            return None
+        with np.errstate(all="ignore"):
+            L = ang(torch.from_numpy(scored.traj)).numpy()
+            return metrics.mask_diverged(metrics.max_vector_drift(L, self.idx), scored.first, self.idx)
+
     def valid(self, scored: Scored) -> np.ndarray:
         """Valid-prediction time of a scored rollout: its first time ``||x̂ - x|| >`` :data:`VALID_THRESHOLD`."""
         return metrics.valid_time(scored.traj, self.ref, VALID_THRESHOLD, self.dt)
