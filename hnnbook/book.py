@@ -144,13 +144,15 @@ class Report:
         (of the paper's claims ``claims_total``, ``claims_reproduced``, ``claims_direction``,
         ``claims_inconclusive``, ``claims_not_reproduced``, ``claims_untestable``; of our hypotheses
         ``hypotheses_total``, ``hypotheses_supported``, ``hypotheses_contradicted``,
-        ``hypotheses_inconclusive``)."""
+        ``hypotheses_inconclusive``); and each check's verdict with a
+        :attr:`~hnnbook.verdicts.Claim.key` as ``verdict_<key>``, for the prose that names it."""
         c = self.claims
         counts = dict(zip(("claims_reproduced", "claims_direction", "claims_inconclusive", "claims_not_reproduced",
                            "claims_untestable"), (c.count(t) for t in TIERS), strict=True))
         ours = {f"hypotheses_{t}": c.count(t, hypotheses=True) for t in HYPOTHESIS_TIERS}
+        verdicts = {f"verdict_{x.key}": x.tier for x in c if x.key}
         return {"claims_total": sum(counts.values()), **counts, "hypotheses_total": sum(ours.values()), **ours,
-                **self.values}
+                **verdicts, **self.values}
 
     @property
     def glue_names(self) -> list[str]:

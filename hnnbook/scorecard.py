@@ -3,8 +3,9 @@
 It stands above the experiments and the analyses: :data:`CHAPTERS` registers every chapter once,
 its file, title, part of the book, analysis and the stored results it reads; the scorecard, the
 links to each check, the table-of-contents test and the chapter tests' lists are derived from it.
-Timing claims are left out (they are measured live in the compute-cost chapter). Loading trains
-nothing that is stored.
+The compute-cost chapter's timing claims are judged on its committed timings
+(:func:`hnnbook.studies.compute_cost`), never on a live measurement. Loading trains nothing that
+is stored.
 """
 
 from __future__ import annotations
@@ -15,7 +16,9 @@ from dataclasses import dataclass
 from hnnbook import analyses as A
 from hnnbook import config as C
 from hnnbook import experiments as E
+from hnnbook import studies
 from hnnbook.book import HYPOTHESIS_TIERS, TIERS, Claims, Report, Table
+from hnnbook.verdicts import DESIGNS
 
 #: The parts of the book, in ``_toc.yml``'s order: the root page, then each part's caption.
 PARTS = {"root": None, "paper": "The paper, reproduced", "beyond": "Beyond the paper"}
@@ -30,7 +33,7 @@ class Chapter:
         title: the scorecard's name for it.
         part: a key of :data:`PARTS`.
         analysis: its analysis module (``report(*inputs())``), None where its checks are not in the
-            scorecard (the introduction; the compute-cost chapter's live timings).
+            scorecard (the introduction).
         inputs: the arguments of ``analysis.report``, read from the store.
         hypotheses: its checks are hypotheses of ours (the paper proposes these and reports no
             numbers, so no table has paper values); otherwise it shows the paper's values beside ours.
@@ -60,21 +63,30 @@ def _pendulum():
     return E.pendulum.run(C.pendulum())
 
 
+def _draws():
+    return E.data_draws.run(C.data_draws())
+
+
+def _kepler_draws():
+    return E.data_draws.KEPLER.run(C.kepler_draws())
+
+
 #: Every chapter in book order (``_toc.yml`` holds the same, a test says so).
 CHAPTERS = (
     Chapter("00_intro", "Introduction", "root"),
     Chapter("01_method", "Method", "paper", A.method, lambda: (E.protocol.run(C.pendulum()),)),
     Chapter("02_fit_quality", "Fit quality", "paper", A.fit_quality,
-            lambda: (_pendulum(), E.protocol.cd_floor(C.pendulum().data, A.fit_quality.CD_STEPS))),
+            lambda: (_pendulum(), E.protocol.cd_floor(C.pendulum().data, A.fit_quality.CD_STEPS), _draws())),
     Chapter("03_long_horizon", "Long horizon", "paper", A.long_horizon,
-            lambda: (_pendulum(), E.protocol.run(C.pendulum()))),
+            lambda: (_pendulum(), E.protocol.run(C.pendulum()), _draws())),
     Chapter("04_learned_hamiltonian", "Learned Hamiltonian", "paper", A.learned_hamiltonian, lambda: (_pendulum(),)),
     Chapter("05_energy_stratified", "Energy-stratified", "paper", A.energy_stratified, lambda: (_pendulum(),)),
     Chapter("06_sample_efficiency", "Sample efficiency", "paper", A.sample_efficiency,
             lambda: (E.sample_efficiency.run(C.sample_efficiency()),)),
-    Chapter("07_compute_cost", "Compute cost", "paper"),
+    Chapter("07_compute_cost", "Compute cost", "paper", A.compute_cost, lambda: studies.compute_cost()),
     Chapter("08_verlet_diagnostic", "Verlet diagnostic", "paper", A.verlet_diagnostic, lambda: (_pendulum(),)),
-    Chapter("09_kepler", "Kepler 3D", "paper", A.kepler, lambda: (E.kepler.run(C.kepler()), E.protocol.run(C.kepler()))),
+    Chapter("09_kepler", "Kepler 3D", "paper", A.kepler,
+            lambda: (E.kepler.run(C.kepler()), E.protocol.run(C.kepler()), _kepler_draws())),
     Chapter("10_remedies", "Remedies (beyond)", "beyond", A.remedies,
             lambda: (E.integrator_grid.run(C.integrator_grid()),), hypotheses=True),
     Chapter("11_exact_references", "Exact references (beyond)", "beyond", A.exact_references,
@@ -82,8 +94,8 @@ CHAPTERS = (
     Chapter("12_henon_heiles", "Hénon-Heiles (beyond)", "beyond", A.henon_heiles,
             lambda: (E.henon_heiles.run(C.henon_heiles()),), hypotheses=True),
     Chapter("13_statistics", "Statistics (beyond)", "beyond", A.statistics,
-            lambda: (_pendulum(), E.kepler.run(C.kepler()), E.data_draws.run(C.data_draws()),
-                     E.roundoff.run(C.roundoff()))),
+            lambda: (_pendulum(), E.kepler.run(C.kepler()), _draws(), E.roundoff.run(C.roundoff()),
+                     _kepler_draws())),
     Chapter("14_double_pendulum", "Double pendulum (beyond)", "beyond", A.double_pendulum,
             lambda: (E.double_pendulum.run(C.double_pendulum_bands()), E.chaos.run(C.chaos())), hypotheses=True),
     Chapter("15_baselines", "Baselines (beyond)", "beyond", A.baselines,
@@ -129,19 +141,41 @@ def scorecard(collected: list[tuple[str, Claims]] | None = None) -> Table:
                  f"hypotheses of ours ({ours})", links=links)
 
 
-def bottom_line(collected: list[tuple[str, Claims]] | None = None) -> Table:
-    """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label):
-    the verdict first (where a reader scans for it, and in view on a narrow column), the claim
-    linked to its check, the paper's value, ours with its interval and the band it needed."""
-    rows, links = [], []
-    for _, cl in (collect() if collected is None else collected):
+def _headlines(collected) -> dict:
+    """Each headline label -> {design: (claim, link)}: the paper's design and the ensemble."""
+    out = {}
+    for _, cl in collected:
         for n, c in enumerate(cl, 1):
             if c.headline:
-                rows.append((c.verdict, c.headline, c.paper_text, c.ours_text, c.band_text))
-                links.append(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "")
-    return Table(("verdict", "headline claim", "paper", "ours (95% interval)", "reproduced needs"), tuple(rows),
-                 "The paper's headline claims, judged on the paper's design (one data draw, its test orbits, five "
-                 "seeds); each links to its check", links=tuple(links))
+                out.setdefault(c.headline, {})[c.design] = (c, f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "")
+    return out
+
+
+def bottom_line(collected: list[tuple[str, Claims]] | None = None) -> Table:
+    """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label):
+    the claim, linked to its check on the best evidence; the paper's value; then, side by side, the
+    verdict with our value and interval on the ensemble (five data draws, fresh orbits: the best
+    evidence) and on the paper's design (one draw, its test orbits). Four columns, so that the
+    verdicts stay in view on a 1280 px page."""
+    def cell(c):
+        return f"{c.tier} {c.ours_text}" if c is not None else "not run"
+
+    rows, links = [], []
+    for label, by in _headlines(collect() if collected is None else collected).items():
+        best, link = by.get(DESIGNS[1], by[DESIGNS[0]])
+        rows.append((label, best.paper_text, cell(by.get(DESIGNS[1], (None,))[0]), cell(by.get(DESIGNS[0], (None,))[0])))
+        links.append(link)
+    return Table(("headline claim", "paper", "ours on the ensemble (the verdict)", "ours on the paper's design"),
+                 tuple(rows),
+                 "The paper's headline claims, judged on the ensemble of data draws (chapter 13: every draw's seeds "
+                 "scored on fresh orbits, the interval over the draws) and, beside it, on the paper's design (one "
+                 "draw, its test orbits, its seeds); each claim links to its check", links=tuple(links))
+
+
+def headline_claims(collected) -> Claims:
+    """The headline claims as judged on the best evidence: each one's ensemble check where it has
+    one, else its check on the paper's design."""
+    return Claims(tuple(by.get(DESIGNS[1], by[DESIGNS[0]])[0] for by in _headlines(collected).values()))
 
 
 def disagreements(collected: list[tuple[str, Claims]] | None = None) -> Table:
@@ -172,17 +206,33 @@ def front_page(collected: list[tuple[str, Claims]] | None = None) -> Report:
     check by verdict (``paper_<verdict>``, ``ours_<verdict>``, spaces as underscores); and the
     verdict of each check with a :attr:`~hnnbook.verdicts.Claim.key` (``verdict_<key>``)."""
     collected = collect() if collected is None else collected
-    heads = Claims(tuple(c for _, cl in collected for c in cl if c.headline))
+    heads = headline_claims(collected)
     every = [c for _, cl in collected for c in cl]
     values = {f"paper_{t.replace(' ', '_').replace(',', '')}": sum(c.tier == t and not c.hypothesis for c in every)
               for t in TIERS}
     values |= {f"ours_{t}": sum(c.tier == t and c.hypothesis for c in every) for t in HYPOTHESIS_TIERS}
     values |= {"n_checks": len(every), "n_paper": sum(not c.hypothesis for c in every),
                "n_ours": sum(c.hypothesis for c in every), "n_sanity": sum(len(cl.sanity) for _, cl in collected)}
+    keys = [c.key for c in every if c.key]
+    if len(set(keys)) != len(keys):
+        twice = sorted({k for k in keys if keys.count(k) > 1})
+        raise ValueError(f"Claim.key={twice[0]!r} is invalid: allowed a key no other check of the book uses "
+                         f"(used more than once: {', '.join(twice)})")
     values |= {f"verdict_{c.key}": c.tier for c in every if c.key}
+    pend, kep = C.data_draws(), C.kepler_draws()
+    values |= {"n_draws": len(pend.data_seeds), "seeds": len(pend.experiment.seeds), "fresh": f"{pend.fresh:,}", "kepler_n_draws": len(kep.data_seeds),
+               "kepler_fresh": f"{kep.fresh:,}",
+               "designs_differ": sum(len({c.tier for c, _ in by.values()}) > 1 for by in _headlines(collected).values())}
     return Report("intro", tables={"bottom_line": bottom_line(collected), "disagreements": disagreements(collected),
                                    "tiers": tiers(collected), "scorecard": scorecard(collected)},
                   claims=heads, values=values)
+
+
+#: How the ledger's interval of a check on each design is made.
+INTERVAL = {DESIGNS[0]: "95 % over seeds: log-t for a mean or a ratio of means (hnnbook.analyses.tables.mean_est, "
+                        "ratio_est), else a percentile bootstrap (boot)",
+            DESIGNS[1]: "95 % over data draws: log-t on each draw's mean over its seeds (hnnbook.analyses.tables."
+                        "draw_ratio, draw_mean, draw_seed_ratio)"}
 
 
 def ledger(collected: list[tuple[str, Claims]] | None = None) -> list[dict]:
@@ -199,6 +249,5 @@ def ledger(collected: list[tuple[str, Claims]] | None = None) -> list[dict]:
                         "quantity": c.quantity, "check": "hypothesis of ours" if c.hypothesis else "claim of the paper",
                         "paper": c.paper, "spread": c.spread, "expects": c.expects, "null": c.null,
                         "ours": None if e is None else [e.value, e.lo, e.hi], "band": c.band,
-                        "interval": "95 % over seeds: log-t for a mean or a ratio of means (hnnbook.analyses.tables."
-                                    "mean_est, ratio_est), else a percentile bootstrap (boot)", "verdict": c.tier})
+                        "design": c.design, "interval": INTERVAL[c.design], "verdict": c.tier})
     return out

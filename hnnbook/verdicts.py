@@ -48,6 +48,10 @@ HYPOTHESIS_TIERS = ("supported", "contradicted", "inconclusive")
 #: around the paper's value (our choice; a factor of 2 is the smallest change of a ratio of means
 #: the paper's own conclusions would notice, and a count must match exactly).
 MARGIN = {"ratio": 2.0, "sci": 2.0, "plain": 2.0, "count": 1.0}
+#: The evidence a check is judged on: the paper's design (one data draw, its test orbits, five
+#: seeds), or the ensemble (five data draws × five seeds, scored on a fresh set of orbits per draw,
+#: the interval over the draws); a headline claim judged on both shows the two verdicts side by side.
+DESIGNS = ("paper", "ensemble")
 #: Training seeds behind each of the paper's means (§3.3), for the uncertainty of its mean.
 PAPER_SEEDS = 5
 #: Each verdict's mark (so a badge never rests on colour alone) and colours (Okabe-Ito: blue,
@@ -119,6 +123,7 @@ class Claim:
             MLP/HNN at T = 100"): the front page's bottom line lists these.
         key: an identifier the front page's prose glues this check's verdict under
             (``intro.verdict_<key>``), for a check of ours it cites.
+        design: the evidence it is judged on, one of :data:`DESIGNS`.
     """
 
     statement: str
@@ -133,8 +138,11 @@ class Claim:
     margin: float | None = None
     headline: str = ""
     key: str = ""
+    design: str = DESIGNS[0]
 
     def __post_init__(self):
+        if self.design not in DESIGNS:
+            raise ValueError(f"Claim.design={self.design!r} is invalid: allowed one of {DESIGNS}")
         if self.kind not in MARGIN:
             raise ValueError(f"Claim.kind={self.kind!r} is invalid: allowed one of {tuple(MARGIN)}")
         if self.expects not in (None, ">", "<", "=") or (self.expects is not None and (

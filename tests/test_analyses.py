@@ -164,3 +164,22 @@ def test_a_label_of_our_seed_names_the_seed_the_config_holds():
     assert vd.values["seed_first"] == 44
     lh = long_horizon.report(moved, experiments.protocol.run(C.pendulum()))
     assert lh.tables["verlet"].headers[1:3] == ("B + Verlet, seed 44 (ours)", "B + Verlet, seed 42 (paper)")
+
+
+def test_a_finding_that_names_a_verdict_reads_it_from_the_check():
+    """Issue 29, item 6: in a chapter's findings (its admonitions), a sentence that names a verdict
+    ("reproduced", "inconclusive", "supported", ...) glues it or the counts it comes with, so the
+    prose cannot keep a verdict its check has moved away from; a typed one is named here."""
+    import pathlib
+    import re
+
+    words = re.compile(r"\b(not reproduced|reproduced|reproduces|inconclusive|contradicted|contradicts|supported|"
+                       r"supports|same direction)\b", re.I)
+    typed = []
+    for path in sorted(pathlib.Path(__file__).parents[1].joinpath("chapters").glob("*.md")):
+        for block in re.findall(r"```\{admonition\}(.*?)```", path.read_text(), flags=re.S):
+            for sentence in re.split(r"(?<=[.!?])\s+(?=[A-Z*])", " ".join(block.split())):
+                if words.search(sentence) and "{glue:text}" not in sentence:
+                    typed.append(f"{path.name}: {sentence[:120]}")
+    assert typed == [], typed
+    assert words.search("the check is inconclusive") and not words.search("it holds fixed")

@@ -81,6 +81,13 @@ _LAYOUT_JS = """() => {
 }"""
 
 
+#: Where the front page's first table (the bottom line) ends, and how far it would scroll sideways.
+_FIRST_SCREEN_JS = """() => {
+  const t = document.querySelector('article div.hnn-table');
+  return {bottom: t.getBoundingClientRect().bottom + window.scrollY, scroll: t.scrollWidth - t.clientWidth};
+}"""
+
+
 @pytest.mark.slow
 def test_every_page_renders_whole_in_chromium(server):
     """Each TOC page, at 1280 px and at 390 px (a phone): it loads without a console error or a
@@ -88,7 +95,8 @@ def test_every_page_renders_whole_in_chromium(server):
     2× its displayed size or more; maths is typeset by MathJax (no raw `$$`); no cell output shows a
     traceback or an error; no table cell is empty, no table runs off the text column, no number
     wraps; no request leaves 127.0.0.1; each results chapter shows a paper-vs-ours table and claim
-    verdicts. Full-page screenshots of both widths go to ``_build/screenshots/``."""
+    verdicts; at 1280 px the front page's bottom line (every headline claim's verdicts) ends within
+    the first 900 px without sideways scrolling (issue 29). Full-page screenshots of both widths go to ``_build/screenshots/``."""
     from playwright.sync_api import sync_playwright
 
     shots = ROOT / "_build" / "screenshots"
@@ -126,6 +134,10 @@ def test_every_page_renders_whole_in_chromium(server):
                 for fig in layout["figures"]:
                     assert fig["caption"] and len(fig["alt"]) > 20 and not fig["alt"].endswith(".png"), (ch.name, fig)
                     assert fig["ratio"] >= 1.9, (ch.name, width, "figure below 2x resolution", fig)
+                if ch.stem.startswith("00") and width == 1280:  # the bottom line answers on the first screen
+                    first = page.evaluate(_FIRST_SCREEN_JS)
+                    assert first["bottom"] <= 900 and first["scroll"] <= 1, ("the bottom line is not on the first "
+                                                                           "screen at 1280 px", first)
                 page.screenshot(path=str(shots / f"{ch.stem}-{width}px.png"), full_page=True)
             page.close()
         browser.close()

@@ -135,13 +135,71 @@ def test_the_front_page_lists_the_headlines_and_every_disagreement():
     ))
     card = front_page([("Chapter", checks)])
     bottom = card.tables["bottom_line"]
-    assert [r[1] for r in bottom.rows] == ["drift ratio", "MSE ratio"]
-    assert [r[0] for r in bottom.rows] == [REPRO, INCONCLUSIVE] and bottom.rows[0][-1] == "[21×, 84×]"
+    assert [r[0] for r in bottom.rows] == ["drift ratio", "MSE ratio"]
+    assert [r[2] for r in bottom.rows] == ["not run"] * 2  # no ensemble: the paper's design alone
+    assert [r[3].split(" ")[0] for r in bottom.rows] == [REPRO, INCONCLUSIVE]
     assert [r[2] for r in card.tables["disagreements"].rows] == ["far", "wrong", "ours"]
     g = card.glued
     assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (2, 1, 1)
     assert (g["n_paper"], g["n_ours"], g["ours_contradicted"], g["ours_supported"]) == (4, 2, 1, 1)
     assert g["paper_same_direction_different_magnitude"] == 1 and g["paper_not_reproduced"] == 1
+
+
+def test_the_bottom_line_judges_a_headline_on_the_ensemble_beside_the_papers_design():
+    """Issue 29, item 4: a headline claim judged on both designs is one row of the bottom line, the
+    ensemble's verdict first and the paper's design's beside it; the front page's verdict counts
+    follow the ensemble; both checks stay in the scorecard, each counted once."""
+    import dataclasses
+
+    from hnnbook.scorecard import front_page
+
+    h = Claim("h1", "q", 42.0, Estimate(40.0, 31.0, 55.0), null=1.0, kind="ratio", headline="drift ratio")
+    wider = dataclasses.replace(h, ours=Estimate(40.0, 10.0, 90.0), design="ensemble")
+    card = front_page([("Chapter", Claims((h, wider)))])
+    (row,) = card.tables["bottom_line"].rows
+    assert row[0] == "drift ratio" and row[2].startswith(INCONCLUSIVE) and row[3].startswith(REPRO)
+    assert row[2].endswith(wider.ours_text) and row[3].endswith(h.ours_text)
+    g = card.glued
+    assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (1, 0, 1)
+    assert g["n_paper"] == 2 and g["paper_reproduced"] == 1 and g["paper_inconclusive"] == 1
+    with pytest.raises(ValueError, match=r"Claim.design='draws' is invalid: allowed one of \('paper', 'ensemble'\)"):
+        dataclasses.replace(h, design="draws")
+    keyed = dataclasses.replace(h, key="k")
+    assert front_page([("A", Claims((keyed,)))]).glued["verdict_k"] == REPRO
+    with pytest.raises(ValueError, match=r"Claim.key='k' is invalid: allowed a key no other check of the book uses"):
+        front_page([("A", Claims((keyed,))), ("B", Claims((keyed,)))])
+
+
+def test_an_ensemble_estimate_pools_each_draws_seed_mean_and_its_interval_runs_over_the_draws():
+    """Issue 29, items 3-4: the ensemble's ratio of means is the ratio of the draws' seed means, its
+    interval the log-t over the draws (so a draw that moves the ratio widens it, though every
+    draw's seeds agree); its twin keeps the claim's statement and paper value and says what it is
+    judged on."""
+    from types import SimpleNamespace
+
+    from hnnbook.analyses.tables import draw_mean, draw_ratio, draw_seed_ratio, on_ensemble
+
+    rng = np.random.default_rng(3)
+    a = rng.lognormal(0, 0.1, (5, 4)) * np.array([1.0, 3.0, 0.5, 2.0, 1.0])[:, None]  # the draw moves A
+    b = rng.lognormal(0, 0.1, (5, 4))
+    arrays = {"kinds": np.array(["mlp", "hnn"]), "fresh_drift": np.stack([a, b], 1)[..., None],
+              "fit_test_mse": np.stack([a, b], 1)}
+
+    class Draws(SimpleNamespace):
+        def __getitem__(self, k):
+            return arrays[k]
+
+    draws = Draws(config=SimpleNamespace(fresh=1000))
+    r = draw_ratio(draws, "fresh_drift", 0)
+    assert r == ratio_est(a.mean(1), b.mean(1)) and r.value == pytest.approx(a.mean() / b.mean())
+    assert draw_mean(draws, "fresh_drift", "hnn", 0) == mean_est(b.mean(1))
+    assert draw_seed_ratio(draws, "fresh_drift", 0) == mean_est((a / b).mean(1))
+    assert r.hi / r.lo > ratio_est(a[0], b[0]).hi / ratio_est(a[0], b[0]).lo  # one draw hides what the draw moves
+    c = Claim("h", "ratio A/B at T = 100", 42.0, ratio_est(a[0], b[0]), null=1.0, kind="ratio", headline="x")
+    twin = on_ensemble(c, r, draws)
+    assert (twin.statement, twin.paper, twin.headline, twin.design, twin.ours) == ("h", 42.0, "x", "ensemble", r)
+    assert twin.quantity == ("ratio A/B at T = 100, over 5 data draws × 4 seeds on 1,000 fresh orbits per draw within "
+                             "its training energies (interval over the draws)")
 
 
 def test_the_log_t_intervals_are_the_stated_formulae():

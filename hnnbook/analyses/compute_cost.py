@@ -16,8 +16,10 @@ SLUG = "compute_cost"
 CLOSED_FORM, COMPILED = 2, 5
 
 
-def report(res, *, rollout_steps: int = 10_000) -> Report:
-    """``res``: :func:`hnnbook.experiments.compute_cost.run`."""
+def report(res, conditions: dict | None = None, *, rollout_steps: int = 10_000) -> Report:
+    """``res``: the arrays of :func:`hnnbook.experiments.compute_cost.run`; ``conditions``: what
+    they were measured under (:func:`hnnbook.studies.compute_cost`: CPU, cores, load, date,
+    commit), None for a measurement made now, on this machine."""
     names = list(res["names"])
     single, batched = res["single_s"] * 1e6, res["batched_s"] * 1e6
     rows = []
@@ -27,10 +29,18 @@ def report(res, *, rollout_steps: int = 10_000) -> Report:
         rows.append((n, str(res["evals"][i]), f"{m:,.0f} ± {s:,.0f}", f"{m * rollout_steps / 1e3:,.0f}",
                      f"{batched[i].mean():,.0f}", "—" if np.isnan(pu) else f"{pu:,.0f}",
                      "—" if np.isnan(pu) else f"{pu * rollout_steps / 1e3:,.0f}"))
-    cpu = platform.processor() or platform.machine()
+    if conditions is None:
+        cpu = platform.processor() or platform.machine()
+        where = f"this machine, now ({cpu}): shown, never judged"
+    else:
+        c = conditions
+        cpu = c["cpu"]
+        where = (f"the committed timings: {cpu}, {c['cores']} cores, load {c['load_before']:.2f} before and "
+                 f"{c['load_after']:.2f} after, {c['date']}, commit {c['commit']} (`{c['command']}`)")
     table = Table(("path", "field evals / step", "µs / step (ours)", "T = 100 rollout, ms (ours)",
                    f"µs / step, batch {int(res['batch'][0])} (ours)", "µs / step (paper)", "rollout ms (paper)"),
-                  tuple(rows), f"Per-step cost, one CPU thread, float64, on {cpu}; the paper's machine differs")
+                  tuple(rows), f"Per-step cost, one CPU thread, float64, {len(single[0]):,} timed steps: {where}; the "
+                               "paper's machine differs")
     mean = {k: single[i].mean() for i, k in enumerate(res["keys"])}
     analytic = mean["analytic_rk4"]
     a_rk, h_rk, h_vv = mean["mlp_rk4"], mean["hnn_autograd_rk4"], mean["hnn_autograd_verlet"]
@@ -66,12 +76,7 @@ def report(res, *, rollout_steps: int = 10_000) -> Report:
                f"MLP {times(a_rk / mean['mlp_compiled_rk4'])}, HNN {times(h_rk / mean['hnn_compiled_rk4'])} faster",
                bool(a_rk >= COMPILED * mean["mlp_compiled_rk4"] and h_rk >= COMPILED * mean["hnn_compiled_rk4"])),
     ))
-    # timings vary run to run: only the claims with a wide margin are shown where nbval compares
-    robust = claims.items[:2]
-    verdicts = Table(("claim (robust to timing noise)", "in the paper's direction"),
-                     tuple((c.statement, "yes" if (c.ours.value > 1) == (c.paper > 1) else "no") for c in robust),
-                     "The direction of the two claims with a wide margin (their tier moves with timing noise)")
-    return Report(SLUG, tables={"cost": table, "verdicts": verdicts}, claims=claims)
+    return Report(SLUG, tables={"cost": table}, claims=claims)
 
 
 def _blocks(seconds: np.ndarray, n: int = 20) -> np.ndarray:

@@ -61,6 +61,14 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
               null=1.0, kind="ratio",
               note="the two statements are one quantity, (A_high/A_low)/(B_high/B_low); "
                    f"terciles of our test set's H0 (sorted, {sizes}); ours reach {h0.max():.3f}, the paper's {P['High']['h0_range'][1]:.3f}"),
-    ))
-    values = {"growth_mlp": ga, "growth_hnn": gb}
+    ) + tuple(
+        Claim(f"Table 4: in the {n.lower()} tercile the ratio of mean trajectory MSE A/B is "
+              f"{P[n]['mse_mlp'][0] / P[n]['mse_hnn'][0]:.2g}×", f"ratio of mean trajectory MSE A/B in the {n.lower()} tercile",
+              P[n]["mse_mlp"][0] / P[n]["mse_hnn"][0],
+              ratio_est(*(nanmean(runs[k].mse[:, buckets[n], i], 1) for k in ("mlp", "hnn"))), null=1.0, kind="ratio",
+              note="the paper's value is the ratio of its Table 4 means", key=f"stratified_mse_{n.lower()}")
+        for n in buckets))
+    values = {"growth_mlp": ga, "growth_hnn": gb, "h0_max": float(h0.max()), "paper_h0_max": P["High"]["h0_range"][1]}
+    values |= {f"mse_{c.key.rsplit('_', 1)[1]}_{w}": t for c in claims for w, t in
+               (("paper", c.paper_text), ("ours", c.ours_text)) if c.key}
     return Report(SLUG, tables={"ours": t_ours, "paper": t_paper}, claims=claims, values=values)

@@ -6,7 +6,16 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import paper
-from hnnbook.analyses.tables import kind_index, mean_est, per_seed, ratio_est
+from hnnbook.analyses.tables import (
+    beside,
+    design_values,
+    draw_mean,
+    draw_ratio,
+    kind_index,
+    mean_est,
+    per_seed,
+    ratio_est,
+)
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std
 from hnnbook.numbers import paper_pm
@@ -16,9 +25,10 @@ SLUG = "fit_quality"
 CD_STEPS = (0.04, 0.02, 0.01, 0.005)
 
 
-def report(res, cd) -> Report:
+def report(res, cd, draws=None) -> Report:
     """``res``: the pendulum result; ``cd``: :func:`hnnbook.experiments.protocol.cd_floor` at
-    several spacings."""
+    several spacings; ``draws``: the data-draw ensemble, where each fit claim is judged a second
+    time, every draw's models on its own test split (optional)."""
     cfg = res.config
     ia, ib = kind_index(cfg, "mlp"), kind_index(cfg, "hnn")
     rows = []
@@ -52,7 +62,7 @@ def report(res, cd) -> Report:
     mse_a, mse_b = per_seed(res.rollout("mlp").mse)[:, i2], per_seed(res.rollout("hnn").mse)[:, i2]
     conv = ("derivative MSE sums the squared error over the 2 components and averages over pairs "
             "(our reading: the paper does not say; averaging would halve every derivative MSE)")
-    claims = Claims((
+    items = (
         Claim(f"the HNN fits the supervised objective better: {paper.FIT['test_ratio']:g}× lower test derivative MSE "
               "(ratio of means)",
               "ratio of mean test derivative MSE A/B", pa[0] / pb[0], ratio_est(res["test_mse"][ia], res["test_mse"][ib]),
@@ -68,7 +78,11 @@ def report(res, cd) -> Report:
         Claim(f"at T = 2 the HNN's trajectory MSE is lower (ratio {paper.TRAJ_MSE['ratio'][0]:g}×)",
               f"ratio of mean trajectory MSE A/B at T = {hs[i2]:g}",
               paper.TRAJ_MSE["ratio"][0], ratio_est(mse_a, mse_b), null=1.0, kind="ratio"),
-    ), sanity=(
+    )
+    twins = {0: lambda: draw_ratio(draws, "fit_test_mse"), 1: lambda: draw_mean(draws, "fit_test_mse", "mlp"),
+             2: lambda: draw_mean(draws, "fit_test_mse", "hnn"), 3: lambda: draw_mean(draws, "val_mse", "mlp"),
+             4: lambda: draw_mean(draws, "val_mse", "hnn")}
+    claims = Claims(beside(items, draws, twins, where="test"), sanity=(
         Sanity("(ours) both models fit above the floor set by the targets: the CD targets' own error is far "
                "below the models' test MSE", "CD-target MSE < 1/10 of each model's test MSE",
                f"floor {sci(floor)}; A {sci(test_a)}, B {sci(test_b)}", bool(10 * floor < min(test_a, test_b))),
@@ -80,4 +94,5 @@ def report(res, cd) -> Report:
               "mlp_val_factor": float(res["val_mse"][ia].mean()) / va[0],
               "hnn_val_factor": float(res["val_mse"][ib].mean()) / vb[0],
               "short_ratio": float(mse_a.mean() / mse_b.mean())}
+    values |= design_values(claims.items, ("test_ratio", "mlp_test", "hnn_test", "mlp_val", "hnn_val"))
     return Report(SLUG, tables={"fit": fit_table, "short": short, "cd": cd_table}, claims=claims, values=values)

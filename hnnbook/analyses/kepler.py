@@ -10,7 +10,15 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import names, paper, systems
-from hnnbook.analyses.tables import divergence_table, mean_est
+from hnnbook.analyses.tables import (
+    beside,
+    boot,
+    design_values,
+    divergence_table,
+    draw_seed_ratio,
+    horizon_index,
+    mean_est,
+)
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, reported, sci, times
 from hnnbook.metrics import mean_std, nanmean
 
@@ -22,9 +30,11 @@ CONVENTION = {"mse": "our reading: ‖x̂ − x‖² summed over the 6 state com
               "dL": "‖L(t) − L(0)‖, the Euclidean norm of the vector's change, maximised over t ≤ T (our reading)"}
 
 
-def report(res, proto=None) -> Report:
+def report(res, proto=None, draws=None) -> Report:
     """``res``: the Kepler result; ``proto``: :func:`hnnbook.experiments.protocol.run` of its
-    config, for the parameter counts (optional)."""
+    config, for the parameter counts (optional); ``draws``: the Kepler data-draw ensemble
+    (:data:`hnnbook.experiments.data_draws.KEPLER`), where each headline ratio is judged a second
+    time, on its fresh sets (optional)."""
     hs = [float(h) for h in res["horizons"]]
     runs = {k: res.rollout(k) for k in ("mlp", "hnn")}
     rows, per = [], {}
@@ -66,6 +76,22 @@ def report(res, proto=None) -> Report:
             Claim(f"the HNN's {label} at T = 10 is {sci(pb)} ± {sci(sb)}", f"mean HNN {label} at {t}", pb,
                   mean_est(b), spread=sb, note=CONVENTION.get(m, "")),
         ]
+    pr, sr = paper.KEPLER["drift"][-1][2]
+    items.append(Claim(f"the spread across seeds ({sr:.1f} on the ratio {pr:.1f}) is small enough that the drift "
+                       "advantage is well outside noise",
+                       f"mean over standard deviation of the per-seed drift ratio A/B at {t}", pr / sr,
+                       boot(lambda r: r.mean() / r.std(ddof=1), ratio["drift"]), null=1.0, kind="plain",
+                       note="the paper's value is its mean ratio over its ± (our reading of 'well outside noise')"))
+    # Table 7 at the horizons before the last: the mean per-seed ratio of every metric
+    for h in hs[:-1]:
+        if h not in paper.KEPLER_HORIZONS:
+            continue
+        for m, label in (("drift", "energy drift"), ("dL", "angular-momentum drift"), ("mse", "trajectory MSE")):
+            pr, sr = paper.KEPLER[m][paper.KEPLER_HORIZONS.index(h)][2]
+            items.append(Claim(f"Table 7: at T = {h:g} the {label} ratio A/B is {pr:.1f} ± {sr:.1f}",
+                               f"mean per-seed ratio A/B of {label} at T = {h:g}", pr, mean_est(per[m, h][2]), spread=sr,
+                               null=1.0, kind="ratio", note="the paper does not say how its spread is computed; ours is "
+                                                            "over seeds"))
     built = ()
     if proto is not None:
         counts = dict(zip(proto["kinds"], proto["n_parameters"], strict=True))
@@ -73,7 +99,9 @@ def report(res, proto=None) -> Report:
                              "parameters", "trainable parameters equal the paper's (fixed by construction: the widths "
                              "are the paper's)", f"{int(counts[k]):,}", int(counts[k]) == paper.KEPLER_PARAMETERS[k])
                       for k in ("mlp", "hnn"))
-    claims = Claims(tuple(items), sanity=built + (
+    j = None if draws is None else horizon_index(draws, hs[-1])
+    twins = {3 * k: (lambda m=m: draw_seed_ratio(draws, f"fresh_{m}", j)) for k, m in enumerate(("drift", "dL", "mse"))}
+    claims = Claims(beside(items, draws, twins), sanity=built + (
         Sanity(f"RK4 on the analytic field conserves energy (~{sci(paper.KEPLER_RK4['drift'])}) and L "
                f"(~{sci(paper.KEPLER_RK4['dL'])}) at T = 10 on the first orbit",
                "both below 1e-10 on the first test orbit (the paper's Figure 9 shows one orbit)",
@@ -82,6 +110,7 @@ def report(res, proto=None) -> Report:
     ))
     values = {"drift_ratio": float(ratio["drift"].mean()), "dL_ratio": float(ratio["dL"].mean()),
               "mse_ratio": float(ratio["mse"].mean())}
+    values |= design_values(claims.items, ("drift", "dL", "mse"))
     # ours over the paper's, per metric: the ratio A/B, the MLP's value and the HNN's (the claims' order)
     for k, m in enumerate(("drift", "dL", "mse")):  # the order of the claims' loop above
         for j, who in enumerate(("ratio", "mlp", "hnn")):

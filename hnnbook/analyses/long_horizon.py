@@ -3,7 +3,21 @@
 from __future__ import annotations
 
 from hnnbook import names, paper
-from hnnbook.analyses.tables import boot, cv_est, divergence_table, early_index, mean_est, paper_at, per_seed, ratio_est
+from hnnbook.analyses.tables import (
+    beside,
+    boot,
+    cv_est,
+    design_values,
+    divergence_table,
+    draw_mean,
+    draw_ratio,
+    early_index,
+    horizon_index,
+    mean_est,
+    paper_at,
+    per_seed,
+    ratio_est,
+)
 from hnnbook.book import Claim, Claims, Report, Sanity, Table, pm, sci, times
 from hnnbook.metrics import cv, mean_std, nanmean, ratio_of_means
 from hnnbook.numbers import paper_e, paper_pm
@@ -13,9 +27,11 @@ SLUG = "long_horizon"
 BOUNDED = 2.0
 
 
-def report(res, proto=None) -> Report:
+def report(res, proto=None, draws=None) -> Report:
     """``res``: the pendulum result; ``proto``: :func:`hnnbook.experiments.protocol.run` of its
-    config, for the in-distribution tables (the test orbits within the training energy range)."""
+    config, for the in-distribution tables (the test orbits within the training energy range);
+    ``draws``: the data-draw ensemble (:mod:`hnnbook.experiments.data_draws`), where each headline
+    claim is judged a second time, on its fresh sets (optional)."""
     hs = [float(h) for h in res["horizons"]]
     mse = {k: per_seed(res.rollout(k).mse) for k in ("mlp", "hnn")}
     drift = {k: per_seed(res.rollout(k).drift) for k in ("mlp", "hnn", "hnn_verlet")}
@@ -57,7 +73,7 @@ def report(res, proto=None) -> Report:
     conv = ("trajectory MSE is our reading (the paper does not define it): the time average of ‖x̂(t) − x(t)‖² "
             "(summed over the 2 components; averaging them would halve it, ratios unchanged) over the samples "
             "0..T, t = 0 included, then the mean over test orbits")
-    claims = Claims((
+    items = (
         Claim("the HNN's energy drift is bounded: it saturates by T = 5 and stays there through T = 100",
               f"HNN mean drift at {t100} over that at {t5}", PD["hnn"][p100][0] / PD["hnn"][p5][0],
               ratio_est(drift["hnn"][:, i100], drift["hnn"][:, i5]), null=BOUNDED, kind="ratio",
@@ -88,7 +104,24 @@ def report(res, proto=None) -> Report:
         Claim("seed-to-seed variability of Model A's trajectory error is very large (σ/μ > 100% at T = 100)",
               f"σ/μ of the MLP's trajectory MSE at {t100}", PM["mlp"][p100][1] / PM["mlp"][p100][0],
               cv_est(mse["mlp"][:, i100]), null=1.0, kind="plain"),
-    ), sanity=(
+    )
+    # Table 2's ratio of mean trajectory MSE at the horizons between T = 2 (chapter 02) and the
+    # last (above), and the MLP's drift growth over the whole window (§4.3's "33×")
+    i2 = hs.index(2.0) if 2.0 in hs else 0
+    between = tuple(
+        Claim(f"Table 2: at T = {h:g} the ratio of mean trajectory MSE A/B is {PM['ratio'][ph.index(h)]:g}×",
+              f"ratio of mean trajectory MSE A/B at T = {h:g}", PM["ratio"][ph.index(h)],
+              ratio_est(mse["mlp"][:, k], mse["hnn"][:, k]), null=1.0, kind="ratio", note=conv)
+        for k, h in enumerate(hs) if h in ph and 2.0 < h < hs[i100])
+    growth = PD["mlp"][p100][0] / PD["mlp"][ph.index(2.0)][0]
+    items += between + (
+        Claim(f"the MLP's mean drift grows {growth:.0f}× over the window, from T = 2 to T = 100",
+              f"MLP mean drift at {t100} over that at T = {hs[i2]:g}", growth,
+              ratio_est(drift["mlp"][:, i100], drift["mlp"][:, i2]), null=1.0, kind="ratio"),)
+    j = None if draws is None else horizon_index(draws, hs[i100])
+    claims = Claims(beside(items, draws, {2: lambda: draw_ratio(draws, "fresh_drift", j),
+                                          3: lambda: draw_ratio(draws, "fresh_mse", j),
+                                          4: lambda: draw_mean(draws, "fresh_drift", "hnn", j)}), sanity=(
         Sanity("the RK4 reference conserves energy at the double-precision floor (the paper: "
                f"{sci(min(paper.DRIFT['rk4_truth']))} to {sci(max(paper.DRIFT['rk4_truth']))} over T = 100)",
                f"RK4-truth drift at the last horizon below 1e-10 (paper: {paper_e(paper.DRIFT['rk4_truth'][-1])})", sci(truth[i100]),
@@ -98,6 +131,7 @@ def report(res, proto=None) -> Report:
               "hnn_drift_100": float(mb100), "mlp_drift_100": float(ma100),
               "cv_mlp_100": float(cv_a * 100), "cv_hnn_100": float(cv_b * 100),
               "n_hold": claims.n_hold, "n_claims": len(claims.items), "seeds": len(res.config.seeds)}
+    values |= design_values(claims.items, ("drift_ratio", "mse_ratio", "hnn_drift"))
     tables = {}
     if proto is not None:
         tables["in_range"] = in_range_table(res, proto)

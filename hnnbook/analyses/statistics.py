@@ -6,17 +6,28 @@ from __future__ import annotations
 import numpy as np
 
 from hnnbook import paper
-from hnnbook.analyses.tables import boot, bootstrap_ratio, coverage, per_seed, ratio_est, setup_values
-from hnnbook.book import Claim, Claims, Report, Table, times
-from hnnbook.metrics import cv
+from hnnbook.analyses.tables import (
+    boot,
+    bootstrap_ratio,
+    coverage,
+    draw_mean,
+    draw_ratio,
+    draw_values,
+    per_seed,
+    ratio_est,
+    setup_values,
+)
+from hnnbook.book import Claim, Claims, Report, Table, pm, reported, times
+from hnnbook.metrics import cv, mean_std, nanmean
 
 SLUG = "statistics"
 
 
-def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
+def report(pend, kep, draws=None, roundoff=None, kepler_draws=None, *, seed: int = 0) -> Report:
     """``pend``, ``kep``: the pendulum and Kepler results; ``draws``: the data-draw ensemble
-    (:mod:`hnnbook.experiments.data_draws`) and ``roundoff`` the round-off ensemble
-    (:mod:`hnnbook.experiments.roundoff`), optional; ``seed``: the bootstrap generator's."""
+    (:mod:`hnnbook.experiments.data_draws`), ``roundoff`` the round-off ensemble
+    (:mod:`hnnbook.experiments.roundoff`) and ``kepler_draws`` Kepler's data-draw ensemble, each
+    optional; ``seed``: the bootstrap generator's."""
     rows = []
     ss = pend.config.seeds
     listed = f"{ss[0]}-{ss[-1]}" if list(ss) == list(range(ss[0], ss[-1] + 1)) else ", ".join(map(str, ss))
@@ -58,6 +69,22 @@ def report(pend, kep, draws=None, roundoff=None, *, seed: int = 0) -> Report:
         values |= {f"draw_{k}": v for k, v in setup_values(dc.experiment).items()}
         values |= {"data_seeds": ", ".join(map(str, dc.data_seeds)), "fresh": f"{dc.fresh:,}", "fresh_seed": dc.fresh_seed,
                    "outside_first_draw": int((~draws["in_range"][0]).sum())}
+        tables["fit_draws"], more = fit_table(draws)
+        values |= more
+    if kepler_draws is not None:
+        kh = float(kepler_draws["horizons"][-1])
+        # the paper's ratio of means (its A over its B): what these tables compute per draw
+        at = paper.KEPLER_HORIZONS.index(kh) if kh in paper.KEPLER_HORIZONS else None
+        heads = tuple((m, kh, paper.KEPLER[m][at][0][0] / paper.KEPLER[m][at][1][0] if at is not None else float("nan"))
+                      for m in ("drift", "dL", "mse"))
+        tables["kepler_draws"], tables["kepler_spread"], more = draws_tables(kepler_draws, headlines=heads)
+        values |= {f"kepler_{k}": v for k, v in more.items()}
+        kc = kepler_draws.config
+        values |= {"kepler_data_seeds": ", ".join(map(str, kc.data_seeds)), "kepler_fresh": f"{kc.fresh:,}",
+                   "kepler_test_orbits": int(kepler_draws["in_range"].shape[1]),
+                   "kepler_outside": int((~kepler_draws["in_range"]).sum()),
+                   "kepler_fresh_diverged": int(kepler_draws["fresh_diverged"].sum()),
+                   "kepler_fresh_scored": int(np.prod(kepler_draws["fresh_diverged"].shape)) * kc.fresh}
     if roundoff is not None:
         tables["roundoff"], tables["roundoff_spread"], more = draws_tables(roundoff, member="engines")
         values |= {f"roundoff_{k}": v for k, v in more.items()}
@@ -96,10 +123,14 @@ def coverage_table(n_seeds: int):
 HEADLINES = (("drift", 100.0, paper.DRIFT["ratio_100"]), ("mse", 100.0, paper.TRAJ_MSE["ratio"][-1]))
 
 
-def draws_tables(draws, member: str = "data_seeds"):
-    """Per member of an ensemble (a draw of the data, or an engine): the headline ratios on its 15
-    test orbits and on its fresh set, with intervals over training seeds; across members: their
-    spread against the spread over training seeds."""
+#: How the tables name a metric.
+SHORT = {"drift": "drift", "mse": "traj. MSE", "dL": "ang. mom. drift"}
+
+
+def draws_tables(draws, member: str = "data_seeds", headlines=HEADLINES):
+    """Per member of an ensemble (a draw of the data, or an engine): the ``headlines`` ratios
+    ((metric, horizon, the paper's value)) on its test orbits and on its fresh set, with intervals
+    over training seeds; across members: their spread against the spread over training seeds."""
     kinds = list(draws["kinds"])
     ia, ib = kinds.index("mlp"), kinds.index("hnn")
     hs = [float(h) for h in draws["horizons"]]
@@ -107,7 +138,7 @@ def draws_tables(draws, member: str = "data_seeds"):
     per = {}
     for d, ds in enumerate(draws[member]):
         cells = []
-        for metric, h, _ in HEADLINES:
+        for metric, h, _ in headlines:
             j = hs.index(h) if h in hs else len(hs) - 1
             test = draws[f"test_{metric}"][d, :, :, :, j]  # (M, S, N)
             for where, a, b in (("test", np.nanmean(test[ia], 1), np.nanmean(test[ib], 1)),
@@ -119,16 +150,16 @@ def draws_tables(draws, member: str = "data_seeds"):
         rows.append((str(ds), f"{n_out} of {draws['in_range'].shape[1]}", *cells))
     what = "data draw" if member == "data_seeds" else "engine"
     heads = ("data seed" if member == "data_seeds" else "engine", "test orbits outside training H0")
-    heads += tuple(f"{'drift' if m == 'drift' else 'traj. MSE'} A/B, {w}" for m, _, _ in HEADLINES for w in ("test", "fresh"))
+    heads += tuple(f"{SHORT[m]} A/B, {w}" for m, _, _ in headlines for w in ("test", "fresh"))
     t_draws = Table(heads, tuple(rows), f"Headline ratios of means at T = {hs[-1]:g} per {what} (95% interval over "
                     f"training seeds): on the {draws['in_range'].shape[1]} test orbits and on a fresh set of initial "
                     "conditions within the training energies")
     for (metric, where), ests in per.items():
         v = np.array([e.value for e in ests])
         within = np.median([np.log10(e.hi / e.lo) for e in ests])
-        p = dict((m, pv) for m, _, pv in HEADLINES)[metric]
+        p = dict((m, pv) for m, _, pv in headlines)[metric]
         inside = sum(e.lo <= p <= e.hi for e in ests)
-        spread.append((f"{'drift' if metric == 'drift' else 'traj. MSE'} A/B, {where}", f"{v.min():.3g}× – {v.max():.3g}×",
+        spread.append((f"{SHORT[metric]} A/B, {where}", f"{v.min():.3g}× – {v.max():.3g}×",
                        f"{np.log10(v.max() / v.min()):.2f}", f"{within:.2f}", times(p), f"{inside} of {len(ests)}"))
         values[f"{metric}_{where}_min"], values[f"{metric}_{where}_max"] = float(v.min()), float(v.max())
     t_spread = Table(("headline ratio", f"range over {what}s", f"decades spanned by the {what}s",
@@ -138,3 +169,32 @@ def draws_tables(draws, member: str = "data_seeds"):
                      f"({len(draws[member])} {what}s × {draws['fit_test_mse'].shape[2]} seeds)")
     values["n_draws"] = len(draws[member])
     return t_draws, t_spread, values
+
+
+def fit_table(draws):
+    """The fit (paper §4.1) on every data draw: each model's test and best-validation derivative
+    MSE, mean ± std over its seeds, on the draw's own test split, with the ratio of means; then the
+    pooled estimate over the draws (:func:`hnnbook.analyses.tables.draw_mean`, ``draw_ratio``) and
+    the paper's values."""
+    rows = []
+    for d, ds in enumerate(draws["data_seeds"]):
+        cells = []
+        for name in ("fit_test_mse", "val_mse"):
+            a, b = (draw_values(draws, name, k)[d] for k in ("mlp", "hnn"))
+            cells += [pm(*mean_std(a)), pm(*mean_std(b)), ratio_est(a, b).text("ratio")]
+        rows.append((str(ds), *cells))
+    pooled = []
+    for name in ("fit_test_mse", "val_mse"):
+        pooled += [draw_mean(draws, name, "mlp").text(), draw_mean(draws, name, "hnn").text(),
+                   draw_ratio(draws, name).text("ratio")]
+    rows.append(("all draws (95% interval over draws)", *pooled))
+    F = paper.FIT
+    rows.append(("paper (one draw)", reported(*F["test"]["mlp"]), reported(*F["test"]["hnn"]),
+                 times(F["test"]["mlp"][0] / F["test"]["hnn"][0]), reported(*F["val"]["mlp"]), reported(*F["val"]["hnn"]),
+                 times(F["val"]["mlp"][0] / F["val"]["hnn"][0])))
+    test_a = nanmean(draw_values(draws, "fit_test_mse", "mlp"), 1)
+    values = {"fit_mlp_min": float(test_a.min()), "fit_mlp_max": float(test_a.max()),
+              "fit_mlp_worst_draw": str(draws["data_seeds"][int(np.argmax(test_a))])}
+    return Table(("data seed", "A test", "B test", "A/B test", "A best val.", "B best val.", "A/B best val."), tuple(rows),
+                 "Derivative MSE per data draw, mean ± std over seeds on the draw's own test split (ratio of means "
+                 "with its 95% interval over seeds)"), values

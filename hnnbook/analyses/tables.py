@@ -205,3 +205,70 @@ def late_slopes(per_seed_drift, horizons, late) -> np.ndarray:
 def late_slope(per_seed_drift, horizons, late) -> Estimate:
     """:func:`late_slopes` as a mean over seeds with its interval."""
     return mean_est(late_slopes(per_seed_drift, horizons, late))
+
+
+def draw_values(draws, name: str, kind: str, j: int | None = None) -> np.ndarray:
+    """One model's ``(draws, seeds)`` values of an ensemble's per-seed array ``name`` (``fresh_drift``
+    at horizon index ``j``; ``fit_test_mse``, ``val_mse`` without one)."""
+    a = np.asarray(draws[name])[:, list(draws["kinds"]).index(kind)]
+    return a if j is None else a[..., j]
+
+
+def draw_ratio(draws, name: str, j: int | None = None, a: str = "mlp", b: str = "hnn") -> Estimate:
+    """The ratio of means A/B over an ensemble: each draw's mean over its seeds (NaN-aware), then
+    :func:`ratio_est` over the draws, paired, so the interval covers what varies between draws (the
+    data, the seeds within each, the orbits they are scored on)."""
+    return ratio_est(nanmean(draw_values(draws, name, a, j), 1), nanmean(draw_values(draws, name, b, j), 1))
+
+
+def draw_mean(draws, name: str, kind: str, j: int | None = None) -> Estimate:
+    """One model's mean over an ensemble: each draw's mean over its seeds, then :func:`mean_est`
+    over the draws."""
+    return mean_est(nanmean(draw_values(draws, name, kind, j), 1))
+
+
+def draw_seed_ratio(draws, name: str, j: int | None = None, a: str = "mlp", b: str = "hnn") -> Estimate:
+    """The mean per-seed ratio A_s / B_s over an ensemble: each draw's mean over its seeds, then
+    :func:`mean_est` over the draws."""
+    return mean_est(nanmean(draw_values(draws, name, a, j) / draw_values(draws, name, b, j), 1))
+
+
+def on_ensemble(claim, ours: Estimate, draws, where: str = "fresh"):
+    """``claim`` judged again on the ensemble ``draws``: the same statement and paper value, our
+    estimate ``ours``, the design ``"ensemble"``; ``where`` says what each model was scored on
+    (``"fresh"``: its draw's fresh set; ``"test"``: its draw's own test split)."""
+    d, s = np.asarray(draws["fit_test_mse"]).shape[:3:2]
+    on = (f"{draws.config.fresh:,} fresh orbits per draw within its training energies" if where == "fresh"
+          else "each draw's own test split")
+    return dataclasses.replace(claim, ours=ours, design="ensemble",
+                               quantity=f"{claim.quantity}, over {d} data draws × {s} seeds on {on} "
+                                        "(interval over the draws)")
+
+
+def beside(items, draws, estimates: dict, where: str = "fresh") -> tuple:
+    """``items`` with, right after each item ``i`` of ``estimates``, its twin judged on the ensemble
+    ``draws`` (:func:`on_ensemble`; ``estimates[i]()`` our estimate there); ``items`` alone when
+    ``draws`` is None."""
+    out = []
+    for i, c in enumerate(items):
+        out.append(c)
+        if draws is not None and i in estimates:
+            out.append(on_ensemble(c, estimates[i](), draws, where))
+    return tuple(out)
+
+
+def horizon_index(draws, t: float) -> int:
+    """The index of horizon ``t`` in an ensemble's horizons (its last where ``t`` is not evaluated)."""
+    hs = [float(h) for h in draws["horizons"]]
+    return hs.index(t) if t in hs else len(hs) - 1
+
+
+def design_values(items, names) -> dict:
+    """Glue values of each claim judged on both designs (the pairs :func:`beside` made, in order,
+    named by ``names``): ``<name>_paper`` and ``<name>_ensemble`` the two verdicts,
+    ``<name>_ensemble_ours`` the ensemble's value with its interval."""
+    pairs = [(a, b) for a, b in zip(items, items[1:], strict=False) if b.design == "ensemble" and a.design == "paper"]
+    out = {}
+    for name, (a, b) in zip(names, pairs, strict=False):
+        out |= {f"{name}_paper": a.tier, f"{name}_ensemble": b.tier, f"{name}_ensemble_ours": b.ours_text}
+    return out
