@@ -100,9 +100,10 @@ def report(res) -> Report:
     claims = Claims((
         proposal("(a) a separable Ĥ makes Verlet symplectic, so its drift stays bounded",
                  "late-window slope of separable HNN + Verlet drift", slopes["separable_hnn", "verlet"],
-                 note="proposed, not run by the paper; bounded: a slope below 0.5, half-way between bounded (0) "
-                      "and growing like T (1) (our criterion); compare the same model under RK4 in the table",
-                 kind="plain", null=0.5),
+                 note=f"proposed, not run by the paper; bounded: a slope below {BOUNDED_SLOPE:g}, half-way between "
+                      "bounded (0) and growing like T (1) (our criterion); compare the same model under RK4 in the "
+                      "table",
+                 kind="plain", null=BOUNDED_SLOPE),
         proposal("(a) with a separable Ĥ, Verlet no longer loses to RK4", "separable HNN: Verlet / RK4 drift",
                  est["integrator, separable HNN: Verlet / RK4"],
                  note="proposed, not run by the paper; the model effect (separable / generic under RK4) is apart"),
@@ -122,6 +123,12 @@ def report(res) -> Report:
               "sep_over_hnn": est["model, under RK4: separable HNN / HNN"].value,
               "slope_hnn_rk4": slopes["hnn", "rk4"].value, "slope_mlp_rk4": slopes["mlp", "rk4"].value,
               "slope_sep_verlet": slopes["separable_hnn", "verlet"].value}
+    hnn_cells = [k for k in slopes if k[0] in ("hnn", "separable_hnn")]
+    steep = max(hnn_cells, key=lambda k: slopes[k].value)
+    values |= {"bounded_slope": BOUNDED_SLOPE, "n_hnn_cells": len(hnn_cells),
+               "n_hnn_bounded": sum(slopes[k].hi < BOUNDED_SLOPE for k in hnn_cells),
+               "steepest_hnn": f"{names.MODEL[steep[0]]} + {names.METHOD[steep[1]]}",
+               "steepest_hnn_slope": slopes[steep].text("plain")}
     best_t = Table(("model", "lowest-drift integrator", "drift"),
                    tuple((names.MODEL[rk], names.METHOD[best[rk]], sci(d[rk, best[rk]])) for rk in rows_k),
                    "Best cell of each row")
@@ -131,3 +138,6 @@ def report(res) -> Report:
 
 #: The late window of the boundedness criterion starts here (our choice: past the first period).
 LATE_FROM = 10.0
+#: A late slope below this counts as bounded (our criterion: half-way between bounded, 0, and
+#: growing like T, 1).
+BOUNDED_SLOPE = 0.5
