@@ -53,11 +53,14 @@ _NUMBER_CELL = 40
 
 
 def _cell_html(text: str) -> str:
-    """One cell: escaped; a verdict as its badge; a number kept on one line."""
+    """One cell: escaped; a verdict as its badge; a number kept on one line; a line break where
+    the text has one."""
     tier = next((t for t in (*TIERS, *HYPOTHESIS_TIERS) if text.startswith(t)), None)
     if tier is not None:  # the verdict as its badge; what follows it ("(4.35× the paper's)") beneath
         rest = text[len(tier):].strip().strip("()")
-        return badge(tier) + (f"<br><small>{nowrap(rest)}</small>" if rest else "")
+        return badge(tier) + "".join(f"<br><small>{nowrap(line)}</small>" for line in rest.split("\n") if line)
+    if "\n" in text:
+        return "<br>".join(_cell_html(line) for line in text.split("\n"))
     body = html.escape(text)
     if len(text) <= _NUMBER_CELL and any(ch.isdigit() for ch in text):
         return f'<span style="white-space:nowrap">{body}</span>'
@@ -103,8 +106,8 @@ class Table:
                 f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>")
 
     def _repr_markdown_(self) -> str:
-        def row(cells):  # a cell's own "|" (as in |∂²H/∂q∂p|) must not end the cell
-            return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+        def row(cells):  # a cell's own "|" (as in |∂²H/∂q∂p|) must not end the cell, nor its line break the row
+            return "| " + " | ".join(c.replace("|", "\\|").replace("\n", " ") for c in cells) + " |"
 
         lines = [row(self.headers), "|" + "---|" * len(self.headers)]
         lines += [row(r) for r in self.rows]
@@ -113,11 +116,12 @@ class Table:
         return "\n".join(lines)
 
     def __repr__(self) -> str:
-        cols = list(zip(self.headers, *self.rows, strict=False))
+        rows = tuple(tuple(c.replace("\n", " ") for c in r) for r in self.rows)
+        cols = list(zip(self.headers, *rows, strict=False))
         w = [max(len(c) for c in col) for col in cols]
         fmt = lambda r: "  ".join(c.ljust(n) for c, n in zip(r, w, strict=False))  # noqa: E731
         out = [self.caption] if self.caption else []
-        return "\n".join(out + [fmt(self.headers), "  ".join("-" * n for n in w)] + [fmt(r) for r in self.rows])
+        return "\n".join(out + [fmt(self.headers), "  ".join("-" * n for n in w)] + [fmt(r) for r in rows])
 
 
 

@@ -152,24 +152,30 @@ def _headlines(collected) -> dict:
 
 
 def bottom_line(collected: list[tuple[str, Claims]] | None = None) -> Table:
-    """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label):
-    the claim, linked to its check on the best evidence; the paper's value; then, side by side, the
-    verdict with our value and interval on the ensemble (five data draws, fresh orbits: the best
-    evidence) and on the paper's design (one draw, its test orbits). Four columns, so that the
-    verdicts stay in view on a 1280 px page."""
-    def cell(c):
-        return f"{c.tier} {c.ours_text}" if c is not None else "not run"
+    """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label),
+    three columns so that every verdict is in view on a 1280 px page: the claim with the paper's
+    value, linked to its check on the best evidence; the verdict with our value and interval on the
+    ensemble (the data draws, fresh orbits: the best evidence); and the same on the paper's design
+    (one draw, its test orbits)."""
+    def cell(c):  # the verdict, then our value and its interval (beneath it, where long)
+        if c is None:
+            return "not run"
+        text = c.ours_text
+        return f"{c.tier} {text if len(text) <= SHORT_VALUE else text.replace(' [', chr(10) + '[', 1)}"
 
     rows, links = [], []
     for label, by in _headlines(collect() if collected is None else collected).items():
         best, link = by.get(DESIGNS[1], by[DESIGNS[0]])
-        rows.append((label, best.paper_text, cell(by.get(DESIGNS[1], (None,))[0]), cell(by.get(DESIGNS[0], (None,))[0])))
+        rows.append((f"{label} (paper: {best.paper_text})", cell(by.get(DESIGNS[1], (None,))[0]),
+                     cell(by.get(DESIGNS[0], (None,))[0])))
         links.append(link)
-    return Table(("headline claim", "paper", "ours on the ensemble (the verdict)", "ours on the paper's design"),
-                 tuple(rows),
-                 "The paper's headline claims, judged on the ensemble of data draws (chapter 13: every draw's seeds "
-                 "scored on fresh orbits, the interval over the draws) and, beside it, on the paper's design (one "
-                 "draw, its test orbits, its seeds); each claim links to its check", links=tuple(links))
+    return Table(("headline claim (the paper's value)", "ours: data draws", "ours: paper's design"), tuple(rows),
+                 "Headline claims over the data draws (the verdict counted) and on the paper's design",
+                 links=tuple(links))
+
+
+#: A value with its interval up to this long stays on one line in the bottom line.
+SHORT_VALUE = 22
 
 
 def headline_claims(collected) -> Claims:

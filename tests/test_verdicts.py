@@ -135,9 +135,9 @@ def test_the_front_page_lists_the_headlines_and_every_disagreement():
     ))
     card = front_page([("Chapter", checks)])
     bottom = card.tables["bottom_line"]
-    assert [r[0] for r in bottom.rows] == ["drift ratio", "MSE ratio"]
-    assert [r[2] for r in bottom.rows] == ["not run"] * 2  # no ensemble: the paper's design alone
-    assert [r[3].split(" ")[0] for r in bottom.rows] == [REPRO, INCONCLUSIVE]
+    assert [r[0] for r in bottom.rows] == ["drift ratio (paper: 42×)", "MSE ratio (paper: 15.8×)"]
+    assert [r[1] for r in bottom.rows] == ["not run"] * 2  # no ensemble: the paper's design alone
+    assert [r[2].split(" ")[0] for r in bottom.rows] == [REPRO, INCONCLUSIVE]
     assert [r[2] for r in card.tables["disagreements"].rows] == ["far", "wrong", "ours"]
     g = card.glued
     assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (2, 1, 1)
@@ -157,8 +157,9 @@ def test_the_bottom_line_judges_a_headline_on_the_ensemble_beside_the_papers_des
     wider = dataclasses.replace(h, ours=Estimate(40.0, 10.0, 90.0), design="ensemble")
     card = front_page([("Chapter", Claims((h, wider)))])
     (row,) = card.tables["bottom_line"].rows
-    assert row[0] == "drift ratio" and row[2].startswith(INCONCLUSIVE) and row[3].startswith(REPRO)
-    assert row[2].endswith(wider.ours_text) and row[3].endswith(h.ours_text)
+    assert row[0] == "drift ratio (paper: 42×)" and row[1].startswith(INCONCLUSIVE) and row[2].startswith(REPRO)
+    assert row[1].replace("\n", " ").endswith(wider.ours_text) and row[2].replace("\n", " ").endswith(h.ours_text)
+    assert "<br><small>" in card.tables["bottom_line"]._repr_html_()  # the interval beneath the value
     g = card.glued
     assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (1, 0, 1)
     assert g["n_paper"] == 2 and g["paper_reproduced"] == 1 and g["paper_inconclusive"] == 1

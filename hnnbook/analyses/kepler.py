@@ -70,7 +70,7 @@ def report(res, proto=None, draws=None) -> Report:
             Claim(f"the HNN's {label} at T = 10 is {pr:.1f} ± {sr:.1f}× smaller than the MLP's",
                   f"mean per-seed ratio A/B of {label} at {t}", pr, mean_est(ratio[m]), spread=sr, null=1.0,
                   kind="ratio", note="the paper does not say how its spread is computed; ours is over seeds",
-                  headline=f"Kepler: {label} ratio MLP/HNN at {t}"),
+                  headline=f"Kepler, {t}: {label} ratio MLP/HNN"),
             Claim(f"the MLP's {label} at T = 10 is {sci(pa)} ± {sci(sa)}", f"mean MLP {label} at {t}", pa,
                   mean_est(a), spread=sa, note=CONVENTION.get(m, "")),
             Claim(f"the HNN's {label} at T = 10 is {sci(pb)} ± {sci(sb)}", f"mean HNN {label} at {t}", pb,
