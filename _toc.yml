@@ -26,3 +26,4 @@ parts:
   - caption: Apparatus
     chapters:
       - file: chapters/references
+      - file: chapters/execution

@@ -44,12 +44,16 @@ def html(tmp_path_factory):
 @pytest.mark.slow
 def test_book_builds_with_every_chapter(html):
     """The build exits 0 and writes a page per chapter, without tracebacks, loading MathJax from the
-    vendored copy."""
+    vendored copy; the execution-status page lists every chapter as executed in this build, with
+    its run time, and none as failed."""
     for ch in chapters(ROOT):
         text = (html / ch.relative_to(ROOT)).with_suffix(".html").read_text()
         assert "Traceback" not in text, ch
         assert "_static/mathjax/es5/tex-mml-chtml.js" in text
     assert (html / "_static" / "mathjax" / "es5" / "tex-mml-chtml.js").exists()
+    status = (html / "chapters" / "execution.html").read_text()
+    assert "Run Time" in status and "❌" not in status
+    assert all(f"chapters/{ch.stem}" in status for ch in chapters(ROOT)), "a chapter missing from the status"
 
 
 @pytest.fixture(scope="module")

@@ -22,7 +22,7 @@ def _cells(nb, kind):
 
 def test_toc_lists_every_chapter():
     """Every chapter notebook (a .md with a Jupytext header) is in _toc.yml, every TOC entry exists,
-    and the one plain page, the references, is listed too."""
+    and the two plain pages, the references and the execution status, are listed too."""
     import yaml
 
     notebooks = [p for p in (ROOT / "chapters").glob("*.md") if "\njupytext:" in p.read_text().split("\n---", 1)[0]]
@@ -30,7 +30,7 @@ def test_toc_lists_every_chapter():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     files = [toc["root"]] + [c["file"] for part in toc["parts"] for c in part["chapters"]]
     assert all((ROOT / f"{f}.md").exists() for f in files)
-    assert sorted(set(files) - {f"chapters/{p.stem}" for p in CHAPTERS}) == ["chapters/references"]
+    assert sorted(set(files) - {f"chapters/{p.stem}" for p in CHAPTERS}) == ["chapters/execution", "chapters/references"]
 
 
 def test_the_toc_is_the_chapter_registry():
