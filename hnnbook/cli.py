@@ -105,7 +105,7 @@ def _parser() -> argparse.ArgumentParser:
     ver.add_argument("--reevaluate", action="store_true",
                      help="also evaluate every stored result again from its stored models, in a scratch store, "
                           "and compare every array bit for bit (the check that a refactor kept the numbers; "
-                          "about 75 min on 2 cores)")
+                          "about 90 min on 2 cores)")
     nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter",
                          description="Write each chapter's paired .ipynb from its .md and execute it, overwriting "
                                      "the committed notebooks (chapters/*.ipynb). Full profile only: refused under "
