@@ -355,3 +355,21 @@ def test_help_lists_the_exit_codes_and_every_subcommand_says_what_it_does(capsys
     for name, sp in subs.items():
         assert sp.description and len(sp.description) > 40, name
     assert "Full profile only" in subs["notebooks"].description and "overwriting" in subs["notebooks"].description
+
+
+def test_help_and_version_answer_without_importing_torch_or_the_experiments():
+    """Issues 32 and 34: ``python -m hnnbook --help`` and ``--version`` are answered by the light
+    parser before anything heavy is imported (they took 9-15 s when they imported torch), and that
+    parser's top-level help is the full one's, word for word."""
+    import subprocess
+    import sys
+
+    from hnnbook import cli, cli_parser
+
+    probe = ("import runpy, sys; sys.argv = ['hnnbook', '{}']\n"
+             "try:\n    runpy.run_module('hnnbook', run_name='__main__')\nexcept SystemExit as e:\n"
+             "    print(e.code, sorted(m for m in ('torch', 'matplotlib', 'hnnbook.experiments') if m in sys.modules))")
+    for flag in ("--help", "--version"):
+        out = subprocess.run([sys.executable, "-c", probe.format(flag)], capture_output=True, text=True, check=True)
+        assert out.stdout.strip().splitlines()[-1] == "0 []", (flag, out.stdout[-300:], out.stderr[-300:])
+    assert cli._parser().format_help() == cli_parser.parser().format_help()
