@@ -54,13 +54,16 @@ MARGIN = {"ratio": 2.0, "sci": 2.0, "plain": 2.0, "count": 1.0}
 DESIGNS = ("paper", "ensemble")
 #: Training seeds behind each of the paper's means (§3.3), for the uncertainty of its mean.
 PAPER_SEEDS = 5
+_VERMILLION = "#B84F00"
 #: Each verdict's mark (so a badge never rests on colour alone) and colours (Okabe-Ito: blue,
-#: orange, sky blue, vermillion, grey; safe under the common colour-vision deficiencies).
+#: orange, sky blue, vermillion, grey; safe under the common colour-vision deficiencies). The
+#: vermillion behind white text is darkened from #D55E00 (3.9:1) to #B84F00 (5.0:1), so every
+#: badge reads at WCAG AA's 4.5:1 (a test computes each).
 MARK = {TIERS[0]: "✓", TIERS[1]: "≈", TIERS[2]: "?", TIERS[3]: "✗", TIERS[4]: "–", "supported": "✓",
         "contradicted": "✗", "sanity": "✓", "sanity fails": "✗"}
 _BADGE = {TIERS[0]: ("#0072B2", "#fff"), TIERS[1]: ("#E69F00", "#000"), TIERS[2]: ("#56B4E9", "#000"),
-          TIERS[3]: ("#D55E00", "#fff"), TIERS[4]: ("#6b6b6b", "#fff"), "supported": ("#0072B2", "#fff"),
-          "contradicted": ("#D55E00", "#fff"), "sanity": ("#dcdcdc", "#000"), "sanity fails": ("#D55E00", "#fff")}
+          TIERS[3]: (_VERMILLION, "#fff"), TIERS[4]: ("#6b6b6b", "#fff"), "supported": ("#0072B2", "#fff"),
+          "contradicted": (_VERMILLION, "#fff"), "sanity": ("#dcdcdc", "#000"), "sanity fails": (_VERMILLION, "#fff")}
 
 
 def nowrap(text: str) -> str:

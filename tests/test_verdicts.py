@@ -256,3 +256,24 @@ def test_an_equivalence_hypothesis_is_supported_inside_its_band_contradicted_out
     assert c.band == (1 / 1.5, 1.5) and "supported needs" in c.html() and "within 1.5× of" in c.paper_text
     with pytest.raises(ValueError, match="Claim.expects='~' is invalid"):
         Claim("x", "y", None, None, null=1.0, expects="~")
+
+
+def test_every_badge_reads_at_wcag_aa_contrast():
+    """Issue 32: each verdict badge's text against its colour has a contrast ratio of at least
+    4.5:1 (WCAG AA for normal text), computed from the colours the badges are drawn in."""
+    from hnnbook import verdicts
+
+    def luminance(colour):
+        h = colour.lstrip("#")
+        h = "".join(c * 2 for c in h) if len(h) == 3 else h
+        rgb = [int(h[i:i + 2], 16) / 255 for i in (0, 2, 4)]
+        lin = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb]
+        return 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+
+    def contrast(a, b):
+        hi, lo = sorted((luminance(a), luminance(b)), reverse=True)
+        return (hi + 0.05) / (lo + 0.05)
+
+    assert contrast("#fff", "#000") == pytest.approx(21.0) and contrast("#E69F00", "#fff") < 4.5  # the rule bites
+    ratios = {tier: round(contrast(bg, fg), 2) for tier, (bg, fg) in verdicts._BADGE.items()}
+    assert all(v >= 4.5 for v in ratios.values()), ratios
