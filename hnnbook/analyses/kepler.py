@@ -28,6 +28,8 @@ METRICS = {"mse": "Traj MSE", "drift": "Energy drift", "dL": "Ang. mom. drift"}
 CONVENTION = {"mse": "our reading: ‖x̂ − x‖² summed over the 6 state components and averaged over the samples "
                      "0..T; averaging over the components instead would divide it by 6 (ratios unchanged)",
               "dL": "‖L(t) − L(0)‖, the Euclidean norm of the vector's change, maximised over t ≤ T (our reading)"}
+#: The metrics the claims check, in their order, with the words their statements use.
+CLAIMED = (("drift", "energy drift"), ("dL", "angular-momentum drift"), ("mse", "trajectory MSE"))
 
 
 def report(res, proto=None, draws=None) -> Report:
@@ -63,7 +65,7 @@ def report(res, proto=None, draws=None) -> Report:
     t = f"T = {hs[-1]:g}"
     first = (float(res["ref_drift"][0, i]), float(res["ref_dL"][0, i]))
     items = []
-    for m, label in (("drift", "energy drift"), ("dL", "angular-momentum drift"), ("mse", "trajectory MSE")):
+    for m, label in CLAIMED:
         (pa, sa), (pb, sb), (pr, sr) = paper.KEPLER[m][-1]
         a, b, _ = per[m, hs[-1]]
         items += [
@@ -86,7 +88,7 @@ def report(res, proto=None, draws=None) -> Report:
     for h in hs[:-1]:
         if h not in paper.KEPLER_HORIZONS:
             continue
-        for m, label in (("drift", "energy drift"), ("dL", "angular-momentum drift"), ("mse", "trajectory MSE")):
+        for m, label in CLAIMED:
             pr, sr = paper.KEPLER[m][paper.KEPLER_HORIZONS.index(h)][2]
             items.append(Claim(f"Table 7: at T = {h:g} the {label} ratio A/B is {pr:.1f} ± {sr:.1f}",
                                f"mean per-seed ratio A/B of {label} at T = {h:g}", pr, mean_est(per[m, h][2]), spread=sr,
@@ -100,7 +102,7 @@ def report(res, proto=None, draws=None) -> Report:
                              "are the paper's)", f"{int(counts[k]):,}", int(counts[k]) == paper.KEPLER_PARAMETERS[k])
                       for k in ("mlp", "hnn"))
     j = None if draws is None else horizon_index(draws, hs[-1])
-    twins = {3 * k: (lambda m=m: draw_seed_ratio(draws, f"fresh_{m}", j)) for k, m in enumerate(("drift", "dL", "mse"))}
+    twins = {3 * k: (lambda m=m: draw_seed_ratio(draws, f"fresh_{m}", j)) for k, (m, _) in enumerate(CLAIMED)}
     claims = Claims(beside(items, draws, twins), sanity=built + (
         Sanity(f"RK4 on the analytic field conserves energy (~{sci(paper.KEPLER_RK4['drift'])}) and L "
                f"(~{sci(paper.KEPLER_RK4['dL'])}) at T = 10 on the first orbit",
@@ -110,9 +112,9 @@ def report(res, proto=None, draws=None) -> Report:
     ))
     values = {"drift_ratio": float(ratio["drift"].mean()), "dL_ratio": float(ratio["dL"].mean()),
               "mse_ratio": float(ratio["mse"].mean())}
-    values |= design_values(claims.items, ("drift", "dL", "mse"))
+    values |= design_values(claims.items, [m for m, _ in CLAIMED])
     # ours over the paper's, per metric: the ratio A/B, the MLP's value and the HNN's (the claims' order)
-    for k, m in enumerate(("drift", "dL", "mse")):  # the order of the claims' loop above
+    for k, (m, _) in enumerate(CLAIMED):  # the order of the claims' loop above
         for j, who in enumerate(("ratio", "mlp", "hnn")):
             values[f"{m}_{who}_factor"] = items[3 * k + j].factor
     return Report(SLUG, tables={"main": table, "diverged": div, "reference": ref}, claims=claims, values=values)

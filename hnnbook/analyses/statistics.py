@@ -13,6 +13,7 @@ from hnnbook.analyses.tables import (
     draw_mean,
     draw_ratio,
     draw_values,
+    horizon_index,
     per_seed,
     ratio_est,
     setup_values,
@@ -139,7 +140,7 @@ def draws_tables(draws, member: str = "data_seeds", headlines=HEADLINES):
     for d, ds in enumerate(draws[member]):
         cells = []
         for metric, h, _ in headlines:
-            j = hs.index(h) if h in hs else len(hs) - 1
+            j = horizon_index(draws, h)
             test = draws[f"test_{metric}"][d, :, :, :, j]  # (M, S, N)
             for where, a, b in (("test", np.nanmean(test[ia], 1), np.nanmean(test[ib], 1)),
                                 ("fresh", draws[f"fresh_{metric}"][d, ia, :, j], draws[f"fresh_{metric}"][d, ib, :, j])):

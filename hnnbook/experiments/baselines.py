@@ -142,11 +142,8 @@ def ladder_compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
                     f"curve_{k}_verlet": np.stack([metrics.nanmean(metrics.running_drift(s.energy), 1)[::STRIDE]
                                                    for s in scored])}
             runs[f"{k}_verlet"] = scored
-        if ang is not None:
-            with np.errstate(all="ignore"):
-                for run, scored in runs.items():
-                    out[f"dL_{run}"] = np.stack([metrics.mask_diverged(metrics.max_vector_drift(
-                        ang(torch.from_numpy(s.traj)).numpy(), ts.idx), s.first, ts.idx) for s in scored])
+        for run, scored in runs.items():
+            out[f"dL_{run}"] = np.stack([ts.angular_drift(s) for s in scored])
     return out
 
 

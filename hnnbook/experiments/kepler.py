@@ -37,12 +37,11 @@ def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
     for m in cfg.models:
         k = m.kind
         stacked, scored = ts.score_seeds([by[k, s].model for s in cfg.seeds])
+        stacked["dL"] = np.stack([ts.angular_drift(r) for r in scored])
         with np.errstate(all="ignore"):
-            Ls = [ang(r.traj) for r in scored]
-            stacked["dL"] = np.stack([metrics.mask_diverged(metrics.max_vector_drift(L, idx), r.first, idx)
-                                      for L, r in zip(Ls, scored, strict=False)])
+            first_L = ang(scored[0].traj)
         out |= {f"states_{k}": scored[0].traj[::STRIDE], f"energy_{k}": scored[0].energy[::STRIDE],
-                f"L_{k}": Ls[0][::STRIDE]}
+                f"L_{k}": first_L[::STRIDE]}
         out |= {f"{n}_{k}": v for n, v in stacked.items()}
     out["test_mse"] = np.array([fit_mse([by[m.kind, s].model for s in cfg.seeds], x_te, y_te) for m in cfg.models])
     return out
