@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import html
+import re
 from dataclasses import dataclass, field
 
 import torch
@@ -48,23 +49,73 @@ def setup() -> None:
 
 
 
-#: A cell this short that holds a digit is a number: it never wraps (the others may).
+#: A cell this short that holds a digit and no word of four letters or more is a number: it never
+#: wraps (the others may).
 _NUMBER_CELL = 40
+_WORD = re.compile(r"[^\W\d_]{4,}")
+
+
+def _is_number(text: str) -> bool:
+    return len(text) <= _NUMBER_CELL and any(ch.isdigit() for ch in text) and not _WORD.search(text)
+
+
+def _tier(text: str) -> str | None:
+    return next((t for t in (*TIERS, *HYPOTHESIS_TIERS) if text.startswith(t)), None)
 
 
 def _cell_html(text: str) -> str:
     """One cell: escaped; a verdict as its badge; a number kept on one line; a line break where
     the text has one."""
-    tier = next((t for t in (*TIERS, *HYPOTHESIS_TIERS) if text.startswith(t)), None)
+    tier = _tier(text)
     if tier is not None:  # the verdict as its badge; what follows it ("(4.35× the paper's)") beneath
         rest = text[len(tier):].strip().strip("()")
         return badge(tier) + "".join(f"<br><small>{nowrap(line)}</small>" for line in rest.split("\n") if line)
     if "\n" in text:
         return "<br>".join(_cell_html(line) for line in text.split("\n"))
     body = html.escape(text)
-    if len(text) <= _NUMBER_CELL and any(ch.isdigit() for ch in text):
+    if _is_number(text):
         return f'<span style="white-space:nowrap">{body}</span>'
     return body
+
+
+def _unbreakable(text: str) -> int:
+    """The longest run of a cell that cannot wrap, in characters: a number whole, a verdict's
+    badge (its mark and its name's longest word) and each line beneath it, else the longest word."""
+    tier = _tier(text)
+    if tier is not None:
+        return max([max(map(len, tier.split())) + 2,
+                    *(len(line) for line in text[len(tier):].strip().strip("()").split("\n"))])
+    return max(len(line) if _is_number(line) else max(map(len, line.split()), default=0)
+               for line in text.split("\n"))
+
+
+#: Pixels per character and per column (padding) of a table's text, set generously: the estimate
+#: must not fall short of what the browser draws (it is 1.05–1.3× the min-content width Chromium
+#: measured for the book's 120 tables at 1280 px).
+_PX_CHAR, _PX_COLUMN = 7.6, 22
+#: Above this narrowest width (px) a table is shown as cards at every width: it is wider than a
+#: cell output of the book at 1280 px (688 px), less a margin.
+_CARDS_ALWAYS = 680
+#: Below it, as cards only where its box is narrower than the first of these (px) that holds it
+#: (``hnn-stack-<px>``, container queries in ``_static/hnnbook.css``): a phone's 358 px column, a
+#: tablet's. Jupyter, without the book's stylesheet, shows the plain table (scrolling in its box).
+_STACK_BELOW = (340, 400, 560, _CARDS_ALWAYS)
+
+
+def layout(headers, rows) -> tuple[str, int]:
+    """How a table is drawn, from its shape: ``(kind, px)``, where ``px`` estimates the narrowest
+    width (min-content) its columns can be drawn in, from their unbreakable runs, and ``kind`` is
+    ``"plain"`` (a table at every width: it fits a phone), ``"stack-400"``, ``"stack-560"``,
+    ``"stack-680"`` (a table where its box is wider than that, cards below) or ``"cards"``.
+    Cards put each row in a box of ``header: value`` pairs, flowing in as many columns as fit, so
+    no table scrolls sideways at 1280 px or at 390 px (the browser test measures both)."""
+    widths = [max(_unbreakable(c) for c in col) for col in zip(headers, *rows, strict=True)]
+    px = int(sum(w * _PX_CHAR + _PX_COLUMN for w in widths))
+    if px <= _STACK_BELOW[0]:
+        return "plain", px
+    if px > _CARDS_ALWAYS:
+        return "cards", px
+    return f"stack-{next(b for b in _STACK_BELOW[1:] if px <= b)}", px
 
 
 @dataclass(frozen=True)
@@ -74,7 +125,9 @@ class Table:
 
     ``links``, where given, holds one address per row (``""`` for none): the row's first cell
     links there. In HTML every cell is escaped, a number never wraps, a verdict is a coloured
-    badge, and a table wider than the page scrolls sideways inside its own box.
+    badge; :func:`layout` decides from the table's shape whether the book shows it as a table or
+    as cards (a box of ``header: value`` pairs per row), so it never scrolls sideways in the book
+    (in Jupyter, which lacks the book's stylesheet, a wide table scrolls inside its own box).
     """
 
     headers: tuple[str, ...]
@@ -90,20 +143,29 @@ class Table:
             raise ValueError(f"links has {len(self.links)} entries, the table {len(self.rows)} rows")
 
     def _repr_html_(self) -> str:
+        kind, _ = layout(self.headers, self.rows)
         head = "".join(f'<th style="text-align:left;vertical-align:bottom">{html.escape(h)}</th>'
                        for h in self.headers)
+        labels = [html.escape(h, quote=True) for h in self.headers]
+        # a card's pair is as wide as the table's widest unbreakable value, and its label (up to 20
+        # characters) on one line; capped at the box
+        cell = max([_unbreakable(c) for r in self.rows for c in r[1:]] + [min(len(h), 20) for h in self.headers[1:]],
+                   default=10)
         body = []
         for i, r in enumerate(self.rows):
             cells = [_cell_html(c) for c in r]
             if self.links and self.links[i]:
                 cells[0] = f'<a href="{html.escape(self.links[i])}">{cells[0]}</a>'
-            body.append("<tr>" + "".join(f'<td style="vertical-align:top">{c}</td>' for c in cells) + "</tr>")
+            body.append("<tr>" + "".join(f'<td data-label="{lab}" style="vertical-align:top">{c}</td>'
+                                         for lab, c in zip(labels, cells, strict=True)) + "</tr>")
         # the caption above the scrolling box, so it wraps at the text column's width
         caption = (f'<p class="hnn-caption" style="font-weight:600;font-size:0.88em;margin:0.6em 0 0.2em">'
                    f"{html.escape(self.caption)}</p>") if self.caption else ""
-        return (f'{caption}<div class="hnn-table" style="overflow-x:auto;max-width:100%">'
+        return (f'{caption}<div class="hnn-tablebox" style="container-type:inline-size">'
+                f'<div class="hnn-table hnn-{kind}" style="overflow-x:auto;max-width:100%;'
+                f'--hnn-cell:{max(cell, 8) * 0.62:.1f}em">'
                 '<table class="hnn" style="font-size:0.82em;border-collapse:collapse;margin:0">'
-                f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>")
+                f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div></div>")
 
     def _repr_markdown_(self) -> str:
         def row(cells):  # a cell's own "|" (as in |∂²H/∂q∂p|) must not end the cell, nor its line break the row
@@ -185,13 +247,16 @@ def environment() -> Table:
 
 
 def _experiments(cfg) -> list:
-    """The experiment configs inside ``cfg`` (itself, or those a sweep or a grid wraps)."""
+    """The experiment configs inside ``cfg`` (itself, or those a sweep, a grid, a tuple or a dict
+    of configs wraps)."""
     from hnnbook.config import ExperimentConfig
 
     if isinstance(cfg, ExperimentConfig):
         return [cfg]
     if dataclasses.is_dataclass(cfg):
         return [e for f in dataclasses.fields(cfg) for e in _experiments(getattr(cfg, f.name))]
+    if isinstance(cfg, tuple | list | dict):
+        return [e for c in (cfg.values() if isinstance(cfg, dict) else cfg) for e in _experiments(c)]
     return []
 
 

@@ -17,15 +17,15 @@ def _exp(x: float) -> int:
 
 
 def paper_e(x: float, digits: int = 3) -> str:
-    """``5.61e-4``: a paper value as its text prints it, ``digits`` significant digits."""
-    e = _exp(x)
-    return f"{x / 10 ** e:.{digits - 1}f}e{e}"
+    """``5.61 × 10⁻⁴``: a paper value in a claim's statement, ``digits`` significant digits, in
+    the book's one number format (:func:`sci`; the paper typesets ``$5.61 \\times 10^{-4}$``)."""
+    return sci(x, digits)
 
 
 def paper_pm(mean: float, std: float, digits: int = 3) -> str:
-    """``2.16e-4 ± 0.90e-4``: a paper mean ± std as its text prints it, both on the mean's exponent."""
-    e = _exp(mean)
-    return f"{mean / 10 ** e:.{digits - 1}f}e{e} ± {std / 10 ** e:.{digits - 1}f}e{e}"
+    """``(2.16 ± 0.90) × 10⁻⁴``: a paper mean ± std in a claim's statement, both on the mean's
+    exponent, as the paper typesets it (:func:`reported`)."""
+    return reported(mean, std, digits)
 
 
 def sci(x: float, digits: int = 3) -> str:

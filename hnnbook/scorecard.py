@@ -125,18 +125,27 @@ def _page(slug: str) -> str:
     return pages[slug]
 
 
+#: The columns of a list of checks: three, so that the verdict and both values are in view at 1280 px.
+CHECK_COLUMNS = ("chapter: claim", "verdict", "paper, then ours (95% interval)")
+
+
+def _check_row(title: str, c, compared: bool = False) -> tuple[str, str, str]:
+    """A check as a row of :data:`CHECK_COLUMNS` (with ``compared``: what is compared, beneath the claim)."""
+    claim = f"{title}: {c.statement}" + (f"\ncompared: {c.quantity}" if compared else "")
+    return claim, c.verdict, f"{c.paper_text}\n{c.ours_text}"
+
+
 def scorecard(collected: list[tuple[str, Claims]] | None = None) -> Table:
-    """Every claim check of :data:`SCORED` (or of ``collected``, from :func:`collect`): chapter,
-    verdict (first, where a reader scans for it), claim, paper, ours (95 % interval) and what is
-    compared; the caption counts each tier, and each row's chapter links to the check on its
-    chapter's page."""
+    """Every claim check of :data:`SCORED` (or of ``collected``, from :func:`collect`) in
+    :data:`CHECK_COLUMNS`, what is compared beneath the claim; the caption counts each tier, and
+    each row's first cell links to the check on its chapter's page."""
     claims = [(title, cl, n, c) for title, cl in (collect() if collected is None else collected) for n, c in enumerate(cl, 1)]
-    rows = tuple((title, c.verdict, c.statement, c.paper_text, c.ours_text, c.quantity) for title, _, _, c in claims)
+    rows = tuple(_check_row(title, c, compared=True) for title, _, _, c in claims)
     links = tuple(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "" for _, cl, n, _ in claims)
     counts = "; ".join(f"{sum(c.tier == t and not c.hypothesis for *_, c in claims)} {t}" for t in TIERS)
     ours = "; ".join(f"{sum(c.tier == t and c.hypothesis for *_, c in claims)} {t}" for t in HYPOTHESIS_TIERS)
     n_ours = sum(c.hypothesis for *_, c in claims)
-    return Table(("chapter", "verdict", "claim", "paper", "ours (95% interval)", "compared"), rows,
+    return Table(CHECK_COLUMNS, rows,
                  f"Scorecard of {len(rows)} checks: {len(rows) - n_ours} claims of the paper ({counts}); {n_ours} "
                  f"hypotheses of ours ({ours})", links=links)
 
@@ -191,9 +200,9 @@ def disagreements(collected: list[tuple[str, Claims]] | None = None) -> Table:
     for title, cl in (collect() if collected is None else collected):
         for n, c in enumerate(cl, 1):
             if c.tier in (TIERS[1], TIERS[3], HYPOTHESIS_TIERS[1]):
-                rows.append((title, c.verdict, c.statement, c.paper_text, c.ours_text))
+                rows.append(_check_row(title, c))
                 links.append(f"{_page(cl.slug)}#{cl.anchor(n)}" if cl.slug else "")
-    return Table(("chapter", "verdict", "claim", "paper", "ours (95% interval)"), tuple(rows),
+    return Table(CHECK_COLUMNS, tuple(rows),
                  f"Where our numbers disagree: {len(rows)} checks", links=tuple(links))
 
 
@@ -225,7 +234,12 @@ def front_page(collected: list[tuple[str, Claims]] | None = None) -> Report:
         raise ValueError(f"Claim.key={twice[0]!r} is invalid: allowed a key no other check of the book uses "
                          f"(used more than once: {', '.join(twice)})")
     values |= {f"verdict_{c.key}": c.tier for c in every if c.key}
-    pend, kep = C.data_draws(), C.kepler_draws()
+    pend, kep, protocol = C.data_draws(), C.kepler_draws(), C.pendulum()
+    seeds = protocol.seeds
+    values |= {"protocol": f"{protocol.data.n_trajectories} trajectories, {protocol.train.epochs} epochs, batch "
+                           f"{protocol.train.batch_size}, Adam, float64, seeds "
+                           + (f"{seeds[0]}–{seeds[-1]}" if seeds == tuple(range(seeds[0], seeds[-1] + 1))
+                              else ", ".join(map(str, seeds)))}
     values |= {"n_draws": len(pend.data_seeds), "seeds": len(pend.experiment.seeds), "fresh": f"{pend.fresh:,}", "kepler_n_draws": len(kep.data_seeds),
                "kepler_fresh": f"{kep.fresh:,}",
                "designs_differ": sum(len({c.tier for c, _ in by.values()}) > 1 for by in _headlines(collected).values())}

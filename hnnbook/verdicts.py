@@ -100,7 +100,11 @@ class Estimate:
 def _fmt(x: float, kind: str) -> str:
     if kind == "count":
         return f"{x:,.0f}"
-    return times(x) if kind == "ratio" else sci(x) if kind == "sci" else f"{x:.3g}"
+    if kind == "ratio":
+        return times(x)
+    if kind == "sci" or (x != 0 and math.isfinite(x) and not 1e-2 <= abs(x) < 1e4):
+        return sci(x)  # a plain value outside [0.01, 10⁴) too: no e-notation anywhere
+    return f"{x:.3g}"
 
 
 @dataclass(frozen=True)

@@ -93,8 +93,8 @@ def test_the_lnn_scans_table_reads_every_scan_as_measured(tmp_path):
     t = A.guard_scans(studies.lnn_scans(tmp_path))
     assert [r[:3] for r in t.rows] == [("pendulum", "0.001", "default"), ("kepler", "0.001", "default"),
                                        ("kepler", "0.0001", "default"), ("kepler", "0.001", "a = 3, h = 2")]
-    assert [r[-2:] for r in t.rows] == [("—", "—"), ("0.002", "—"), ("—", "—"), ("—", "16%")]
-    assert t.rows[0][3:7] == ("0.01", "1.5", "0.25", "50%") and "15, 20 epochs" in t.caption
+    assert [r[-2:] for r in t.rows] == [("—", "—"), ("2.0 × 10⁻³", "—"), ("—", "—"), ("—", "16%")]
+    assert t.rows[0][3:7] == ("0.01", "1.50", "0.250", "50%") and "15, 20 epochs" in t.caption
 
 
 def test_setup_values_read_the_protocol_and_architecture_from_the_config():
@@ -164,6 +164,57 @@ def test_a_label_of_our_seed_names_the_seed_the_config_holds():
     assert vd.values["seed_first"] == 44
     lh = long_horizon.report(moved, experiments.protocol.run(C.pendulum()))
     assert lh.tables["verlet"].headers[1:3] == ("B + Verlet, seed 44 (ours)", "B + Verlet, seed 42 (paper)")
+
+
+def _reseeded(obj, shift: int):
+    """``obj`` (a result, a config, a tuple or dict of them) with every experiment's seeds moved by
+    ``shift``: the same arrays under another config's labels."""
+    import dataclasses
+
+    from hnnbook.config import ExperimentConfig
+
+    if isinstance(obj, ExperimentConfig):
+        obj = dataclasses.replace(obj, seeds=tuple(s + shift for s in obj.seeds))
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        moved = {f.name: _reseeded(getattr(obj, f.name), shift) for f in dataclasses.fields(obj) if f.init}
+        moved = {k: v for k, v in moved.items() if v is not getattr(obj, k)}
+        return dataclasses.replace(obj, **moved) if moved else obj
+    if isinstance(obj, tuple):
+        out = tuple(_reseeded(x, shift) for x in obj)
+        return out if any(a is not b for a, b in zip(out, obj, strict=True)) else obj
+    if isinstance(obj, dict):
+        return {k: _reseeded(v, shift) for k, v in obj.items()}
+    return obj
+
+
+def test_no_label_of_ours_names_a_seed_the_config_does_not_hold():
+    """Issue 32: every chapter's report, run on its stored results relabelled to seeds 52–56 (the
+    config's seeds moved by 10), names none of 42–46 in a table's caption, header or cell of ours
+    (a column headed "paper" keeps the paper's seed 42), a check's quantity or note, or a glued
+    text; and the relabelled seeds do appear where a seed is named."""
+    import re
+
+    from hnnbook.scorecard import SCORED
+
+    old = re.compile(r"\b(?:seeds?|s)[ -]?4[2-6]\b|42[–-]46")
+    new = re.compile(r"\b(?:seeds?|s)[ -]?5[2-6]\b|52[–-]56")
+    found, named = [], 0
+    for ch in SCORED:
+        report = ch.analysis.report(*_reseeded(ch.inputs(), 10))
+        # (where, text, whether a mention of the paper there may name its seed 42)
+        texts = [(f"{name}: caption", t.caption, True) for name, t in report.tables.items()]
+        for name, t in report.tables.items():
+            texts += [(f"{name}: header", h, False) for h in t.headers if "paper" not in h]
+            texts += [(f"{name}: {h}", c, False) for r in t.rows for h, c in zip(t.headers, r, strict=True)
+                      if "paper" not in h]
+        texts += [(f"claim {c.quantity[:30]}", c.quantity, False) for c in report.claims]
+        texts += [(f"claim note {c.quantity[:30]}", c.note or "", True) for c in report.claims]
+        texts += [(f"value {k}", v, False) for k, v in report.values.items() if isinstance(v, str)]
+        found += [(ch.stem, where, text) for where, text, paper in texts
+                  if old.search(text) and not (paper and "paper" in text)]
+        named += sum(bool(new.search(text)) for _, text, _ in texts)
+    assert found == [], found[:5]
+    assert named >= 5  # the labels that name a seed (the Verlet tables and checks) name the new ones
 
 
 def test_a_finding_that_names_a_verdict_reads_it_from_the_check():

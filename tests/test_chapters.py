@@ -22,7 +22,7 @@ def _cells(nb, kind):
 
 def test_toc_lists_every_chapter():
     """Every chapter notebook (a .md with a Jupytext header) is in _toc.yml, every TOC entry exists,
-    and the two plain pages, the references and the execution status, are listed too."""
+    and the three plain pages, the references, the execution status and the citation, are listed too."""
     import yaml
 
     notebooks = [p for p in (ROOT / "chapters").glob("*.md") if "\njupytext:" in p.read_text().split("\n---", 1)[0]]
@@ -30,7 +30,7 @@ def test_toc_lists_every_chapter():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     files = [toc["root"]] + [c["file"] for part in toc["parts"] for c in part["chapters"]]
     assert all((ROOT / f"{f}.md").exists() for f in files)
-    assert sorted(set(files) - {f"chapters/{p.stem}" for p in CHAPTERS}) == ["chapters/execution", "chapters/references"]
+    assert sorted(set(files) - {f"chapters/{p.stem}" for p in CHAPTERS}) == ["chapters/citation", "chapters/execution", "chapters/references"]
 
 
 def test_the_toc_is_the_chapter_registry():
@@ -104,8 +104,9 @@ def test_chapter_beyond_the_paper_says_what_the_paper_says(path):
 @pytest.mark.parametrize("path", [p for p in CHAPTERS if not p.stem.startswith("00") and p.stem not in BEYOND],
                          ids=lambda p: p.stem)
 def test_chapter_shows_paper_beside_ours_and_claims(path):
-    """Each results chapter displays claim checks and at least one table with a column of the
-    paper's values that is filled (a header naming the paper, and a row with a value under it)."""
+    """Each results chapter displays claim checks and at least one table with the paper's values
+    beside ours, filled: a column headed by the paper with a value under it, or (ours and the
+    paper's interleaved) a row marked "paper" with values in it."""
     nb = json.loads(path.with_suffix(".ipynb").read_text())
     text = json.dumps([c.get("outputs", []) for c in nb["cells"]])
     assert "Claim checks:" in text
@@ -125,4 +126,18 @@ def test_chapter_shows_paper_beside_ours_and_claims(path):
         for row in lines[2:]:
             cells = cells_of(row)
             filled |= any(i < len(cells) and cells[i] not in ("", "—", "-") for i in cols)
+            filled |= "paper" in cells[1:2] and any(any(ch.isdigit() for ch in c) for c in cells[2:])
     assert filled, f"{path.name}: no table shows a paper value beside ours"
+
+
+@pytest.mark.parametrize("path", [p for p in CHAPTERS if not p.stem.startswith("00")], ids=lambda p: p.stem)
+def test_the_banner_names_every_config_the_chapter_sets(path):
+    """Issue 32: the banner under a chapter's config cell is handed every config that cell sets
+    (each name assigned from ``hb.config``), so it lists every experiment the chapter runs."""
+    cell = next(src for src in _cells(jupytext.read(path), "code") if "hb.book.banner(" in src)
+    tree = ast.parse(cell)
+    configs = {t.id for node in ast.walk(tree) if isinstance(node, ast.Assign) and "hb.config." in ast.unparse(node.value)
+               for t in node.targets if isinstance(t, ast.Name)}
+    call = next(n for n in ast.walk(tree) if isinstance(n, ast.Call) and ast.unparse(n.func) == "hb.book.banner")
+    named = {n.id for arg in call.args for n in ast.walk(arg) if isinstance(n, ast.Name)}
+    assert configs and configs <= named, (path.name, configs - named)

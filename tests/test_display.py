@@ -66,6 +66,28 @@ def test_an_html_table_keeps_every_value_escaped_and_numbers_on_one_line():
         Table(("a",), (("1",),), links=("x", "y"))
 
 
+def test_a_table_is_drawn_as_cards_by_its_shape_each_value_labelled_by_its_header():
+    """Issue 32: the narrowest width a table can take is estimated from its unbreakable runs (a
+    number whole, a verdict's badge, a text's longest word); one that fits a phone is a plain
+    table, one wider than the text column at 1280 px is cards everywhere, one between is cards
+    below the first container width that holds it. Every cell carries its header as the label a
+    card shows."""
+    from hnnbook.book import _CARDS_ALWAYS, _PX_CHAR, _PX_COLUMN, _unbreakable, layout
+
+    assert _unbreakable("(4.7 ± 0.7) × 10⁻⁴") == 18 and _unbreakable("a rather long sentence") == 8
+    assert _unbreakable(TIERS[0] + " (54.2× [37×, 79.4×])") == len("54.2× [37×, 79.4×]")
+    assert _unbreakable(TIERS[1]) == len("direction,") + 2  # a badge wraps between words
+    assert layout(("T", "ours"), (("5", "1.2 × 10⁻⁴"),))[0] == "plain"
+    kind, px = layout(("T", "ours", "paper"), (("5", "(1.21 ± 0.31) × 10⁻⁴", "(1.20 ± 0.30) × 10⁻⁴"),))
+    assert px == int((1 + 20 + 20) * _PX_CHAR + 3 * _PX_COLUMN) and kind == "stack-400"
+    wide = tuple(f"column {i}" for i in range(12))
+    kind, px = layout(wide, (tuple("(1.21 ± 0.31) × 10⁻⁴" for _ in wide),))
+    assert kind == "cards" and px > _CARDS_ALWAYS
+    out = Table(wide, (tuple("(1.21 ± 0.31) × 10⁻⁴" for _ in wide),), "wide")._repr_html_()
+    assert 'class="hnn-table hnn-cards"' in out and out.count('data-label="column 11"') == 1
+    assert 'class="hnn-table hnn-plain"' in Table(("T", "x"), (("1", "2"),))._repr_html_()
+
+
 def test_each_claim_has_the_anchor_the_scorecard_links_to():
     claims = Claims((Claim("c", "q", 2.0, Estimate(2.0, 1.0, 3.0)), Claim("d", "q", 2.0, Estimate(9.0, 8.0, 10.0))))
     report = Report("long_horizon", claims=claims)

@@ -138,7 +138,7 @@ def test_the_front_page_lists_the_headlines_and_every_disagreement():
     assert [r[0] for r in bottom.rows] == ["drift ratio (paper: 42×)", "MSE ratio (paper: 15.8×)"]
     assert [r[1] for r in bottom.rows] == ["not run"] * 2  # no ensemble: the paper's design alone
     assert [r[2].split(" ")[0] for r in bottom.rows] == [REPRO, INCONCLUSIVE]
-    assert [r[2] for r in card.tables["disagreements"].rows] == ["far", "wrong", "ours"]
+    assert [r[0] for r in card.tables["disagreements"].rows] == ["Chapter: far", "Chapter: wrong", "Chapter: ours"]
     g = card.glued
     assert (g["claims_total"], g["claims_reproduced"], g["claims_inconclusive"]) == (2, 1, 1)
     assert (g["n_paper"], g["n_ours"], g["ours_contradicted"], g["ours_supported"]) == (4, 2, 1, 1)

@@ -36,8 +36,8 @@ def guard_scans(scans: dict[str, dict]) -> Table:
             eig = r.get("median_min_eig")
             init = f"a = {r['a']:g}, h = {r['h']:g}" if "a" in r else "default"
             rows.append((system, f"{r.get('lr', d.get('book_lr', C.TrainConfig().lr)):g}", init, f"{r['guard']:g}",
-                         f"{r['val_first']:.3g}", f"{r['val_min']:.3g}", f"{r['guard_active']:.0%}",
-                         "—" if eig is None else f"{eig:.2g}",
+                         sci(r['val_first']), sci(r['val_min']), f"{r['guard_active']:.0%}",
+                         "—" if eig is None else sci(eig, 2),
                          f"{r['init']['definite']:.0%}" if "init" in r else "—"))
     return Table(("system", "learning rate", "initial weights", "guard g", "val. loss, epoch 1", "best val. loss", "guard active",
                   "median min |eig M|", "M definite at init"), tuple(rows),
@@ -118,7 +118,7 @@ def _part(res, system: str):
     sanity = [
         Sanity(f"(ours, {system}) every trained SympNet map is symplectic to round-off at the test initial "
                "conditions (a property of the architecture: it cannot fail, so it checks the code)",
-               f"max |JᵀΩJ − Ω| ≤ {ROUNDOFF:g}", ", ".join(f"{name[k]} {v:.1e}" for k, v in defects.items()),
+               f"max |JᵀΩJ − Ω| ≤ {ROUNDOFF:g}", ", ".join(f"{name[k]} {sci(v, 2)}" for k, v in defects.items()),
                all(v <= ROUNDOFF for v in defects.values())),
         Sanity(f"(ours, {system}) the {' and the '.join(name[b] for b, _ in matched)} "
                f"{'is' if len(matched) == 1 else 'are'} parameter-matched to the "
@@ -160,7 +160,7 @@ def _part(res, system: str):
             "Euler–Lagrange solution, not the singular-Hessian guard's (this one can fail: it checks our guard)",
             f"guard active at under {GUARDED_LIMIT:.0%} of the rollout states, every seed",
             f"active at {guarded.mean():.1%} of them (per seed {', '.join(f'{g:.0%}' for g in guarded)}); "
-            f"median smallest |∂²L̂/∂q̇²| {np.median(res['hessian_lnn']):.2g} against the guard "
+            f"median smallest |∂²L̂/∂q̇²| {sci(float(np.median(res['hessian_lnn'])), 2)} against the guard "
             f"{float(res['lnn_guard']):g}", bool((guarded < GUARDED_LIMIT).all())))
         values["lnn_guard"] = float(res["lnn_guard"])
         values["lnn_guarded"] = float(guarded.mean())

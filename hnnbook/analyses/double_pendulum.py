@@ -62,7 +62,7 @@ def report(res, chaos) -> Report:
                               "valid-prediction time", "in Lyapunov times", "field evals / step"), tuple(rows),
                              f"Double pendulum, {band} band: mean ± std over seeds (valid: ‖x̂ − x‖ ≤ 0.1; the "
                              f"median Lyapunov time 1/λ of its test orbits is {t_lyap:.3g}; the true system from a "
-                             f"1e-8 perturbed start stays valid {res[f'{p}valid_true'].mean():.3g})")
+                             f"10⁻⁸ perturbed start stays valid {res[f'{p}valid_true'].mean():.3g})")
         claims += [
             Claim(f"({band} band) a separable architecture misfits a non-separable H: the separable HNN drifts "
                   "more than the generic HNN", f"separable HNN over HNN drift at T = {hs[i]:g}, both RK4", None,

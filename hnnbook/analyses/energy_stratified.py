@@ -18,20 +18,19 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
     i = hs.index(horizon) if horizon in hs else len(hs) - 1
     h0 = res["h0"]
     runs = {k: res.rollout(k) for k in ("mlp", "hnn")}
-    rows, ours, paper_rows = [], {}, []
+    rows, ours = [], {}
     for name, b in zip(("Low", "Medium", "High"), terciles(h0), strict=False):
         stats = {(m, k): mean_std(nanmean(getattr(r, m)[:, b, i], 1)) for k, r in runs.items() for m in ("mse", "drift")}
         ours[name] = stats
-        rows.append((name, f"[{h0[b].min():.3f}, {h0[b].max():.3f}]", f"{h0[b].mean():.3f}",
+        p = paper.STRATIFIED[name]
+        rows.append((name, "ours", f"[{h0[b].min():.3f}, {h0[b].max():.3f}]", f"{h0[b].mean():.3f}",
                      pm(*stats["mse", "mlp"]), pm(*stats["mse", "hnn"]), pm(*stats["drift", "mlp"]),
                      pm(*stats["drift", "hnn"])))
-        p = paper.STRATIFIED[name]
-        paper_rows.append((name, "[{:.3f}, {:.3f}]".format(*p["h0_range"]), f"{p['h0_mean']:.3f}",
-                           *(reported(*p[c]) for c in ("mse_mlp", "mse_hnn", "drift_mlp", "drift_hnn"))))
-    heads = ("bucket", "H0 range", "mean H0", "A traj. MSE", "B traj. MSE", "A drift", "B drift")
-    t_ours = Table(heads, tuple(rows), f"Ours: energy-stratified test analysis at T = {hs[i]:g}, mean ± std over seeds")
-    t_paper = Table(tuple(f"{h} (paper)" if j else h for j, h in enumerate(heads)), tuple(paper_rows),
-                    f"Paper, Table 4 (T = {paper.STRATIFIED_HORIZON:g})")
+        rows.append((name, "paper", "[{:.3f}, {:.3f}]".format(*p["h0_range"]), f"{p['h0_mean']:.3f}",
+                     *(reported(*p[c]) for c in ("mse_mlp", "mse_hnn", "drift_mlp", "drift_hnn"))))
+    heads = ("bucket", "ours or the paper's", "H0 range", "mean H0", "A traj. MSE", "B traj. MSE", "A drift", "B drift")
+    table = Table(heads, tuple(rows), f"Energy-stratified test analysis at T = {hs[i]:g}, ours (mean ± std over "
+                                      f"seeds) above the paper's Table 4 (T = {paper.STRATIFIED_HORIZON:g}) in each bucket")
     buckets = dict(zip(("Low", "Medium", "High"), terciles(h0), strict=True))
 
     def bucket_drift(k, name):  # (S,) per-seed mean drift of model k in one bucket
@@ -71,4 +70,4 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
     values = {"growth_mlp": ga, "growth_hnn": gb, "h0_max": float(h0.max()), "paper_h0_max": P["High"]["h0_range"][1]}
     values |= {f"mse_{c.key.rsplit('_', 1)[1]}_{w}": t for c in claims for w, t in
                (("paper", c.paper_text), ("ours", c.ours_text)) if c.key}
-    return Report(SLUG, tables={"ours": t_ours, "paper": t_paper}, claims=claims, values=values)
+    return Report(SLUG, tables={"stratified": table}, claims=claims, values=values)

@@ -22,14 +22,14 @@ def report(res) -> Report:
     claims = Claims((), sanity=(
         Sanity("the pendulum reference's energy drift is at the double-precision floor (the paper: "
                f"{sci(min(paper.DRIFT['rk4_truth']))} to {sci(max(paper.DRIFT['rk4_truth']))} over T = 100)",
-               f"max RK4 drift at T = 100 below 1e-10 (paper: {sci(paper.DRIFT['rk4_truth'][-1])})", sci(pd),
+               f"max RK4 drift at T = 100 below 10⁻¹⁰ (paper: {sci(paper.DRIFT['rk4_truth'][-1])})", sci(pd),
                bool(pd < 1e-10)),
         Sanity("(ours) the pendulum reference is accurate far below the models' errors",
-               "max state error at T = 100 below 1e-6 (the HNN's trajectory MSE there is ~1e-4)", sci(pe), bool(pe < 1e-6)),
+               "max state error at T = 100 below 10⁻⁶ (the HNN's trajectory MSE there is ~10⁻⁴)", sci(pe), bool(pe < 1e-6)),
         Sanity(f"the Kepler reference conserves energy at T = 10 (the paper: ~{sci(paper.KEPLER_RK4['drift'])}, on its "
-               "first orbit; chapter 9 checks it there)", "max RK4 drift over the test orbits at T = 10 below 1e-8", sci(kd), bool(kd < 1e-8)),
+               "first orbit; chapter 9 checks it there)", "max RK4 drift over the test orbits at T = 10 below 10⁻⁸", sci(kd), bool(kd < 1e-8)),
         Sanity("(ours) the Kepler reference is accurate far below the models' errors",
-               "max state error at T = 10 below 1e-4", sci(ke), bool(ke < 1e-4)),
+               "max state error at T = 10 below 10⁻⁴", sci(ke), bool(ke < 1e-4)),
     ))
     return Report(SLUG, tables={"reference": table}, claims=claims,
                   values={"pendulum_err": float(pe), "kepler_err": float(ke), "kepler_drift": float(kd)})

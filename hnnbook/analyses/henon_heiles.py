@@ -27,7 +27,7 @@ def report(res) -> Report:
     mse = Table(("T", *(name[k] for k in labels)), tuple(rows), "Trajectory MSE, mean ± std over seeds")
     vt = res["valid_true"]
     valid = Table(("rollout", "valid-prediction time (mean ± std over seeds)", "share of the truth's own"),
-                  (("true system from a 1e-8 perturbed start", f"{vt.mean():.2f} (over test trajectories)", "100%"),
+                  (("true system from a 10⁻⁸ perturbed start", f"{vt.mean():.2f} (over test trajectories)", "100%"),
                    *((name[k], pm(*mean_std(runs[k].valid.mean(1))), f"{runs[k].valid.mean() / vt.mean():.0%}")
                      for k in labels)),
                   f"Valid-prediction time: first t with ‖x̂(t) − x(t)‖ > 0.1 (horizon {hs[-1]:g})")
@@ -66,7 +66,7 @@ def report(res) -> Report:
         values |= {"sep_verlet_drift": float(sv), "sep_rk4_drift": float(d["separable_hnn"]),
                    "hnn_drift": float(d["hnn"]), "valid_sep": float(v["separable_hnn_verlet"]),
                    "valid_hnn": float(v["hnn"]), "valid_mlp": float(v["mlp"])}
-    chaos = Table(("test orbits", "separate by 0.1 from a 1e-8 perturbed start within T = %g" % t_end, "do not"),
+    chaos = Table(("test orbits", "separate by 0.1 from a 10⁻⁸ perturbed start within T = %g" % t_end, "do not"),
                   ((str(vt.size), str(separated), str(vt.size - separated)),),
                   "How chaotic the test set is: a regular orbit's perturbation grows slowly and stays below 0.1")
     div = divergence_table(res, name, "a non-finite state or |x| > 10³")

@@ -106,7 +106,7 @@ def report(res, proto=None, draws=None) -> Report:
     claims = Claims(beside(items, draws, twins), sanity=built + (
         Sanity(f"RK4 on the analytic field conserves energy (~{sci(paper.KEPLER_RK4['drift'])}) and L "
                f"(~{sci(paper.KEPLER_RK4['dL'])}) at T = 10 on the first orbit",
-               "both below 1e-10 on the first test orbit (the paper's Figure 9 shows one orbit)",
+               "both below 10⁻¹⁰ on the first test orbit (the paper's Figure 9 shows one orbit)",
                f"{sci(first[0])}, {sci(first[1])} (max over the test orbits: {sci(res['ref_drift'][:, i].max())}, "
                f"{sci(res['ref_dL'][:, i].max())})", bool(max(first) < 1e-10)),
     ))

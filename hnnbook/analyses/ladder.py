@@ -8,7 +8,7 @@ import numpy as np
 
 from hnnbook import names, systems
 from hnnbook.analyses.tables import describe_model, late_slope, late_slopes, mean_est, per_seed, ratio_est, setup_values
-from hnnbook.book import Claim, Claims, Report, Table, pm
+from hnnbook.book import Claim, Claims, Report, Table, pm, sci
 from hnnbook.metrics import mean_std
 
 SLUG = "ladder"
@@ -74,7 +74,7 @@ def _system(res, key: str):
                                   tuple((_label(r), pm(*mean_std(dl[r][:, i])),
                                          ratio_est(dl[r][:, i], dl["hnn"][:, i]).text("ratio")) for r in runs),
                                   f"Kepler: maximum drift of |L − L₀| up to {at}, mean ± std over seeds, and the ratio "
-                                  f"of means to the HNN's (RK4 on the true field: {res['ref_dL'].mean(0)[i]:.1e})")
+                                  f"of means to the HNN's (RK4 on the true field: {sci(float(res['ref_dL'].mean(0)[i]), 2)})")
     steps = list(zip(RUNGS[:-1], RUNGS[1:], strict=True))
     tables["steps"] = Table(("step", f"drift ratio, {at}", f"traj. MSE ratio, {at}"),
                             tuple((f"{names.MODEL[a]} → {names.MODEL[b]}",

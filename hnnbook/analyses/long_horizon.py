@@ -124,7 +124,7 @@ def report(res, proto=None, draws=None) -> Report:
                                           4: lambda: draw_mean(draws, "fresh_drift", "hnn", j)}), sanity=(
         Sanity("the RK4 reference conserves energy at the double-precision floor (the paper: "
                f"{sci(min(paper.DRIFT['rk4_truth']))} to {sci(max(paper.DRIFT['rk4_truth']))} over T = 100)",
-               f"RK4-truth drift at the last horizon below 1e-10 (paper: {paper_e(paper.DRIFT['rk4_truth'][-1])})", sci(truth[i100]),
+               f"RK4-truth drift at the last horizon below 10⁻¹⁰ (paper: {paper_e(paper.DRIFT['rk4_truth'][-1])})", sci(truth[i100]),
                bool(truth[i100] < 1e-10)),
     ))
     values = {"drift_ratio_100": float(r_drift), "mse_ratio_100": float(r_mse),

@@ -64,7 +64,7 @@ def report(res) -> Report:
                        "†: symplectic for the augmented Ĥ on the doubled phase space)")
     mse = grid_table(lambda r, c: cell(r, c, 1), f"Trajectory MSE at T = {hs[i]:g}, mean ± std over seeds")
     evals = grid_table(lambda r, c: f"{res['evals'][r, c]:.2f}",
-                       "Field evaluations per step (implicit midpoint: 1 + fixed-point iterations to 1e-13, seed 0)")
+                       "Field evaluations per step (implicit midpoint: 1 + fixed-point iterations to 10⁻¹³, seed 0)")
     diverged = grid_table(lambda r, c: f"{int(np.isfinite(res['diverged'][r, c]).sum())} / {res['diverged'][r, c].size}",
                           "Diverged rollouts (a non-finite state or |x| > 10³) of all seeds × test trajectories, "
                           "excluded from the means from that time on")

@@ -52,7 +52,7 @@ def report(res) -> Report:
                "ratio of mean drift Verlet/RK4 over seeds at the last horizon ≥ 1 (paper: seed 42 only)",
                ratio_est(vv[:, i], rk[:, i]).text("ratio"), bool(vv[:, i].mean() >= rk[:, i].mean())),
         Sanity("the learned Ĥ is not separable, so Verlet's symplecticity guarantee does not apply",
-               "mean |∂²Ĥ/∂q∂p| > 1e-6 (exactly 0 only for H = T(p) + V(q); a trained network is never exactly "
+               "mean |∂²Ĥ/∂q∂p| > 10⁻⁶ (exactly 0 only for H = T(p) + V(q); a trained network is never exactly "
                "separable, so this cannot fail)", sci(mixed[0]), bool(mixed[0] > 1e-6)),
     ))
     values = {"ratio_s42": r42, "mixed_mean": mixed[0], "mixed_share": mixed[0] / hpp[0] * 100,

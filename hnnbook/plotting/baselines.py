@@ -26,6 +26,7 @@ def baselines_drift(res):
     ax.set(xscale="log", yscale="log", xlabel="$t$", ylabel=DRIFT,
            title=f"{res.config.name.removeprefix('baselines_').replace('_', ' ').capitalize()}: energy drift vs time, median over "
                  f"{res['curve_hnn'].shape[0]} seeds (band: their range)")
-    ax.legend(fontsize=8, ncol=2, loc="upper left")
+    # below the axes, where it covers no curve
+    ax.legend(fontsize=8, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
     fig.tight_layout()
     return fig

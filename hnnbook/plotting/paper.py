@@ -16,6 +16,7 @@ from hnnbook.names import (
     SPLIT_LINESTYLE,
     STYLE,
 )
+from hnnbook.numbers import sci
 from hnnbook.plotting.common import DRIFT, ROLLOUTS, WIDTH, _figure, _points, _seed
 from hnnbook.systems.pendulum import energy as pendulum_energy
 
@@ -43,9 +44,17 @@ def drift_bar(res, horizon: float | None = None):
     i = hs.index(horizon) if horizon is not None else len(hs) - 1
     fig, ax = plt.subplots(figsize=(WIDTH * 0.75, 3.4))
     names = ("rk4_truth",) + ROLLOUTS
-    for x, k in enumerate(names):
-        per_seed = res["ref_drift"][None, :, i].mean(1) if k == "rk4_truth" else res.rollout(k).drift[:, :, i].mean(1)
-        _points(ax, x, per_seed, k, label=False)
+    models = np.array([res.rollout(k).drift[:, :, i].mean(1) for k in ROLLOUTS])
+    for x, k in enumerate(ROLLOUTS, 1):
+        _points(ax, x, models[x - 1], k, label=False)
+    # the axis spans the models' decades; the reference, orders of magnitude lower, is written at
+    # the foot of its column with its value instead of squeezing them into a sliver
+    lo, hi = np.nanmin(models[models > 0]), np.nanmax(models)
+    ax.set_ylim(10 ** np.floor(np.log10(lo) - 0.3), 10 ** np.ceil(np.log10(hi) + 0.1))
+    ref = float(res["ref_drift"][:, i].mean())
+    ax.annotate(f"{sci(ref, 2)}\n(below the axis)", xy=(0, ax.get_ylim()[0]), xytext=(0, 28), textcoords="offset points",
+                ha="center", va="bottom", color=STYLE["rk4_truth"].color, fontsize=8,
+                arrowprops={"arrowstyle": "->", "color": STYLE["rk4_truth"].color})
     ax.set_xticks(range(len(names)), [STYLE[k].label.replace(" (", "\n(") for k in names])
     ax.set_xlim(-0.5, len(names) - 0.5)
     ax.set(yscale="log", ylabel=rf"$\max_{{t \leq T}}|H(t) - H(0)|$, $T = {hs[i]:g}$",
@@ -227,8 +236,12 @@ def sample_efficiency(res):
         sd = v.std(1, ddof=1) if v.shape[1] > 1 else np.zeros(len(n))
         ax.errorbar(n, v.mean(1), yerr=sd, color=STYLE[k].color, ls=STYLE[k].ls, marker=STYLE[k].marker, capsize=3,
                     label=STYLE[k].label)
+        side = 1.06 if m else 1 / 1.06  # the seeds as dots beside their mean, each model on its own side
+        ax.plot(np.repeat(n * side, v.shape[1]), v.ravel(), ".", color=STYLE[k].color, ms=3.5, alpha=0.6)
+    every = res["test_mse"][np.isfinite(res["test_mse"]) & (res["test_mse"] > 0)]
+    ax.set_ylim(10 ** np.floor(np.log10(every.min())), 10 ** np.ceil(np.log10(every.max())))  # labelled decades at both ends
     ax.set(xscale="log", yscale="log", xlabel=r"training trajectories $N_{\mathrm{traj}}$",
-           ylabel="test derivative MSE", title="Sample efficiency (mean ± 1σ over seeds)")
+           ylabel="test derivative MSE", title="Sample efficiency (mean ± 1σ over seeds; dots: seeds)")
     ax.set_xticks(n, [str(int(b)) for b in n])
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.legend()
