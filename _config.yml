@@ -7,7 +7,7 @@ only_build_toc_files: true
 # make) ship Markdown files of their own; Sphinx must not read them.
 exclude_patterns: ["chapters/*.ipynb", "_build", "README.md", "CHANGELOG.md", "benchmarks", "data", "tests", ".ci",
                    ".pytest_cache", "**/.ipynb_checkpoints", ".venv", "venv", "env", ".env", "**/site-packages",
-                   "**/pyvenv.cfg", "_store", "_vendor", "_ext"]
+                   "**/pyvenv.cfg", "_store", "_vendor", "_ext", "_scratch"]
 
 execute:
   # Every build executes every chapter; a failing cell fails the build.
@@ -18,6 +18,13 @@ execute:
 # The paper and the works the chapters cite (sphinxcontrib-bibtex; the list is chapters/references.md).
 bibtex_bibfiles:
   - references.bib
+
+# The repository's address: set it (your fork's, say) and the book's extension switches on the
+# pages' repository, issues and edit buttons (Jupyter Book refuses them without an address, so
+# they stay off below); README, "Repository buttons, citation, downloads".
+repository:
+  url: ""
+  branch: main
 
 html:
   # a favicon, so a browser's automatic request for one does not end in a 404 (a console error)

@@ -27,3 +27,4 @@ parts:
     chapters:
       - file: chapters/references
       - file: chapters/execution
+      - file: chapters/citation

@@ -7,12 +7,29 @@
   registered twice with the same file or the same body is dropped after its first load.
 - Each chapter page's download menu offers the executed notebook of this build
   (``_build/jupyter_execute``), copied into ``_sources/``.
+- A figure keeps its aspect ratio at every width: myst-nb gives each image the width and height
+  of its retina metadata, and a fixed height beside a width that shrinks with the column distorts
+  it; the height is dropped (the width stays, as the image's largest size).
+- The citation page (``chapters/citation.md``) shows ``CITATION.cff`` as a reference and as a
+  BibTeX entry, generated from the file at each build.
+- An archive of every executed notebook, ``hnnbook-notebooks.zip``, at the book's root (the
+  execution-status page links it).
+- The repository, issues and edit buttons appear where ``repository.url`` in ``_config.yml`` is
+  set (Jupyter Book refuses them without an address, so ``_config.yml`` leaves them off).
+- The chapters' kernels run over IPC sockets in a private folder, not TCP (where ipykernel warns
+  at every start that the kernel's traffic is unencrypted): myst-nb starts them through
+  nbclient's default kernel manager, which is this one.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
+import tempfile
+import uuid
 from pathlib import Path
+
+from docutils import nodes
 
 
 def _dedupe_scripts(app, pagename, templatename, context, doctree):
@@ -49,7 +66,84 @@ def _copy_notebooks(app, exception):
         shutil.copyfile(nb, target)
 
 
+def citation(cff: dict) -> tuple[str, str]:
+    """``(reference, bibtex)``: a CITATION.cff's authors, title, version, year and address."""
+    names = [a.get("name") or " ".join(filter(None, (a.get("given-names"), a.get("family-names"))))
+             for a in cff.get("authors", [])]
+    year = str(cff.get("date-released", ""))[:4]
+    url = cff.get("repository-code") or cff.get("url") or ""
+    reference = (f"{', '.join(names)} ({year}). *{cff['title']}* (version {cff.get('version', '')})."
+                 + (f" <{url}>" if url else ""))
+    fields = {"author": " and ".join(f"{{{n}}}" for n in names), "title": f"{{{cff['title']}}}",
+              "year": year, "version": str(cff.get("version", "")), "note": f"{{{cff.get('message', '').strip()}}}"}
+    if url:
+        fields["url"] = url
+    body = ",\n".join(f"  {k} = {{{v}}}" if not v.startswith("{") else f"  {k} = {v}" for k, v in fields.items())
+    return reference, f"@software{{hnnbook,\n{body}\n}}"
+
+
+def _citation_page(app, docname, source):
+    marker = "<!-- hnnbook: citation -->"
+    if docname != "chapters/citation" or marker not in source[0]:
+        return
+    import yaml
+
+    cff_path = Path(app.srcdir) / "CITATION.cff"
+    reference, bibtex = citation(yaml.safe_load(cff_path.read_text()))
+    source[0] = source[0].replace(marker, f"{reference}\n\n```bibtex\n{bibtex}\n```\n\nThe file itself:\n\n"
+                                          f"```yaml\n{cff_path.read_text().rstrip()}\n```\n")
+
+
+def _archive_notebooks(app, exception):
+    if exception is not None or app.builder.format != "html":
+        return
+    import zipfile
+
+    with zipfile.ZipFile(Path(app.outdir) / "hnnbook-notebooks.zip", "w", zipfile.ZIP_DEFLATED) as z:
+        for nb in sorted(_executed(app).rglob("*.ipynb")):
+            z.write(nb, nb.relative_to(_executed(app)).as_posix())
+
+
+def _repository_buttons(app, config):
+    options = config.html_theme_options
+    if options.get("repository_url"):
+        for button in ("use_repository_button", "use_issues_button", "use_edit_page_button"):
+            options[button] = True
+
+
+def _keep_aspect(app, doctree, docname):
+    for image in doctree.findall(nodes.image):
+        if "width" in image and "height" in image:
+            del image["height"]
+
+
+def _kernels_over_ipc(app):
+    """nbclient's default kernel manager (``jupyter_client.AsyncKernelManager``, looked up when a
+    notebook executes), with IPC sockets under a folder of this build's own, removed at its end."""
+    import jupyter_client
+    from traitlets import default
+
+    folder = tempfile.mkdtemp(prefix="hnnbook-kernels-")
+    app.connect("build-finished", lambda app, exc: shutil.rmtree(folder, ignore_errors=True))
+
+    class IPCKernelManager(jupyter_client.AsyncKernelManager):
+        @default("transport")
+        def _transport_default(self):
+            return "ipc"
+
+        @default("ip")
+        def _ip_default(self):
+            return os.path.join(folder, uuid.uuid4().hex[:12])
+
+    jupyter_client.AsyncKernelManager = IPCKernelManager
+
+
 def setup(app):
+    _kernels_over_ipc(app)
+    app.connect("config-inited", _repository_buttons)
+    app.connect("source-read", _citation_page)
+    app.connect("build-finished", _archive_notebooks)
+    app.connect("doctree-resolved", _keep_aspect)
     app.connect("html-page-context", _offer_notebook, priority=400)  # before the theme draws its buttons
     app.connect("html-page-context", _dedupe_scripts, priority=900)  # after every extension added its scripts
     app.connect("build-finished", _copy_notebooks)

@@ -19,7 +19,7 @@ from hnnbook.cli_parser import EXIT
 from hnnbook.cli_parser import parser as build_parser
 from hnnbook.experiments import registry
 from hnnbook.notebooks import chapters, check_profile, install_jupyterlab_settings, notebooks
-from hnnbook.runner import UsageError, reproduce
+from hnnbook.runner import UsageError, dry_run, reproduce
 
 #: The book's root: its _toc.yml and chapters/.
 BOOK = Path(__file__).resolve().parent.parent
@@ -68,8 +68,24 @@ def _main(argv: list[str] | None) -> int:
         except ImportError:
             parser.error("jupyter-settings needs JupyterLab: pip install -e '.[jupyter]'")
         print(f"jupyter-settings: wrote {path} (double-click opens a chapter's .md as a notebook)", file=sys.stderr)
+        from hnnbook import lab
+
+        server = lab.install_server_config()
+        print(f"jupyter-settings: wrote {server} (a save that would put another profile's outputs or changed "
+              f"settings into a committed chapter goes to {lab.SCRATCH}/ instead)", file=sys.stderr)
     if args.command == "notebooks":
         _notebooks(parser, args.chapters)
+    if args.command == "pdf":
+        from hnnbook import pdf
+
+        html, out = (p if p.is_absolute() else BOOK / p for p in (Path(args.html), Path(args.out)))
+        try:
+            titles = pdf.build(html, out, BOOK)
+        except ImportError as e:
+            parser.error(f"pdf needs the browser extra ({e.name} is missing): pip install -e '.[browser]'")
+        except FileNotFoundError as e:
+            raise UsageError(f"pdf: {e}") from None
+        print(f"pdf: wrote {out} ({len(titles)} pages of the book, a bookmark each)", file=sys.stderr)
     if args.command == "reproduce":
         return _reproduce(parser, args)
     if args.command == "verify":
@@ -101,18 +117,19 @@ def _reproduce(parser, args) -> int:
         parser.error(f"unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
     if args.jobs < 1:
         parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
-    if args.device not in C.DEVICES:
-        parser.error(f"--device={args.device!r} is invalid: allowed one of {', '.join(C.DEVICES)}")
-    if (args.yes or args.dry_run) and not args.prune:
-        parser.error(f"--{'yes' if args.yes else 'dry-run'} is invalid without --prune")
+    if args.yes and not args.prune:
+        parser.error("--yes is invalid without --prune")
     if args.device == "cuda" and not __import__("torch").cuda.is_available():
         parser.error("--device=cuda is invalid here: no CUDA device is available")
     if args.scheduler:
         try:
             import distributed  # noqa: F401
         except ImportError:
-            parser.error("--scheduler needs Dask: pip install 'dask[distributed]'")
-    if not args.dry_run:
+            parser.error("--scheduler needs Dask: pip install -e '.[dask]'")
+    if args.dry_run:
+        for line in dry_run(names, args.jobs, args.device):
+            print(line)
+    else:
         with store.writing_committed():  # the one command that writes the committed store
             reproduce(names, args.jobs, scheduler=args.scheduler, device=args.device)
     return prune(yes=args.yes, dry_run=args.dry_run) if args.prune else EXIT["ok"]

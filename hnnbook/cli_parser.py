@@ -53,15 +53,17 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
     rep.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                      help="run the trainings on this Dask distributed scheduler (pip install -e '.[dask]'); "
                           "each worker is proven to run this code's arithmetic first")
-    rep.add_argument("--device", default="cpu", metavar="{" + ",".join(devices or ("cpu",)) + "}",
+    rep.add_argument("--device", default="cpu", choices=devices,
                      help="train on cpu (the book's results) or cuda (optional; other results, under their own keys)")
     rep.add_argument("--prune", action="store_true",
                      help="afterwards, list the store's own files that no current experiment uses and remove them "
                           "when no profile's experiments read them (never a file the store did not name)")
     rep.add_argument("--yes", action="store_true", help="with --prune: remove the listed files even where another "
                                                         "profile's experiments read them")
-    rep.add_argument("--dry-run", action="store_true", help="with --prune: only list what it would remove "
-                                                            "(trains and removes nothing)")
+    rep.add_argument("--dry-run", action="store_true",
+                     help="train, evaluate and remove nothing: list what each experiment would train and how long "
+                          "it would take by the stored sidecars' training times (with --prune, also what it would "
+                          "remove)")
     ver = sub.add_parser("verify", help="check every committed artifact; exit 1 naming each bad file", epilog=EPILOG,
                          description="Check every artifact the experiments need (present, checksum, key, sidecar) "
                                      "without training; exit 1 naming each bad file and the command that fixes it.")
@@ -77,8 +79,18 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
                                      "the committed notebooks (chapters/*.ipynb). Full profile only: refused under "
                                      "another HNNBOOK_PROFILE, whose outputs must not enter the book.")
     nbs.add_argument("chapters", nargs="*", metavar="CHAPTER", help="chapter stems, e.g. 03_long_horizon (default: all)")
+    pdf = sub.add_parser("pdf", help="print the built HTML book into one PDF, a bookmark per page",
+                         description="Print every page of the built HTML book (run `jupyter-book build .` first), in "
+                                     "the table of contents' order, with Chromium (maths typeset), into one PDF with a "
+                                     "bookmark per page; executes nothing (needs the browser extra: playwright, pypdf "
+                                     "and Debian's chromium).")
+    pdf.add_argument("--html", default="_build/html", help="the HTML build to print (default: _build/html)")
+    pdf.add_argument("--out", default="_build/pdf/hnnbook.pdf", help="the PDF to write (default: _build/pdf/hnnbook.pdf)")
     sub.add_parser("jupyter-settings", help="make a double-click in this environment's JupyterLab open a chapter's "
-                                            ".md as a notebook (part of the README's install)",
+                                            ".md as a notebook, and its saves keep off the committed book (part of "
+                                            "the README's install)",
                    description="Write this environment's JupyterLab setting that opens a chapter's .md as a notebook "
-                               "on a double-click (part of the README's install; needs JupyterLab).")
+                               "on a double-click, and its Jupyter server's pre-save hook that sends a save of a "
+                               "chapter run under another profile or with changed settings to _scratch/ instead of "
+                               "the committed chapter (part of the README's install; needs JupyterLab).")
     return parser

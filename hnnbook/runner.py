@@ -136,3 +136,73 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
         for name, secs in _local(_evaluate, order, n_jobs):
             bar.set_postfix_str(f"{name} {secs:.0f}s")
             bar.update()
+
+
+def _shape(job) -> tuple:
+    """What a training's time depends on (not its seed)."""
+    n = job.train.n_train_trajectories or job.data.split_counts[0]
+    return job.data.system, job.model, job.train.epochs, n, job.train.device, job.train.engine
+
+
+def _stored_seconds(job) -> float | None:
+    """The ``train_seconds`` its stored sidecar records, None when it is not stored."""
+    import json
+
+    if not job.done():
+        return None
+    path, _ = job.location()
+    side = store.sidecar_path(path)
+    side = side if side.exists() else store.sidecar_path(store.write_target(path))
+    return json.loads(side.read_text()).get("train_seconds")
+
+
+def _makespan(seconds: list[float], n_jobs: int) -> float:
+    """Wall time of ``seconds`` of trainings on ``n_jobs`` workers, longest first onto the least
+    loaded worker (as the pool serves its queue)."""
+    import heapq
+
+    loads = [0.0] * max(1, min(n_jobs, len(seconds) or 1))
+    for s in sorted(seconds, reverse=True):
+        heapq.heapreplace(loads, loads[0] + s)
+    return max(loads)
+
+
+def _duration(s: float) -> str:
+    return f"{s / 3600:.1f} h" if s >= 5400 else f"{s / 60:.0f} min" if s >= 90 else f"{s:.0f} s"
+
+
+def dry_run(names: list[str], n_jobs: int, device: str = "cpu") -> list[str]:
+    """What ``reproduce --dry-run`` prints, training nothing: per experiment, its trainings, how
+    many the store holds and how many would train; then the wall time of what would train and of a
+    cold run (every training again), at ``n_jobs`` workers, from the ``train_seconds`` that the
+    stored sidecars record for trainings of the same shape (system, model, epochs, data; a shape
+    with none stored is counted as unknown). Evaluation times are not recorded in the store."""
+    queue = queued_jobs(names, device)
+    stored = {j: _stored_seconds(j) for j in queue}
+    by_shape: dict = {}
+    for j, s in stored.items():
+        if s is not None:
+            by_shape.setdefault(_shape(j), []).append(s)
+
+    def seconds(j):
+        if stored[j] is not None:
+            return stored[j]
+        known = sorted(by_shape.get(_shape(j), []))
+        return known[len(known) // 2] if known else None
+
+    lines = []
+    width = max(map(len, names))
+    for name in names:
+        exp = registry.get(name)
+        js = list(dict.fromkeys(exp.jobs(exp.preset())))
+        todo = [j for j in js if stored.get(j) is None]
+        lines.append(f"{name:{width}s} {len(js):4d} trainings, {len(js) - len(todo):4d} stored, {len(todo):4d} to train")
+    pending = [j for j in queue if stored[j] is None]
+    for label, jobs in (("would train now", pending), ("a cold run would train", queue)):
+        times = [seconds(j) for j in jobs]
+        known = [t for t in times if t is not None]
+        unknown = len(times) - len(known)
+        lines.append(f"{label}: {len(jobs)} models, about {_duration(_makespan(known, n_jobs))} at --jobs {n_jobs}"
+                     + (f" (plus {unknown} of a shape with no stored time)" if unknown else "")
+                     + " by the stored sidecars' train_seconds; then each experiment is evaluated (not timed)")
+    return lines

@@ -8,6 +8,7 @@ under ``_build/screenshots/`` for review.
 import functools
 import http.server
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -54,6 +55,19 @@ def test_book_builds_with_every_chapter(html):
     status = (html / "chapters" / "execution.html").read_text()
     assert "Run Time" in status and "❌" not in status
     assert all(f"chapters/{ch.stem}" in status for ch in chapters(ROOT)), "a chapter missing from the status"
+    # issue 32: every executed notebook in one archive, linked from the status page; the citation
+    # page generated from CITATION.cff; no repository button while repository.url is empty
+    import zipfile
+
+    import yaml
+
+    assert 'href="../hnnbook-notebooks.zip"' in status
+    with zipfile.ZipFile(html / "hnnbook-notebooks.zip") as z:
+        assert {f"chapters/{ch.stem}.ipynb" for ch in chapters(ROOT)} <= set(z.namelist())
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    cite = re.sub(r"<[^>]+>", "", (html / "chapters" / "citation.html").read_text())  # highlighting's spans out
+    assert "@software{hnnbook" in cite and cff["title"] in cite and str(cff["version"]) in cite
+    assert "github.com" not in (html / "chapters" / "03_long_horizon.html").read_text()
 
 
 @pytest.fixture(scope="module")
@@ -70,18 +84,26 @@ def server(html):
 
 
 #: What the page checks in the browser: numbers wrapped over lines, tables that run off the text
-#: column, emptied table cells, figures without real alt text or below 2× resolution.
-_LAYOUT_JS = """() => {
+#: column or scroll sideways inside their box (a column out of sight), emptied table cells, figures
+#: without real alt text, below 2× resolution or drawn at another aspect ratio than their file's.
+_LAYOUT_JS = r"""() => {
   const col = document.querySelector('article').getBoundingClientRect();
   const wrapped = [...document.querySelectorAll('.hnn-table span[style*="nowrap"], .hnn-claims span[style*="nowrap"]')]
     .filter(s => s.getClientRects().length > 1).map(s => s.textContent);
   const overflowing = [...document.querySelectorAll('div.hnn-table')]
-    .filter(d => d.getBoundingClientRect().right > col.right + 1).map(d => d.textContent.slice(0, 60));
+    .filter(d => d.getBoundingClientRect().right > col.right + 1 || d.scrollWidth > d.clientWidth + 1)
+    .map(d => `${d.scrollWidth}/${d.clientWidth} px: ${d.textContent.slice(0, 60)}`);
   const empty = [...document.querySelectorAll('table.hnn td')].filter(td => td.textContent.trim() === '').length;
   const figures = [...document.querySelectorAll('.cell_output img, figure img')].map(i => ({
     alt: i.alt, ratio: i.naturalWidth / Math.max(i.getBoundingClientRect().width, 1),
+    aspect: (i.getBoundingClientRect().width / Math.max(i.getBoundingClientRect().height, 1))
+            / (i.naturalWidth / Math.max(i.naturalHeight, 1)),
     caption: !!i.closest('figure') && !!i.closest('figure').querySelector('figcaption')}));
-  return {wrapped, overflowing, empty, figures};
+  const lum = c => { const [r, g, b] = c.match(/[\d.]+/g).slice(0, 3).map(v => { v /= 255;
+    return v <= 0.04045 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4; }); return 0.2126 * r + 0.7152 * g + 0.0722 * b; };
+  const contrast = [...document.querySelectorAll('.hnn-badge')].map(b => { const s = getComputedStyle(b);
+    const [l1, l2] = [lum(s.color), lum(s.backgroundColor)].sort((x, y) => y - x); return (l1 + 0.05) / (l2 + 0.05); });
+  return {wrapped, overflowing, empty, figures, contrast: contrast.length ? Math.min(...contrast) : 21};
 }"""
 
 
@@ -97,8 +119,10 @@ def test_every_page_renders_whole_in_chromium(server):
     """Each TOC page, at 1280 px and at 390 px (a phone): it loads without a console error or a
     failed script; every image has loaded, has a numbered caption and real alt text, and is drawn at
     2× its displayed size or more; maths is typeset by MathJax (no raw `$$`); no cell output shows a
-    traceback or an error; no table cell is empty, no table runs off the text column, no number
-    wraps; no request leaves 127.0.0.1; each results chapter shows a paper-vs-ours table and claim
+    traceback or an error; no table cell is empty, no table runs off the text column or scrolls
+    sideways in its box (issue 32: cards where a table is too wide), no number wraps, no figure
+    is drawn at another aspect ratio than its file's, every verdict badge's text contrasts with its
+    colour at 4.5:1 or more (WCAG AA, from the colours the browser draws); no request leaves 127.0.0.1; each results chapter shows a paper-vs-ours table and claim
     verdicts; at 1280 px the front page's bottom line (every headline claim's verdicts) ends within
     the first 900 px without sideways scrolling (issue 29). Full-page screenshots of both widths go to ``_build/screenshots/``."""
     from playwright.sync_api import sync_playwright
@@ -135,9 +159,11 @@ def test_every_page_renders_whole_in_chromium(server):
                 assert layout["wrapped"] == [], (ch.name, width, "numbers wrapped", layout["wrapped"][:3])
                 assert layout["overflowing"] == [], (ch.name, width, "tables off the page", layout["overflowing"])
                 assert layout["empty"] == 0, (ch.name, width, f"{layout['empty']} empty table cells")
+                assert layout["contrast"] >= 4.5, (ch.name, "a verdict badge below WCAG AA contrast", layout["contrast"])
                 for fig in layout["figures"]:
                     assert fig["caption"] and len(fig["alt"]) > 20 and not fig["alt"].endswith(".png"), (ch.name, fig)
                     assert fig["ratio"] >= 1.9, (ch.name, width, "figure below 2x resolution", fig)
+                    assert abs(fig["aspect"] - 1) < 0.02, (ch.name, width, "figure distorted", fig)
                 if ch.stem.startswith("00") and width == 1280:  # the bottom line answers on the first screen
                     first = page.evaluate(_FIRST_SCREEN_JS)
                     assert first["bottom"] <= 900 and first["scroll"] <= 1, ("the bottom line is not on the first "
@@ -148,3 +174,57 @@ def test_every_page_renders_whole_in_chromium(server):
     assert errors == [], errors[:5]
     off = [u for u in requests if not u.startswith(server) and not u.startswith("data:")]
     assert off == [], off[:5]
+
+
+@pytest.mark.slow
+def test_the_pdf_holds_every_page_and_figure(html, tmp_path):
+    """Issue 32: ``python -m hnnbook pdf`` prints the built book into one PDF: a bookmark per
+    page of ``_toc.yml`` in its order, each chapter's title in its text, and at least as many
+    images as the HTML pages have figures."""
+    from pypdf import PdfReader
+
+    from hnnbook.cli import main
+    from hnnbook.pdf import pages
+
+    out = tmp_path / "book.pdf"
+    assert main(["pdf", "--html", str(html), "--out", str(out)]) == 0
+    reader = PdfReader(out)
+    titles = [item.title for item in reader.outline]
+    assert len(titles) == len(pages(ROOT))
+    import unicodedata
+
+    text = unicodedata.normalize("NFKC", " ".join(page.extract_text() for page in reader.pages))  # ligatures: ﬁ → fi
+    for name, title in zip(pages(ROOT), titles, strict=True):  # each title's words, its number aside
+        words = [w for w in title.split() if not w.rstrip(".").isdigit()][:3]
+        assert " ".join(words) in " ".join(text.split()), (name, title)
+    figures = sum((html / f"{name}.html").read_text().count("<img ") for name in pages(ROOT))
+    images = sum(len(page.images) for page in reader.pages)
+    assert figures > 20 and images >= figures, (images, figures)
+
+
+def _pages_extension():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("hnnbook_pages", ROOT / "_ext" / "hnnbook_pages.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_citation_is_made_from_citation_cff_and_the_buttons_follow_the_repository_url():
+    """Issue 32: the citation page's reference and BibTeX entry carry CITATION.cff's authors,
+    title, version and year; the repository, issues and edit buttons are switched on exactly where
+    ``repository.url`` gives an address."""
+    import types
+
+    import yaml
+
+    ext = _pages_extension()
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    reference, bibtex = ext.citation(cff)
+    assert cff["title"] in reference and str(cff["version"]) in bibtex and bibtex.startswith("@software{hnnbook,")
+    assert f"year = {{{str(cff['date-released'])[:4]}}}" in bibtex
+    for url, on in (("", False), ("https://example.org/hnnbook", True)):
+        config = types.SimpleNamespace(html_theme_options={"repository_url": url, "use_repository_button": False})
+        ext._repository_buttons(None, config)
+        assert config.html_theme_options["use_repository_button"] is on

@@ -301,7 +301,8 @@ def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
     (["reproduce", "--jobs", "x"], "invalid int value"),
     (["notebooks", "99_nothing"], "unknown chapter '99_nothing'"),
     (["frobnicate"], "invalid choice"),
-    (["reproduce", "--device", "tpu"], "--device='tpu' is invalid"),
+    (["reproduce", "--device", "tpu"], "invalid choice: 'tpu' (choose from 'cpu', 'cuda')"),
+    (["reproduce", "--yes"], "--yes is invalid without --prune"),
 ])
 def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
     """Bad CLI arguments exit with code 2 and a readable message, not a traceback."""
@@ -351,7 +352,7 @@ def test_help_lists_the_exit_codes_and_every_subcommand_says_what_it_does(capsys
     text = parser.format_help()
     assert all(f"{code} " in text for code in EXIT.values()) and "exit codes:" in text
     subs = next(a for a in parser._actions if a.dest == "command").choices
-    assert set(subs) == {"list", "reproduce", "verify", "notebooks", "jupyter-settings"}
+    assert set(subs) == {"list", "reproduce", "verify", "notebooks", "pdf", "jupyter-settings"}
     for name, sp in subs.items():
         assert sp.description and len(sp.description) > 40, name
     assert "Full profile only" in subs["notebooks"].description and "overwriting" in subs["notebooks"].description
@@ -373,3 +374,29 @@ def test_help_and_version_answer_without_importing_torch_or_the_experiments():
         out = subprocess.run([sys.executable, "-c", probe.format(flag)], capture_output=True, text=True, check=True)
         assert out.stdout.strip().splitlines()[-1] == "0 []", (flag, out.stdout[-300:], out.stderr[-300:])
     assert cli._parser().format_help() == cli_parser.parser().format_help()
+
+
+def test_a_dry_run_lists_what_would_train_and_its_time_by_the_sidecars_and_trains_nothing(tmp_path, monkeypatch,
+                                                                                         capsys):
+    """``reproduce --dry-run``: per experiment its trainings, stored and to train; the wall time of
+    what would train and of a cold run at ``--jobs``, from the stored sidecars' train_seconds (the
+    longest first onto the least loaded worker); an empty store trains the lot, of unknown time,
+    and is left empty."""
+    import json
+
+    from hnnbook.cli import main
+    from hnnbook.runner import _duration, _makespan, queued_jobs
+
+    assert main(["reproduce", "pendulum", "--dry-run", "--jobs", "3"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].split()[:7] == ["pendulum", "10", "trainings,", "10", "stored,", "0", "to"]
+    seconds = [json.loads(j.location()[0].with_suffix(".json").read_text())["train_seconds"]
+               for j in queued_jobs(["pendulum"])]
+    assert out[1].startswith("would train now: 0 models, about 0 s at --jobs 3")
+    assert out[2].startswith(f"a cold run would train: 10 models, about {_duration(_makespan(seconds, 3))} at --jobs 3")
+    assert _makespan([5.0, 4.0, 3.0, 3.0], 2) == 8.0 and _makespan([5.0], 4) == 5.0
+    monkeypatch.setenv("HNNBOOK_STORE", str(tmp_path))
+    assert main(["reproduce", "pendulum", "--dry-run"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert "0 stored,   10 to train" in out[0] and "(plus 10 of a shape with no stored time)" in out[1]
+    assert list(tmp_path.rglob("*.pt")) == []
