@@ -178,7 +178,7 @@ def _verify(args) -> int:
     from hnnbook import reproduction
 
     if args.reevaluate:
-        diffs = reproduction.reevaluate_check()
+        diffs = reproduction.reevaluate_check(jobs=args.jobs)
         for line in diffs:
             print(f"verify --reevaluate: {line}", file=sys.stderr)
         if any(not line.endswith("bit-identical") for line in diffs):

@@ -73,7 +73,10 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
     ver.add_argument("--reevaluate", action="store_true",
                      help="also evaluate every stored result again from its stored models, in a scratch store, "
                           "and compare every array bit for bit (the check that a refactor kept the numbers; "
-                          "about 90 min on 2 cores)")
+                          "about 90 min of evaluation, spread over --jobs processes)")
+    ver.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                     help="with --reevaluate: experiments evaluated in parallel, as reproduce evaluates them "
+                          "(default: cores)")
     nbs = sub.add_parser("notebooks", help="write and execute the paired .ipynb of each chapter",
                          description="Write each chapter's paired .ipynb from its .md and execute it, overwriting "
                                      "the committed notebooks (chapters/*.ipynb). Full profile only: refused under "

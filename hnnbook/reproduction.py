@@ -194,29 +194,48 @@ def fingerprint(epochs: int = 2) -> dict:
     return out
 
 
-def reevaluate_check(names=None) -> list[str]:
-    """Evaluate every stored experiment (default: all) again from its stored models into a scratch
-    store (the models copied there, no results) and compare every array with the stored result.
+def _reevaluate(name: str, scratch) -> str:
+    """One experiment evaluated again into ``scratch`` and compared, array by array, with the
+    stored result: the line :func:`reevaluate_check` reports."""
+    from hnnbook.experiments import registry
 
-    Returns one line per experiment: ``"<name>: <n> arrays bit-identical"`` or what differs.
+    exp = registry.get(name)
+    old = exp.run(exp.preset(), progress=False).arrays
+    new = exp.run(exp.preset(), root=scratch, progress=False).arrays
+    diffs = [k for k in sorted(set(old) | set(new))
+             if k not in old or k not in new or old[k].shape != new[k].shape
+             or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
+    return (f"{name}: {len(old)} arrays bit-identical" if not diffs else
+            f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])})")
+
+
+def _reevaluate_job(args) -> tuple[str, str]:
+    name, scratch = args
+    return name, _reevaluate(name, scratch)
+
+
+def reevaluate_check(names=None, jobs: int = 1) -> list[str]:
+    """Evaluate every stored experiment (default: all) again from its stored models into a scratch
+    store (the models copied there, no results) and compare every array with the stored result;
+    with ``jobs`` > 1, the experiments in a pool of that many spawned processes, the longest first,
+    as ``reproduce`` evaluates them (its pool, :func:`hnnbook.runner._local`).
+
+    Returns one line per experiment, in the order named: ``"<name>: <n> arrays bit-identical"``
+    or what differs.
     """
     import shutil
     import tempfile
     from pathlib import Path
 
     from hnnbook.experiments import registry
+    from hnnbook.runner import _local
 
-    out = []
+    names = list(names or registry.EXPERIMENTS)
     with tempfile.TemporaryDirectory() as d:
         scratch = Path(d)
         shutil.copytree(store.root() / "models", scratch / "models")
-        for name in names or registry.EXPERIMENTS:
-            exp = registry.get(name)
-            old = exp.run(exp.preset(), progress=False).arrays
-            new = exp.run(exp.preset(), root=scratch, progress=False).arrays
-            diffs = [k for k in sorted(set(old) | set(new))
-                     if k not in old or k not in new or old[k].shape != new[k].shape
-                     or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
-            out.append(f"{name}: {len(old)} arrays bit-identical" if not diffs else
-                       f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])})")
-    return out
+        if jobs <= 1:
+            return [_reevaluate(name, scratch) for name in names]
+        order = sorted(names, key=lambda n: -registry.get(n).priority)  # the longest evaluations first
+        lines = dict(_local(_reevaluate_job, [(n, scratch) for n in order], jobs))
+    return [lines[n] for n in names]
