@@ -19,7 +19,7 @@ from hnnbook.cli_parser import EXIT
 from hnnbook.cli_parser import parser as build_parser
 from hnnbook.experiments import registry
 from hnnbook.notebooks import chapters, check_profile, install_jupyterlab_settings, notebooks
-from hnnbook.runner import UsageError, dry_run, reproduce
+from hnnbook.runner import UsageError, dry_run, reevaluate, reproduce
 
 #: The book's root: its _toc.yml and chapters/.
 BOOK = Path(__file__).resolve().parent.parent
@@ -178,7 +178,7 @@ def _verify(args) -> int:
     from hnnbook import reproduction
 
     if args.reevaluate:
-        diffs = reproduction.reevaluate_check(jobs=args.jobs)
+        diffs = reevaluate(jobs=args.jobs)
         for line in diffs:
             print(f"verify --reevaluate: {line}", file=sys.stderr)
         if any(not line.endswith("bit-identical") for line in diffs):

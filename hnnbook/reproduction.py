@@ -209,33 +209,30 @@ def _reevaluate(name: str, scratch) -> str:
             f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])})")
 
 
-def _reevaluate_job(args) -> tuple[str, str]:
-    name, scratch = args
-    return name, _reevaluate(name, scratch)
-
-
-def reevaluate_check(names=None, jobs: int = 1) -> list[str]:
-    """Evaluate every stored experiment (default: all) again from its stored models into a scratch
-    store (the models copied there, no results) and compare every array with the stored result;
-    with ``jobs`` > 1, the experiments in a pool of that many spawned processes, the longest first,
-    as ``reproduce`` evaluates them (its pool, :func:`hnnbook.runner._local`).
-
-    Returns one line per experiment, in the order named: ``"<name>: <n> arrays bit-identical"``
-    or what differs.
-    """
+def scratch_store():
+    """A scratch store holding a copy of the store's models and no results (a context manager
+    yielding its folder): where :func:`reevaluate_check` evaluates again."""
+    import contextlib
     import shutil
     import tempfile
     from pathlib import Path
 
-    from hnnbook.experiments import registry
-    from hnnbook.runner import _local
+    @contextlib.contextmanager
+    def scratch():
+        with tempfile.TemporaryDirectory() as d:
+            shutil.copytree(store.root() / "models", Path(d) / "models")
+            yield Path(d)
+    return scratch()
 
-    names = list(names or registry.EXPERIMENTS)
-    with tempfile.TemporaryDirectory() as d:
-        scratch = Path(d)
-        shutil.copytree(store.root() / "models", scratch / "models")
-        if jobs <= 1:
-            return [_reevaluate(name, scratch) for name in names]
-        order = sorted(names, key=lambda n: -registry.get(n).priority)  # the longest evaluations first
-        lines = dict(_local(_reevaluate_job, [(n, scratch) for n in order], jobs))
-    return [lines[n] for n in names]
+
+def reevaluate_check(names=None) -> list[str]:
+    """Evaluate every stored experiment (default: all) again from its stored models into a scratch
+    store (the models copied there, no results) and compare every array with the stored result
+    (in this process; :func:`hnnbook.runner.reevaluate` runs the same in reproduce's pool).
+
+    Returns one line per experiment: ``"<name>: <n> arrays bit-identical"`` or what differs.
+    """
+    from hnnbook.experiments import registry
+
+    with scratch_store() as scratch:
+        return [_reevaluate(name, scratch) for name in names or registry.EXPERIMENTS]

@@ -138,6 +138,28 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
             bar.update()
 
 
+def _reevaluate_job(args) -> tuple[str, str]:
+    from hnnbook.reproduction import _reevaluate
+
+    name, scratch = args
+    return name, _reevaluate(name, scratch)
+
+
+def reevaluate(names: list[str] | None = None, jobs: int = 1) -> list[str]:
+    """``verify --reevaluate``: :func:`hnnbook.reproduction.reevaluate_check`, the experiments in
+    a pool of ``jobs`` spawned processes (the longest first), as :func:`reproduce` evaluates them,
+    so each array is computed as the stored one was. Lines come back in the order named."""
+    from hnnbook import reproduction
+
+    names = list(names or registry.EXPERIMENTS)
+    if jobs <= 1:
+        return reproduction.reevaluate_check(names)
+    with reproduction.scratch_store() as scratch:
+        order = sorted(names, key=lambda n: -registry.get(n).priority)  # the longest evaluations first
+        lines = dict(_local(_reevaluate_job, [(n, scratch) for n in order], jobs))
+    return [lines[n] for n in names]
+
+
 def _shape(job) -> tuple:
     """What a training's time depends on (not its seed)."""
     n = job.train.n_train_trajectories or job.data.split_counts[0]

@@ -160,6 +160,12 @@ def _headlines(collected) -> dict:
     return out
 
 
+def _best(by: dict) -> tuple:
+    """A headline's ``(check, link)`` on the best evidence: over the ensemble where it was run,
+    else on the paper's design (``by``: an entry of :func:`_headlines`)."""
+    return by.get(DESIGNS[1], by[DESIGNS[0]])
+
+
 def bottom_line(collected: list[tuple[str, Claims]] | None = None) -> Table:
     """The paper's headline claims (those with a :attr:`~hnnbook.verdicts.Claim.headline` label),
     three columns so that every verdict is in view on a 1280 px page: the claim with the paper's
@@ -174,7 +180,7 @@ def bottom_line(collected: list[tuple[str, Claims]] | None = None) -> Table:
 
     rows, links = [], []
     for label, by in _headlines(collect() if collected is None else collected).items():
-        best, link = by.get(DESIGNS[1], by[DESIGNS[0]])
+        best, link = _best(by)
         rows.append((f"{label} (paper: {best.paper_text})", cell(by.get(DESIGNS[1], (None,))[0]),
                      cell(by.get(DESIGNS[0], (None,))[0])))
         links.append(link)
@@ -190,7 +196,7 @@ SHORT_VALUE = 22
 def headline_claims(collected) -> Claims:
     """The headline claims as judged on the best evidence: each one's ensemble check where it has
     one, else its check on the paper's design."""
-    return Claims(tuple(by.get(DESIGNS[1], by[DESIGNS[0]])[0] for by in _headlines(collected).values()))
+    return Claims(tuple(_best(by)[0] for by in _headlines(collected).values()))
 
 
 def disagreements(collected: list[tuple[str, Claims]] | None = None) -> Table:

@@ -162,7 +162,9 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     separable.run(C.separable(), progress=False)
     assert reevaluate_check(["separable"]) == ["separable: 3 arrays bit-identical"]
     # in a pool, as reproduce evaluates (issue 34): the same lines, in the order named
-    assert reevaluate_check(["separable", "separable"], jobs=2) == ["separable: 3 arrays bit-identical"] * 2
+    from hnnbook.runner import reevaluate
+
+    assert reevaluate(["separable", "separable"], jobs=2) == ["separable: 3 arrays bit-identical"] * 2
     import hnnbook.experiments.skeleton as sk
     real = sk.fit_mse
     monkeypatch.setattr(sk, "fit_mse", lambda *a: [v * (1 + 2 ** -50) for v in real(*a)])
