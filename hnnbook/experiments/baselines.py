@@ -142,8 +142,9 @@ def ladder_compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
                     f"curve_{k}_verlet": np.stack([metrics.nanmean(metrics.running_drift(s.energy), 1)[::STRIDE]
                                                    for s in scored])}
             runs[f"{k}_verlet"] = scored
-        for run, scored in runs.items():
-            out[f"dL_{run}"] = np.stack([ts.angular_drift(s) for s in scored])
+        if ang is not None:  # the Verlet runs join ``runs`` on every system; dL only where L exists
+            for run, scored in runs.items():
+                out[f"dL_{run}"] = np.stack([ts.angular_drift(s) for s in scored])
     return out
 
 
