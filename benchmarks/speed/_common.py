@@ -102,3 +102,15 @@ def pendulum_model(kind: str):
 
 
 one_thread = host.one_thread
+
+
+def write_rows(path: Path, rows: list[dict], partial: bool) -> None:
+    """Write ``rows`` as JSON lines to ``path``; with ``partial`` (a run of some kinds only), the
+    file's other rows are kept in their order and the rows of the same ``name`` replaced."""
+    import json
+
+    if partial and path.exists():
+        new = {r["name"]: r for r in rows}
+        old = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+        rows = [new.pop(r["name"], r) for r in old] + list(new.values())
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))

@@ -17,8 +17,8 @@ many batches, by
 
 interleaved round by round (``_common.interleaved``), after a compile-and-warm-up call. The two
 start from the same parameters (the model's seed-0 initialisation) and the same batches. Writes
-``<out>/jax_anchor.jsonl`` (the CPU in ``machine.json`` beside it) and a table on stdout: per step,
-ours, JAX's, and JAX/ours with its interquartile range over the rounds (above 1: the book is
+``<out>/jax_anchor.jsonl`` (with ``--kinds``, only those kinds' rows are replaced; the CPU in
+``machine.json`` beside it) and a table on stdout: per step, ours, JAX's, and JAX/ours with its interquartile range over the rounds (above 1: the book is
 ahead), and how closely the two sides' first gradients agree (relative to the largest: the two
 compute the same step). Measurements, not tests.
 """
@@ -223,7 +223,7 @@ def main() -> None:
                   f"  JAX/ours {r['jax_over_ours']:5.2f} [{r['jax_over_ours_iqr'][0]:.2f}, "
                   f"{r['jax_over_ours_iqr'][1]:.2f}]  gradients agree to {r['gradient_agreement']:.0e}", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "jax_anchor.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    _common.write_rows(args.out / "jax_anchor.jsonl", rows, partial=kinds is not None)
     (args.out / "machine.json").write_text(json.dumps(host.describe() | {"jax": rows[0]["jax"] if rows else None},
                                                       indent=1) + "\n")
 

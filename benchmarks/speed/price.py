@@ -14,7 +14,6 @@ rows are replaced) and a table on stdout. Measurements, not tests.
 
 from __future__ import annotations
 
-import json
 import statistics
 
 import _common  # benchmarks/_common.py
@@ -99,12 +98,7 @@ def main() -> None:
                       f" {r['ratio']:6.2f}× [{r['ratio_iqr'][0]:.2f}, {r['ratio_iqr'][1]:.2f}]"
                       f"  {r['training_minutes']:6.1f} min / training", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / "price.jsonl"
-    if kinds is not None and path.exists():  # keep the other kinds' rows, in their order
-        new = {r["name"]: r for r in rows}
-        old = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-        rows = [new.pop(r["name"], r) for r in old] + list(new.values())
-    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    _common.write_rows(args.out / "price.jsonl", rows, partial=kinds is not None)
 
 
 if __name__ == "__main__":

@@ -6,9 +6,9 @@ For the SympNets at the book's widths (pendulum, Kepler, double pendulum), the t
 (one loss-and-gradient evaluation on 512 float64 states, one thread) of the current kernel and of
 its previous revision, interleaved round by round, with their largest gradient difference (the
 revisions change only round-off). The G-SympNet's revision 1 is ``hnnbook/models/npsympnet.py`` at
-git revision ``--before``, written to a temporary module (Numba compiles it there); the
-LA-SympNet's is autograd through NumPy's tanh (:func:`hnnbook.models.autodiff.numpy_kernel`,
-still in the package). Output: ``<out>/revisions.jsonl`` and a table on stdout.
+git revision ``--before``, and the LA-SympNet's revision 2 the same file at ``--la-before``, each
+written to a temporary module (Numba compiles it there). Output: ``<out>/revisions.jsonl`` and a
+table on stdout.
 """
 
 from __future__ import annotations
@@ -21,45 +21,48 @@ import numpy as np
 import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import host, models
-from hnnbook.models import autodiff, npkernels
+from hnnbook.models import npkernels
 
 
-def _sides(kind, model, old_g):
+def _sides(kind, model, old_g, old_la):
     new, _ = model.numpy_kernel()
     if kind == "la_sympnet":
-        old, _ = autodiff.numpy_kernel(model._predict)
+        old = old_la.LAKernel(model.dim, model.sizes, model.dt).loss_and_grad
     else:
         ws, dim, dt = old_g.GWorkspace(model.dim, model.sizes), model.dim, model.dt
         old = lambda P, G, x, y: old_g.g_loss_and_grad(P, G, x, y, dim, dt, ws)  # noqa: E731
     return {"before": old, "now": new}
 
 
-def measure(label, cfg, kind, old_g, repeats, calls=10) -> dict:
+def measure(label, cfg, kind, old_g, old_la, repeats, calls=10) -> dict:
     m_cfg = next(m for m in cfg.models if m.kind == kind)
     model, shapes, theta, P, x, y = _common.kernel_inputs(m_cfg, hb.systems.get(cfg.data.system).dim, cfg.data.dt)
     grads = {k: np.zeros_like(theta) for k in ("before", "now")}
     views = {k: npkernels.views(g, shapes) for k, g in grads.items()}
-    fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old_g).items()}
+    fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old_g, old_la).items()}
     per = _common.interleaved(fns, repeats, calls)  # its warm-up call fills both gradients
     diff = float(np.max(np.abs(grads["now"] - grads["before"])) / np.max(np.abs(grads["before"])))
     return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.sizes),
-            "revision": models.kernel_revision(model), **_common.speedup(per),
+            "revision": models.kernel_revision(model), "before_revision": 1 if kind == "g_sympnet" else 2,
+            **_common.speedup(per),
             "max_rel_gradient_difference": diff, "cpu": host.describe()["cpu"]}
 
 
 def main() -> None:
     ap = _common.parser(__doc__, 9)
     ap.add_argument("--before", default="823e951~1", help="git revision holding the G-SympNet's revision 1")
+    ap.add_argument("--la-before", default="4418cb4", help="git revision holding the LA-SympNet's revision 2")
     args = ap.parse_args()
     _common.one_thread()
     old_g = _common.module_at(args.before, "hnnbook/models/npsympnet.py", "npsympnet_before")
+    old_la = _common.module_at(args.la_before, "hnnbook/models/npsympnet.py", "npsympnet_la_before")
     rows = []
     for label, cfg in (("pendulum", C.baselines_pendulum()), ("kepler", C.baselines_kepler()),
                        ("double_pendulum", C.baselines_double_pendulum("regular"))):
         for kind in ("g_sympnet", "la_sympnet"):
-            r = measure(label, cfg, kind, old_g, args.repeats)
+            r = measure(label, cfg, kind, old_g, old_la, args.repeats)
             rows.append(r)
-            print(f"{r['name']:36s} r{r['revision'] - 1} {r['before_s'] * 1e3:8.2f} ms  r{r['revision']} "
+            print(f"{r['name']:36s} r{r['before_revision']} {r['before_s'] * 1e3:8.2f} ms  r{r['revision']} "
                   f"{r['now_s'] * 1e3:8.2f} ms  {r['speedup']:5.2f}× [{r['speedup_iqr'][0]:.2f}, "
                   f"{r['speedup_iqr'][1]:.2f}]  max gradient difference {r['max_rel_gradient_difference']:.1e}",
                   flush=True)

@@ -164,8 +164,9 @@ class LASympNet(_SympNet):
     activation module, then a final linear module of ``sublayer_counts[-1]`` sublayers."""
 
     kind = "la_sympnet"
-    #: 2: the compiled row-by-row map and reverse pass (1 was autograd through NumPy's tanh).
-    kernel_revision = 2
+    #: 3: the compiled map and reverse pass on every row at once, NumPy's tanh between segments
+    #: (2 ran them row by row with the C library's tanh; 1 was autograd through NumPy's tanh).
+    kernel_revision = 3
 
     def __init__(self, dim: int, *, sublayer_counts: tuple[int, ...], generator: torch.Generator,
                  dt: float | None = None):
@@ -182,7 +183,7 @@ class LASympNet(_SympNet):
         return la_sympnet_map(params, x, self.dim, self.sizes)
 
     def numpy_kernel(self):
-        """The compiled row-by-row map and reverse pass of :class:`hnnbook.models.npsympnet.LAKernel`
+        """The compiled map and reverse pass of :class:`hnnbook.models.npsympnet.LAKernel`
         (the CPU training path; autograd's dispatch is most of its step at these sizes)."""
         k = npsympnet.LAKernel(self.dim, self.sizes, self.dt)
         return k.loss_and_grad, k.forward
