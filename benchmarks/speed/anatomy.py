@@ -195,9 +195,9 @@ def anatomy(kind: str, data, repeats: int) -> dict:
             by[category(k)] += s
     by["remainder (gather, python, wrappers)"] = epoch_s - sum(by.values())
     steps = calls["step"]
-    products = floor.step_products(meta)
+    products = floor.step_products(*floor.of(meta), meta["dim"])
     floor_s = steps * sum(n * floor.product_seconds(*shape, repeats) for n, shape in products)
-    tanh_s = steps * sum(floor.tanh_seconds(n, repeats) for n in floor.step_tanh_widths(meta))
+    tanh_s = steps * sum(floor.tanh_seconds(n, repeats) for n in floor.step_tanh_widths(*floor.of(meta)))
     return {"kind": kind, "widths": meta["widths"], "steps_per_epoch": steps, "plain_epoch_s": plain, "plain_epoch_iqr_s": plain_iqr,
             "instrumented_epoch_s": epoch_s, "seconds": by, "calls": calls, "seconds_by_call": med,
             "wrapped_calls": wrapped_calls, "floor_s": floor_s,

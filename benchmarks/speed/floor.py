@@ -42,8 +42,6 @@ from pathlib import Path
 import _common  # benchmarks/_common.py (the script's own folder is on sys.path)
 import numpy as np
 
-PRODUCTS = {"mlp": 6, "hnn": 12, "separable_hnn": 24}
-
 
 def _median_call(f, repeats: int, calls: int) -> float:
     """Median over ``repeats`` rounds of the seconds per call of ``f`` (after 20 warm-up calls)."""
@@ -72,31 +70,47 @@ def tanh_seconds(n: int, repeats: int, calls: int = 200) -> float:
     return _median_call(lambda: np.tanh(a, out=out), repeats, calls)
 
 
-def step_tanh_widths(meta: dict) -> list[int]:
+#: Products per pair of adjacent hidden layers (a, b), in units of one 512 x a x b product: the
+#: forward pass and twice backward (the weight gradient and the input gradient); the HNN's input
+#: gradient doubles it (its loss differentiates a backward pass); an LNN's unit values, first and
+#: second derivatives carry 1 + 2d + 2d² columns a row. The MLP's kernel trains the ladder's rungs.
+PER_PAIR = {"mlp": lambda d: 3, "second_order": lambda d: 3, "newtonian": lambda d: 3, "hnn": lambda d: 6,
+            "separable_hnn": lambda d: 6, "lnn": lambda d: 3 * (1 + 2 * d + 2 * d * d)}
+
+
+def _nets(kind: str, widths: dict) -> list[list[int]]:
+    """The layered networks of a model (``widths`` in the form ``model.widths()`` has)."""
+    return [widths["kinetic"], widths["potential"]] if kind == "separable_hnn" else [widths["net"]]
+
+
+def step_tanh_widths(kind: str, widths: dict) -> list[int]:
     """The hidden widths whose units each take one tanh per row in a training step."""
-    kind, w = meta["kind"], meta["widths"]
-    if kind == "separable_hnn":
-        return list(w["kinetic"][1:-1]) + list(w["potential"][1:-1])
-    if kind in ("mlp", "hnn", "lnn"):
-        return list(w[1:-1])
     if kind == "g_sympnet":
-        return list(w["hidden"])
+        return list(widths["module_widths"])
+    if kind in PER_PAIR:
+        return [n for net in _nets(kind, widths) for n in net[1:-1]]
     return []
 
 
-def step_products(meta: dict) -> list[tuple[int, tuple[int, int, int]]]:
+def step_products(kind: str, widths: dict, dim: int) -> list[tuple[int, tuple[int, int, int]]]:
     """``[(count, (m, k, n))]``: the products one training step of this model cannot avoid
-    (empty for the LA-SympNet)."""
-    kind, w = meta["kind"], meta["widths"]
-    if kind in PRODUCTS:
-        h = w["kinetic"][1] if kind == "separable_hnn" else w[1]
-        return [(PRODUCTS[kind], (512, h, h))]
-    if kind == "lnn":
-        d, hidden = meta["dim"], w[1:-1]
-        return [(3 * (1 + 2 * d + 2 * d * d), (512, a, b)) for a, b in zip(hidden[:-1], hidden[1:], strict=True)]
-    if kind == "g_sympnet":
-        return [(6, (512, n, w["dim"])) for n in w["hidden"]]
-    return []
+    (``widths`` in the form ``model.widths()`` has; empty for the LA-SympNet)."""
+    counts: dict[tuple[int, int, int], int] = {}  # equal shapes merged, in order
+    if kind in PER_PAIR:
+        for net in _nets(kind, widths):
+            for a, b in zip(net[1:-2], net[2:-1], strict=True):
+                counts[512, a, b] = counts.get((512, a, b), 0) + PER_PAIR[kind](dim)
+    elif kind == "g_sympnet":
+        for n in widths["module_widths"]:
+            counts[512, n, dim] = counts.get((512, n, dim), 0) + 6
+    return [(c, shape) for shape, c in counts.items()]
+
+
+def of(meta: dict) -> tuple[str, dict]:
+    """A sidecar's kind and widths, the widths read as today's (older sidecars' forms included)."""
+    from hnnbook.experiments import trained
+
+    return meta["kind"], trained.recorded_widths(meta["widths"], meta["kind"])
 
 
 def fixed_cost(metas: list[dict]) -> dict:
@@ -125,7 +139,7 @@ def fixed_cost(metas: list[dict]) -> dict:
 
 def main() -> None:
     ap = _common.parser(__doc__, 7)
-    ap.add_argument("--store", type=Path, default=Path(__file__).parents[1] / "data")
+    ap.add_argument("--store", type=Path, default=Path(__file__).parents[2] / "data")
     ap.add_argument("--wall-seconds", type=float, default=None,
                     help="wall time of the cold reproduce that trained the store's models (with its evaluations), "
                          "to set beside the floor on 2 cores")
@@ -135,19 +149,19 @@ def main() -> None:
 
     here = host.describe()["cpu"]  # the products are timed here; a sidecar of another CPU compares across machines
     metas = [json.loads(p.read_text()) for p in sorted((args.store / "models").rglob("*.json"))]
-    shapes = {shape for m in metas for _, shape in step_products(m)}
+    shapes = {shape for m in metas for _, shape in step_products(*of(m), m["dim"])}
     per_product = {shape: product_seconds(*shape, args.repeats) for shape in sorted(shapes)}
-    per_tanh = {n: tanh_seconds(n, args.repeats) for n in sorted({n for m in metas for n in step_tanh_widths(m)})}
+    per_tanh = {n: tanh_seconds(n, args.repeats) for n in sorted({n for m in metas for n in step_tanh_widths(*of(m))})}
     groups = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "floor_with_tanh_s": 0.0, "actual_s": 0.0})
     no_floor = defaultdict(lambda: {"models": 0, "actual_s": 0.0})
     by_cpu = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "floor_with_tanh_s": 0.0, "actual_s": 0.0})
     for m in metas:
         steps = m["config"]["train"]["epochs"] * -(-m["n_train_pairs"] // 512)
-        products = step_products(m)
+        products = step_products(*of(m), m["dim"])
         engine = m["config"]["train"].get("engine", "numpy")
         key = f"{m['system']}/{m['kind']}" + ("" if engine == "numpy" else f"/{engine}")
         floor_s = steps * sum(n * per_product[shape] for n, shape in products)
-        tanh_s = steps * sum(per_tanh[n] for n in step_tanh_widths(m))
+        tanh_s = steps * sum(per_tanh[n] for n in step_tanh_widths(*of(m)))
         for acc in ((groups[key], by_cpu[m.get("platform", {}).get("cpu", "unknown")]) if products
                     else (no_floor[key],)):
             acc["models"] += 1

@@ -32,7 +32,7 @@ from hnnbook import host, training
 def probed(kind: str, data, epochs: int, probe: int) -> dict:
     cfg = _common.pendulum_model(kind)
     tm = training.train(data, cfg, C.TrainConfig(epochs=1))  # warm-up: Numba's cached code, the data's pairs
-    (count, shape), = floor.step_products(tm.meta)
+    (count, shape), = floor.step_products(*floor.of(tm.meta), tm.meta["dim"])
     rng = np.random.default_rng(0)
     m, k, n = shape
     a, w, out = rng.standard_normal((m, k)), rng.standard_normal((n, k)), np.empty((m, n))

@@ -20,7 +20,9 @@ start from the same parameters (the model's seed-0 initialisation) and the same 
 ``<out>/jax_anchor.jsonl`` (with ``--kinds``, only those kinds' rows are replaced; the CPU in
 ``machine.json`` beside it) and a table on stdout: per step, ours, JAX's, and JAX/ours with its interquartile range over the rounds (above 1: the book is
 ahead), and how closely the two sides' first gradients agree (relative to the largest: the two
-compute the same step). Measurements, not tests.
+compute the same step). Beside them, the floor of the book's arithmetic (``floor.py``'s count of
+the products and tanh evaluations a step cannot avoid, timed here) and JAX over it: the most any
+implementation of that arithmetic could lead JAX by. Measurements, not tests.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import json  # noqa: E402
 import statistics  # noqa: E402
 
 import _common  # noqa: E402
+import floor  # noqa: E402
 import numpy as np  # noqa: E402
 import price  # noqa: E402
 import torch  # noqa: E402
@@ -169,10 +172,12 @@ def anchor(label: str, cfg, kind: str, repeats: int, n_steps: int) -> dict:
     theta0 = torch.cat([p.detach().reshape(-1) for p in model.parameters()]).numpy().copy()
     lg, _ = model.numpy_kernel()
 
+    # the engine's buffers and their views, made once per training (``training``'s NumPy engine)
+    theta, grad, m, v = (np.empty_like(theta0) for _ in range(4))
+    P, G = npkernels.views(theta, shapes), npkernels.views(grad, shapes)
+
     def ours():
-        theta, grad = theta0.copy(), np.zeros_like(theta0)
-        m, v = np.zeros_like(theta0), np.zeros_like(theta0)
-        P, G = npkernels.views(theta, shapes), npkernels.views(grad, shapes)
+        theta[:], m[:], v[:] = theta0, 0.0, 0.0
         for t in range(n_steps):
             grad[:] = 0.0
             lg(P, G, xs[t], ys[t])
@@ -183,11 +188,11 @@ def anchor(label: str, cfg, kind: str, repeats: int, n_steps: int) -> dict:
     P0 = [jnp.asarray(p.detach().numpy()) for p in model.parameters()]
     assert all(p.dtype == jnp.float64 for p in P0), "JAX is not in float64 (JAX_ENABLE_X64)"
     # the two sides compute the same step: the gradients at the start agree to round-off
-    grad = np.zeros_like(theta0)
-    lg(npkernels.views(theta0.copy(), shapes), npkernels.views(grad, shapes), xs[0], ys[0])
+    grad0 = np.zeros_like(theta0)
+    lg(npkernels.views(theta0.copy(), shapes), npkernels.views(grad0, shapes), xs[0], ys[0])
     jgrad = jax.grad(lambda P: ((field(P, jnp.asarray(xs[0])) - jnp.asarray(ys[0])) ** 2).sum(-1).mean())(P0)
     jflat = np.concatenate([np.asarray(g).reshape(-1) for g in jgrad])
-    agreement = float(np.abs(jflat - grad).max() / np.abs(grad).max())
+    agreement = float(np.abs(jflat - grad0).max() / np.abs(grad0).max())
     zeros = [jnp.zeros_like(p) for p in P0]
     jxs, jys = jnp.asarray(xs), jnp.asarray(ys)
 
@@ -196,12 +201,34 @@ def anchor(label: str, cfg, kind: str, repeats: int, n_steps: int) -> dict:
 
     per = _common.interleaved({"ours": ours, "jax": theirs}, repeats, 1)
     ratios = [j / o for o, j in zip(per["ours"], per["jax"], strict=True)]
+    jax_s = statistics.median(per["jax"]) / n_steps
+    floor_s = step_floor(kind, model.widths(), dim, repeats)
     return {"name": f"jax_{label}_{kind}", "system": label, "kind": kind, "widths": list(m_cfg.sizes),
             "n_parameters": models.count_parameters(model), "steps": n_steps,
-            "ours_s": statistics.median(per["ours"]) / n_steps, "jax_s": statistics.median(per["jax"]) / n_steps,
+            "ours_s": statistics.median(per["ours"]) / n_steps, "jax_s": jax_s,
             "jax_over_ours": statistics.median(ratios),
             "jax_over_ours_iqr": [float(q) for q in np.quantile(ratios, [0.25, 0.75])],
+            "floor_s": floor_s, "jax_over_floor": None if floor_s is None else jax_s / floor_s,
             "gradient_agreement": agreement, "jax": jax.__version__}
+
+
+_TIMED: dict = {}
+
+
+def step_floor(kind: str, widths: dict, dim: int, repeats: int) -> float | None:
+    """Seconds of the products and tanh evaluations one training step of the book's arithmetic
+    cannot avoid (``floor.py``'s count, timed here with NumPy on one thread); None for the
+    LA-SympNet, whose arrays are too small for a product floor. ``jax_s / floor_s`` is the most
+    any implementation of that arithmetic could lead JAX by."""
+    products = floor.step_products(kind, widths, dim)
+    if not products:
+        return None
+    for _, shape in products:
+        _TIMED.setdefault(shape, floor.product_seconds(*shape, repeats))
+    tanh = floor.step_tanh_widths(kind, widths)
+    for n in tanh:
+        _TIMED.setdefault(n, floor.tanh_seconds(n, repeats))
+    return sum(c * _TIMED[shape] for c, shape in products) + sum(_TIMED[n] for n in tanh)
 
 
 def main() -> None:
@@ -219,9 +246,10 @@ def main() -> None:
             seen.add((label, m.kind))
             r = anchor(label, cfg, m.kind, args.repeats, args.steps)
             rows.append(r)
+            bound = "" if r["floor_s"] is None else f"  floor {r['floor_s'] * 1e3:6.2f} ms (JAX/floor {r['jax_over_floor']:4.2f})"
             print(f"{r['name']:34s} {r['n_parameters']:7d} ours {r['ours_s'] * 1e3:8.2f} ms  JAX {r['jax_s'] * 1e3:8.2f} ms"
                   f"  JAX/ours {r['jax_over_ours']:5.2f} [{r['jax_over_ours_iqr'][0]:.2f}, "
-                  f"{r['jax_over_ours_iqr'][1]:.2f}]  gradients agree to {r['gradient_agreement']:.0e}", flush=True)
+                  f"{r['jax_over_ours_iqr'][1]:.2f}]{bound}  gradients agree to {r['gradient_agreement']:.0e}", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     _common.write_rows(args.out / "jax_anchor.jsonl", rows, partial=kinds is not None)
     (args.out / "machine.json").write_text(json.dumps(host.describe() | {"jax": rows[0]["jax"] if rows else None},
