@@ -6,9 +6,9 @@ For the SympNets at the book's widths (pendulum, Kepler, double pendulum), the t
 (one loss-and-gradient evaluation on 512 float64 states, one thread) of the current kernel and of
 its previous revision, interleaved round by round, with their largest gradient difference (the
 revisions change only round-off). The G-SympNet's revision 1 is ``hnnbook/models/npsympnet.py`` at
-git revision ``--before``, and the LA-SympNet's revision 2 the same file at ``--la-before``, each
-written to a temporary module (Numba compiles it there). Output: ``<out>/revisions.jsonl`` and a
-table on stdout.
+git revision ``--before``, and the LA-SympNet's revision 2 the same file at ``--la-before`` (now
+``hnnbook/models/nplasympnet.py``), each written to a temporary module (Numba compiles it there).
+Output: ``<out>/revisions.jsonl`` and a table on stdout.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ like the others; a SympNet is a *map* (``is_map``): ``model(x)`` and ``flow_map(
 one step Δt later, its ``vector_field`` refuses, and it is rolled out by
 :data:`hnnbook.integrators.LEARNED_MAP`. Every model declares the pairs it trains on
 (``target``: ``"step"`` for a map, the central-difference ``"derivative"`` for the rest). The
-SympNets and the LNN train through closed forms (:mod:`npsympnet`, :mod:`nplnn`), the LNN's
+SympNets and the LNN train through closed forms (:mod:`npsympnet`, :mod:`nplasympnet`, :mod:`nplnn`), the LNN's
 Euler–Lagrange solve through autograd (:mod:`hnnbook.models.autodiff`). A kernel rewritten within
 round-off carries a revision (:func:`kernel_revision`), recorded with each model trained by it.
 

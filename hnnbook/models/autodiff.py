@@ -1,7 +1,7 @@
 """Training kernels by reverse-mode autograd, for what has no closed-form loss gradient: the
 LNN's Euler–Lagrange solve (above its closed-form derivatives, :mod:`hnnbook.models.nplnn`) and
 the torch engine's SympNet and LNN kernels (the LA-SympNet's NumPy kernel was this until its
-revision 2, now revision 3: :class:`hnnbook.models.npsympnet.LAKernel`).
+revision 2, now revision 3: :class:`hnnbook.models.nplasympnet.LAKernel`).
 
 A model's ``predict(params, x)`` (torch operations on a flat parameter list) becomes the
 ``(loss_and_grad(P, G, x, y), forward(P, x))`` pair of the model contract, in torch

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-#: How every NumPy kernel's fused pass is compiled (this module's, :mod:`npsympnet`'s and
+#: How every NumPy kernel's fused pass is compiled (this module's, :mod:`npsympnet`'s, :mod:`nplasympnet`'s and
 #: :mod:`nplnn`'s): cached, no fastmath (IEEE arithmetic in the order written), and
 #: ``error_model="numpy"``: a division by zero gives inf/nan as in NumPy instead of raising, which
 #: is also what lets LLVM vectorise the loops that divide (Adam, tanh).

@@ -29,7 +29,7 @@ import torch
 from torch import nn
 
 from hnnbook import kinds
-from hnnbook.models import autodiff, npsympnet
+from hnnbook.models import autodiff, nplasympnet, npsympnet
 
 #: Standard deviation of the initial A, K and a (Jin et al.'s reference code).
 INIT_STD = 0.01
@@ -183,9 +183,9 @@ class LASympNet(_SympNet):
         return la_sympnet_map(params, x, self.dim, self.sizes)
 
     def numpy_kernel(self):
-        """The compiled map and reverse pass of :class:`hnnbook.models.npsympnet.LAKernel`
+        """The compiled map and reverse pass of :class:`hnnbook.models.nplasympnet.LAKernel`
         (the CPU training path; autograd's dispatch is most of its step at these sizes)."""
-        k = npsympnet.LAKernel(self.dim, self.sizes, self.dt)
+        k = nplasympnet.LAKernel(self.dim, self.sizes, self.dt)
         return k.loss_and_grad, k.forward
 
 
