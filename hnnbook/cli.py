@@ -181,7 +181,7 @@ def _verify(args) -> int:
         diffs = reevaluate(jobs=args.jobs)
         for line in diffs:
             print(f"verify --reevaluate: {line}", file=sys.stderr)
-        if any(not line.endswith("bit-identical") for line in diffs):
+        if not all(map(reproduction.identical, diffs)):
             if args.retrain:
                 print("verify --retrain: not run: --reevaluate found differences, listed above", file=sys.stderr)
             return EXIT["problems"]

@@ -197,16 +197,29 @@ def fingerprint(epochs: int = 2) -> dict:
 def _reevaluate(name: str, scratch) -> str:
     """One experiment evaluated again into ``scratch`` and compared, array by array, with the
     stored result: the line :func:`reevaluate_check` reports."""
+    import time
+
     from hnnbook.experiments import registry
 
     exp = registry.get(name)
     old = exp.run(exp.preset(), progress=False).arrays
+    t0 = time.perf_counter()
     new = exp.run(exp.preset(), root=scratch, progress=False).arrays
+    took = f"; evaluated again in {time.perf_counter() - t0:.0f} s"
     diffs = [k for k in sorted(set(old) | set(new))
              if k not in old or k not in new or old[k].shape != new[k].shape
              or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
-    return (f"{name}: {len(old)} arrays bit-identical" if not diffs else
-            f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])})")
+    return (f"{name}: {len(old)} arrays {IDENTICAL}{took}" if not diffs else
+            f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])}){took}")
+
+
+#: What a line of :func:`reevaluate_check` says of an experiment whose arrays all came back the same.
+IDENTICAL = "bit-identical"
+
+
+def identical(line: str) -> bool:
+    """Whether a line of :func:`reevaluate_check` found every array of its experiment bit-identical."""
+    return f" arrays {IDENTICAL}; " in line
 
 
 def scratch_store():
@@ -230,7 +243,8 @@ def reevaluate_check(names=None) -> list[str]:
     store (the models copied there, no results) and compare every array with the stored result
     (in this process; :func:`hnnbook.runner.reevaluate` runs the same in reproduce's pool).
 
-    Returns one line per experiment: ``"<name>: <n> arrays bit-identical"`` or what differs.
+    Returns one line per experiment: ``"<name>: <n> arrays bit-identical; evaluated again in <s> s"``
+    or what differs (:func:`identical` tells the two apart).
     """
     from hnnbook.experiments import registry
 

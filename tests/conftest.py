@@ -25,3 +25,11 @@ def _one_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(old)
+
+
+def pytest_collection_modifyitems(config, items):
+    """The chapters' nbval cells are slow (they execute the book's notebooks, 1-20 s a chapter):
+    left out of the fast subset (``-m "not slow"``), run by the full suite."""
+    for item in items:
+        if item.path.suffix == ".ipynb":
+            item.add_marker(pytest.mark.slow)

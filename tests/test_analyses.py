@@ -1,6 +1,7 @@
 """hnnbook.analyses: the shared table helpers, and every chapter's report on its stored result."""
 
 import numpy as np
+import pytest
 
 from hnnbook.analyses.tables import bootstrap_ratio
 
@@ -23,6 +24,7 @@ CHAPTER_SLUGS = {path.stem.split("_", 1)[1]: path for path in
                  sorted(__import__("pathlib").Path(__file__).parents[1].joinpath("chapters").glob("[0-9]*.md"))}
 
 
+@pytest.mark.slow
 def test_every_chapter_analysis_is_named_like_its_chapter_and_glues_under_its_slug():
     """One analysis module per results chapter, named like it; every value it glues is
     ``<slug>.<key>``, and every glue reference in a chapter's prose names its own slug."""
@@ -187,6 +189,7 @@ def _reseeded(obj, shift: int):
     return obj
 
 
+@pytest.mark.slow
 def test_no_label_of_ours_names_a_seed_the_config_does_not_hold():
     """Issue 32: every chapter's report, run on its stored results relabelled to seeds 52–56 (the
     config's seeds moved by 10), names none of 42–46 in a table's caption, header or cell of ours

@@ -62,6 +62,7 @@ def test_parallel_reproduce_equals_serial(tmp_path, monkeypatch):
             np.testing.assert_array_equal(a1[name][k], a2[name][k], err_msg=f"{name}:{k}")
 
 
+@pytest.mark.slow
 def test_reproduce_resumes_without_retraining(tmp_path, monkeypatch):
     """After a run, nothing is pending; deleting one model makes exactly that one pending again."""
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
@@ -85,6 +86,7 @@ def test_cuda_jobs_train_on_the_torch_engine(tmp_path, monkeypatch):
     assert {j.train.device for j in cuda} == {"cuda"} and len(cpu) == len(cuda) == 4
 
 
+@pytest.mark.slow
 def test_verify_names_each_bad_file_and_the_fix(tmp_path, monkeypatch, capsys):
     """verify exits 1, naming a corrupted file, a missing one, a stale one and the command to fix them."""
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
@@ -109,6 +111,7 @@ def _pendulum_problems(root):
     return [p for p in upkeep.verify(root) if "reproduce pendulum`" in p]
 
 
+@pytest.mark.slow
 def test_killed_reproduce_resumes_to_the_same_artifacts(tmp_path, monkeypatch):
     """SIGKILL a `reproduce` while it trains: what it had finished verifies intact, the training it
     was in leaves nothing behind, and rerunning gives exactly the artifacts of an uninterrupted run."""
@@ -146,6 +149,7 @@ def test_killed_reproduce_resumes_to_the_same_artifacts(tmp_path, monkeypatch):
     assert _pendulum_problems(tmp_path / "killed") == []
 
 
+@pytest.mark.slow
 def test_notebooks_are_byte_identical_when_executed_twice(tmp_path):
     """`notebooks` on an unchanged chapter writes the same bytes again: outputs are deterministic,
     cell ids derive from the source and no clock is recorded (the book builds twice the same)."""
@@ -238,6 +242,7 @@ def test_an_artifact_from_a_worker_is_checked_against_what_was_asked(tmp_path, m
         cluster.check_remote(job, weights, b"{trunc", "tcp://w3:3")
 
 
+@pytest.mark.slow
 def test_a_scheduler_that_cannot_serve_is_one_line_and_exit_2(tmp_path):
     """Defect 3: no workers within the wait, a closed port and a listener that is not Dask each exit 2
     with one line, within a bounded time."""
@@ -276,6 +281,7 @@ def test_a_scheduler_that_cannot_serve_is_one_line_and_exit_2(tmp_path):
     assert out.stderr.strip().count("\n") == 0, out.stderr[-800:]
 
 
+@pytest.mark.slow
 def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
     """The issue's done-when: `HNNBOOK_PROFILE=quick python -m hnnbook reproduce pendulum --prune`
     without HNNBOOK_STORE touches no file under data/ (it writes _store/quick)."""

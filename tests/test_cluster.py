@@ -70,6 +70,7 @@ def _modified_copy(tmp_path) -> Path:
     return code
 
 
+@pytest.mark.slow
 def test_a_worker_with_modified_training_code_is_refused_in_one_line(tmp_path):
     """Item 1: a `dask worker` importing a copy of the package whose Adam step is 1.5x is refused
     before it gets work: alone, the run stops in one line (rc 2) naming the worker, the file that
@@ -159,6 +160,7 @@ def _listener(reply: bytes | None):
 
 @pytest.mark.parametrize("reply", [None, b"HTTP/1.0 200 OK\r\nContent-Type: text/html\r\n\r\n<html></html>"],
                          ids=["silent-listener", "http-server"])
+@pytest.mark.slow
 def test_a_listener_that_is_no_scheduler_is_one_line_within_the_wait(tmp_path, reply):
     """Item 5: a listener that accepts and never answers, and an HTTP server on the scheduler's
     port, each end the run with one line and rc 2 within a bounded time (HNNBOOK_DASK_WAIT=3),

@@ -102,6 +102,7 @@ def test_a_double_click_opens_a_chapter_as_a_notebook_in_jupyterlab(tmp_path):
             server.wait(timeout=30)
 
 
+@pytest.mark.slow
 def test_a_chapter_that_must_train_shows_progress_bars_in_the_notebook(tmp_path):
     """A changed setting in a notebook trains with tqdm.auto widgets (the models to train, then each
     model's epochs), not silently; the store is a scratch folder here."""

@@ -8,6 +8,8 @@ import math
 import sys
 from pathlib import Path
 
+import pytest
+
 LEDGER = Path(__file__).with_name("claims_ledger.json")
 #: Numbers agree to this relative tolerance (the stored results are bit-identical on the platform
 #: that made them and agree to round-off elsewhere; see the README's reproduction promise).
@@ -19,6 +21,7 @@ def _numbers(record: dict) -> list[float]:
     return [x for x in (record["paper"], record["spread"], record["null"], *ours, *band) if x is not None]
 
 
+@pytest.mark.slow
 def test_every_verdict_is_the_committed_one():
     from hnnbook import scorecard
 

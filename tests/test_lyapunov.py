@@ -17,6 +17,7 @@ def test_a_harmonic_orbit_has_a_vanishing_exponent_and_is_regular():
     assert not lyap.chaotic().any()
 
 
+@pytest.mark.slow
 def test_a_chaotic_double_pendulum_orbit_has_a_converged_positive_exponent():
     """Both arms released horizontal (H = 0): a textbook chaotic orbit."""
     x0 = torch.tensor([[np.pi / 2, np.pi / 2, 0.0, 0.0]], dtype=torch.float64)

@@ -154,19 +154,26 @@ def test_judge_gives_each_outcome_of_both_promises():
 def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_dir, monkeypatch):
     """``verify --reevaluate``: a stored result evaluated again from its stored models is bit-identical;
     after a change of the evaluation's arithmetic (one ulp on the energy drift) it names the arrays."""
+    import re
+
     from hnnbook import config as C
     from hnnbook.experiments import separable
-    from hnnbook.reproduction import reevaluate_check
+    from hnnbook.reproduction import identical, reevaluate_check
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     separable.run(C.separable(), progress=False)
-    assert reevaluate_check(["separable"]) == ["separable: 3 arrays bit-identical"]
+    same = r"separable: 3 arrays bit-identical; evaluated again in \d+ s"
+    (line,) = reevaluate_check(["separable"])
+    assert re.fullmatch(same, line) and identical(line)
     # in a pool, as reproduce evaluates (issue 34): the same lines, in the order named
     from hnnbook.runner import reevaluate
 
-    assert reevaluate(["separable", "separable"], jobs=2) == ["separable: 3 arrays bit-identical"] * 2
+    lines = reevaluate(["separable", "separable"], jobs=2)
+    assert len(lines) == 2 and all(re.fullmatch(same, x) for x in lines)
     import hnnbook.experiments.skeleton as sk
     real = sk.fit_mse
     monkeypatch.setattr(sk, "fit_mse", lambda *a: [v * (1 + 2 ** -50) for v in real(*a)])
     monkeypatch.setattr(separable, "fit_mse", sk.fit_mse)
-    assert reevaluate_check(["separable"]) == ["separable: 1 of 3 arrays differ (test_mse)"]
+    (line,) = reevaluate_check(["separable"])
+    assert re.fullmatch(r"separable: 1 of 3 arrays differ \(test_mse\); evaluated again in \d+ s", line)
+    assert not identical(line)

@@ -184,6 +184,7 @@ def test_notebooks_errors_are_one_line(tmp_path, monkeypatch, capsys):
     assert "ZeroDivisionError" in lines[0]
 
 
+@pytest.mark.slow
 def test_ctrl_c_with_two_jobs_is_one_line_without_worker_tracebacks(tmp_path):
     """Item 7: Ctrl-C (SIGINT to the whole process group, as a terminal sends it) during
     `reproduce --jobs 2` printed every worker's traceback; now it is one line and rc 130, and a
