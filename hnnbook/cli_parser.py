@@ -73,7 +73,7 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
     ver.add_argument("--reevaluate", action="store_true",
                      help="also evaluate every stored result again from its stored models, in a scratch store, "
                           "and compare every array bit for bit (the check that a refactor kept the numbers; "
-                          "about 90 min of evaluation, spread over --jobs processes)")
+                          "about 2 h of evaluation, spread over --jobs processes: 73 min with --jobs 2)")
     ver.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                      help="with --reevaluate: experiments evaluated in parallel, as reproduce evaluates them "
                           "(default: cores)")
