@@ -23,8 +23,12 @@ if [ ${#need[@]} -gt 0 ]; then
     exit 2
   fi
 fi
-if ! python -c "import hnnbook, pytest, nbval, playwright" 2>/dev/null; then
+if ! python -c "import hnnbook, pytest, nbval, playwright, xdist" 2>/dev/null; then
   echo "tests/run.sh: this Python ($(command -v python)) lacks hnnbook's test extras; run pip install -e \".[dev]\" first" >&2
   exit 2
 fi
-exec python -m pytest "$@"
+# The test files run on the machine's cores (at most 4 workers; pytest-xdist), each file whole on
+# one worker (its module fixtures built once, a notebook's cells in one kernel); the longest files
+# are collected first (tests/conftest.py). HNNBOOK_TEST_WORKERS=0, or -n 0 among the arguments, runs
+# them in this process.
+exec python -m pytest -n "${HNNBOOK_TEST_WORKERS:-auto}" --maxprocesses 4 --dist loadfile "$@"
