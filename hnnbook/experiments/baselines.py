@@ -68,8 +68,14 @@ def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
     fraction of each LNN's rollout states (every :data:`GUARD_STRIDE` steps, before any divergence) where that guard set
     the field, and ``hessian_lnn`` (S,) the median there of the smallest |eigenvalue| of
     ∂²L̂/∂q̇². A rollout has diverged by the system's own ``divergence_radius`` too (Kepler's)."""
+    return _scored(cfg, trained, HeldOut.of(cfg))[0]
+
+
+def _scored(cfg: C.ExperimentConfig, trained: dict, ts: HeldOut, keep: bool = False) -> tuple[dict, dict]:
+    """:func:`compute`'s arrays on the held-out set ``ts``, and (``keep``) each kind's scored
+    rollouts by kind, for what :func:`ladder_compute` measures along them (else ``{}``)."""
     by = by_kind_seed(trained)
-    ts = HeldOut.of(cfg)
+    runs = {}
     out = {"kinds": np.array([m.kind for m in cfg.models]), "horizons": np.array(cfg.horizons),
            "h0": ts.energy(ts.ref[0]), "ref_drift": metrics.max_energy_drift(ts.energy(ts.ref), ts.idx),
            "t_fig": ts.t_fig, "lnn_guard": np.array(next((m.guard for m in cfg.models if m.kind == "lnn"), np.nan))}
@@ -77,6 +83,8 @@ def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
         k = m.kind
         tms = [by[k, s] for s in cfg.seeds]
         stacked, scored = ts.score_seeds([t.model for t in tms], method_of(k))
+        if keep:
+            runs[k] = scored
         out |= {f"{n}_{k}": v for n, v in stacked.items()}
         out |= {f"valid_{k}": np.stack([ts.valid(s) for s in scored]),
                 f"curve_{k}": np.stack([metrics.nanmean(metrics.running_drift(s.energy), 1)[::STRIDE]
@@ -93,7 +101,7 @@ def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
             checked = [lnn.guarded(t.model, x) for t, x in zip(tms, states, strict=True)]
             out["guarded_lnn"] = np.array([float(g.double().mean()) for g, _ in checked])
             out["hessian_lnn"] = np.array([float(low.median()) for _, low in checked])
-    return out
+    return out, runs
 
 
 EXPERIMENT = register(Experiment("baselines_pendulum", C.baselines_pendulum, compute,
@@ -123,18 +131,18 @@ def ladder_compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
     system of :data:`LADDER_FRESH`, per kind ``fresh_drift_<k>`` and ``fresh_mse_<k>`` (S, H), each
     seed's mean over the fresh initial conditions (those whose H0 lies in the training range) that
     had not diverged, ``fresh_diverged_<k>`` (S,) how many had, and ``fresh_h0`` their H0 range."""
-    out = compute(cfg, trained)
-    by = by_kind_seed(trained)
     ts = HeldOut.of(cfg)
+    ang = getattr(ts.system, "angular_momentum", None)
+    out, scored_rk = _scored(cfg, trained, ts, keep=ang is not None)  # dL needs the paths
+    by = by_kind_seed(trained)
     if cfg.data.system in LADDER_FRESH:
         out |= _fresh(cfg, by, ts, LADDER_FRESH[cfg.data.system])
-    ang = getattr(ts.system, "angular_momentum", None)
     if ang is not None:
         out["ref_dL"] = metrics.max_vector_drift(ang(torch.from_numpy(ts.ref)).numpy(), ts.idx)
     for m in cfg.models:
         k = m.kind
         models = [by[k, s].model for s in cfg.seeds]
-        runs = {k: ts.score_seeds(models, method_of(k))[1]} if ang is not None else {}  # dL needs the paths
+        runs = {k: scored_rk.pop(k)} if ang is not None else {}
         if getattr(models[0], "separable", False) and k not in MAPS:
             stacked, scored = ts.score_seeds(models, integrators.VERLET)
             out |= {f"{n}_{k}_verlet": v for n, v in stacked.items()}

@@ -38,19 +38,19 @@ class _Accelerated(nn.Module):
         self.net = tanh_mlp((n_in, *hidden, dim), generator)
 
     @staticmethod
-    def _inputs(x, dim: int):
+    def inputs(x, dim: int):
         raise NotImplementedError
 
     def vector_field(self, x: torch.Tensor) -> torch.Tensor:
         """``(p, f_θ(·))`` for ``x`` of shape ``(batch, 2*dim)``."""
         d = self.dim
-        return torch.cat([x[:, d:], kernels.mlp_forward(list(self.net.parameters()), self._inputs(x, d))], dim=1)
+        return torch.cat([x[:, d:], kernels.mlp_forward(list(self.net.parameters()), self.inputs(x, d))], dim=1)
 
     forward = vector_field
 
     def kernel(self):
         """``(loss_and_grad(params, grads, x, y), forward(params, x))`` on the flat parameter list."""
-        d, inputs = self.dim, self._inputs
+        d, inputs = self.dim, self.inputs
 
         def loss_and_grad(P, G, x, y):
             rest = x[:, d:] - y[:, :d]
@@ -60,7 +60,7 @@ class _Accelerated(nn.Module):
 
     def numpy_kernel(self):
         """:meth:`kernel` in NumPy, on the MLP kernel's buffers (the acceleration's gradient is the MLP's)."""
-        d, inputs = self.dim, self._inputs
+        d, inputs = self.dim, self.inputs
         ws, wf = npkernels.Workspace(widths(self.net)), npkernels.Workspace(widths(self.net))
 
         def loss_and_grad(P, G, x, y):
@@ -84,7 +84,7 @@ class SecondOrder(_Accelerated):
         super().__init__(dim, 2 * dim, hidden, generator)
 
     @staticmethod
-    def _inputs(x, dim: int):
+    def inputs(x, dim: int):
         return x
 
 
@@ -103,5 +103,5 @@ class Newtonian(_Accelerated):
         super().__init__(dim, dim, hidden, generator)
 
     @staticmethod
-    def _inputs(x, dim: int):
+    def inputs(x, dim: int):
         return x[:, :dim]
