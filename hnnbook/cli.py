@@ -89,7 +89,7 @@ def _main(argv: list[str] | None) -> int:
     if args.command == "reproduce":
         return _reproduce(parser, args)
     if args.command == "verify":
-        return _verify(args)
+        return _verify(parser, args)
     return EXIT["ok"]
 
 
@@ -159,9 +159,15 @@ def prune(*, yes: bool = False, dry_run: bool = False, root: Path | None = None)
     return EXIT["ok"]
 
 
-def _verify(args) -> int:
-    """``verify``: problems, notes, a summary; then ``--reevaluate`` and ``--retrain``, each of
-    which says why it did not run."""
+def _verify(parser, args) -> int:
+    """``verify``: problems, notes, a summary; then ``--reevaluate`` (the named experiments, or all)
+    and ``--retrain``, each of which says why it did not run."""
+    bad = [n for n in args.reevaluate or () if n not in registry.EXPERIMENTS]
+    if bad:
+        parser.error(f"--reevaluate: unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
+    if args.jobs < 1:
+        parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
+    asked = {"reevaluate": args.reevaluate is not None, "retrain": args.retrain}
     problems = upkeep.verify()
     for line in problems:
         print(line, file=sys.stderr)
@@ -170,18 +176,23 @@ def _verify(args) -> int:
     n = len(registry.expected_artifacts())
     print(f"verify: {n} artifacts expected, {len(problems)} problem(s)", file=sys.stderr)
     for flag in ("reevaluate", "retrain"):
-        if getattr(args, flag) and problems:
+        if asked[flag] and problems:
             print(f"verify --{flag}: not run: the store has {len(problems)} problem(s), listed above; "
                   "fix them first (each line names its `reproduce` command)", file=sys.stderr)
     if problems:
         return EXIT["problems"]
     from hnnbook import reproduction
 
-    if args.reevaluate:
-        diffs = reevaluate(jobs=args.jobs)
+    if asked["reevaluate"]:
+        diffs = reevaluate(args.reevaluate or None, jobs=args.jobs)
         for line in diffs:
             print(f"verify --reevaluate: {line}", file=sys.stderr)
-        if not all(map(reproduction.identical, diffs)):
+        elsewhere = [x for x in diffs if reproduction.not_promised(x)]
+        if elsewhere:
+            print(f"verify --reevaluate: {len(elsewhere)} of {len(diffs)} result(s) were computed on a platform that "
+                  "does not promise this machine their bits, so a change cannot be shown to keep their numbers "
+                  "here: evaluate them again on a machine like theirs (their sidecars' `platform`)", file=sys.stderr)
+        if not all(reproduction.identical(x) or reproduction.not_promised(x) for x in diffs):
             if args.retrain:
                 print("verify --retrain: not run: --reevaluate found differences, listed above", file=sys.stderr)
             return EXIT["problems"]

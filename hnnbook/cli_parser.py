@@ -70,10 +70,11 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
     ver.add_argument("--retrain", action="store_true",
                      help="also retrain the seed-42 pendulum models (about 2 min on 2 quiet cores) and check them "
                           "against the reproduction promise that applies on this machine")
-    ver.add_argument("--reevaluate", action="store_true",
-                     help="also evaluate every stored result again from its stored models, in a scratch store, "
-                          "and compare every array bit for bit (the check that a refactor kept the numbers; "
-                          "about 2 h of evaluation, spread over --jobs processes: 73 min with --jobs 2)")
+    ver.add_argument("--reevaluate", nargs="*", metavar="EXPERIMENT",
+                     help="also evaluate the named stored results (default: all) again from their stored models, "
+                          "in a scratch store, and compare every array bit for bit (the check that a refactor "
+                          "kept the numbers; all of them: about 2 h of evaluation, spread over --jobs processes, "
+                          "73 min with --jobs 2; name the experiments a change touches to check those alone)")
     ver.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                      help="with --reevaluate: experiments evaluated in parallel, as reproduce evaluates them "
                           "(default: cores)")

@@ -194,32 +194,70 @@ def fingerprint(epochs: int = 2) -> dict:
     return out
 
 
+def _largest_difference(old: dict, new: dict, names: list[str]) -> tuple[float, str]:
+    """The largest relative difference over the arrays ``names`` of ``old`` and ``new`` and the
+    array it is in (inf where an array is missing, changed shape, is not real floats or has its
+    infinities or NaNs elsewhere)."""
+    worst = (0.0, names[0])
+    for k in names:
+        a, b = old.get(k), new.get(k)
+        if a is None or b is None or a.shape != b.shape or a.dtype.kind != "f" or b.dtype.kind != "f":
+            return float("inf"), k
+        fin = np.isfinite(a)
+        if not np.array_equal(fin, np.isfinite(b)) or not np.array_equal(a[~fin], b[~fin], equal_nan=True):
+            return float("inf"), k
+        rel = np.abs(a[fin] - b[fin]) / np.maximum(np.abs(a[fin]), np.finfo(a.dtype).tiny)
+        worst = max(worst, (float(np.max(rel, initial=0.0)), k))
+    return worst
+
+
 def _reevaluate(name: str, scratch) -> str:
     """One experiment evaluated again into ``scratch`` and compared, array by array, with the
-    stored result: the line :func:`reevaluate_check` reports."""
+    stored result: the line :func:`reevaluate_check` reports. Where the platform that computed the
+    stored result is not one that promises this machine its bits (:func:`hnnbook.host.bit_promise`),
+    a difference is reported with its size and the platform field that explains it, as
+    :data:`NOT_PROMISED`, not as a failure."""
     import time
 
     from hnnbook.experiments import registry
 
     exp = registry.get(name)
     old = exp.run(exp.preset(), progress=False).arrays
+    path, _ = exp.location(exp.preset())
+    side = store.sidecar_path(path)
+    side = side if side.exists() else store.sidecar_path(store.write_target(path))
+    promised, why = host.bit_promise(store.read_json(side).get("platform"), host.describe())
     t0 = time.perf_counter()
     new = exp.run(exp.preset(), root=scratch, progress=False).arrays
     took = f"; evaluated again in {time.perf_counter() - t0:.0f} s"
     diffs = [k for k in sorted(set(old) | set(new))
              if k not in old or k not in new or old[k].shape != new[k].shape
              or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
-    return (f"{name}: {len(old)} arrays {IDENTICAL}{took}" if not diffs else
-            f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])}){took}")
+    if not diffs:
+        return f"{name}: {len(old)} arrays {IDENTICAL}{took}"
+    head = f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])})"
+    if promised:
+        return head + took
+    rel, where = _largest_difference(old, new, diffs)
+    return f"{head}, at most {rel:.1e} relative ({where}); {NOT_PROMISED}: {why[0]}{took}"
 
 
 #: What a line of :func:`reevaluate_check` says of an experiment whose arrays all came back the same.
 IDENTICAL = "bit-identical"
+#: What it says where arrays differ but the stored result was computed on a platform that does not
+#: promise this machine its bits: the check a refactor needs can only be made on one like it.
+NOT_PROMISED = "bits not promised on this platform"
 
 
 def identical(line: str) -> bool:
     """Whether a line of :func:`reevaluate_check` found every array of its experiment bit-identical."""
     return f" arrays {IDENTICAL}; " in line
+
+
+def not_promised(line: str) -> bool:
+    """Whether a line of :func:`reevaluate_check` found differences where bits are not promised
+    (the stored result's platform differs from this one in a field that decides them)."""
+    return f"; {NOT_PROMISED}: " in line
 
 
 def scratch_store():
@@ -244,7 +282,8 @@ def reevaluate_check(names=None) -> list[str]:
     (in this process; :func:`hnnbook.runner.reevaluate` runs the same in reproduce's pool).
 
     Returns one line per experiment: ``"<name>: <n> arrays bit-identical; evaluated again in <s> s"``
-    or what differs (:func:`identical` tells the two apart).
+    or what differs (:func:`identical` tells the two apart; :func:`not_promised` tells a difference
+    on a platform without the bit promise, with its size, from a failure).
     """
     from hnnbook.experiments import registry
 

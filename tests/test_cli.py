@@ -309,6 +309,8 @@ def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
     (["frobnicate"], "invalid choice"),
     (["reproduce", "--device", "tpu"], "invalid choice: 'tpu' (choose from 'cpu', 'cuda')"),
     (["reproduce", "--yes"], "--yes is invalid without --prune"),
+    (["verify", "--reevaluate", "separable", "nope"], "--reevaluate: unknown experiment 'nope'"),
+    (["verify", "--reevaluate", "--jobs", "0"], "--jobs=0"),
 ])
 def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
     """Bad CLI arguments exit with code 2 and a readable message, not a traceback."""
@@ -319,6 +321,20 @@ def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
     err = capsys.readouterr().err
     assert text in err and "Traceback" not in err
     assert err.count("\n") == 1 and "(see python -m hnnbook" in err  # one line, not argparse's usage block
+
+
+@pytest.mark.slow
+def test_verify_reevaluates_the_named_experiments_alone(capsys):
+    """``verify --reevaluate separable`` checks the committed store, then evaluates that result
+    alone again and finds it bit-identical (the check of a change that touches one experiment)."""
+    from hnnbook.cli import main
+    from hnnbook.reproduction import identical, not_promised
+
+    assert main(["verify", "--reevaluate", "separable", "--jobs", "1"]) == 0
+    lines = [x for x in capsys.readouterr().err.splitlines() if x.startswith("verify --reevaluate: separable")]
+    assert len(lines) == 1
+    line = lines[0].removeprefix("verify --reevaluate: ")
+    assert identical(line) or not_promised(line)  # bits where the result's platform promises them here
 
 
 @pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="checks the refusal on a machine without CUDA")

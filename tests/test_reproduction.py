@@ -158,7 +158,7 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
 
     from hnnbook import config as C
     from hnnbook.experiments import separable
-    from hnnbook.reproduction import identical, reevaluate_check
+    from hnnbook.reproduction import identical, not_promised, reevaluate_check
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     separable.run(C.separable(), progress=False)
@@ -176,4 +176,15 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     monkeypatch.setattr(separable, "fit_mse", sk.fit_mse)
     (line,) = reevaluate_check(["separable"])
     assert re.fullmatch(r"separable: 1 of 3 arrays differ \(test_mse\); evaluated again in \d+ s", line)
-    assert not identical(line)
+    assert not identical(line) and not not_promised(line)
+    # the stored result computed on a platform that does not promise this one its bits: the same
+    # difference is reported with its size and the field that explains it, not as a failure
+    from hnnbook import host, reproduction
+    monkeypatch.setattr(host, "bit_promise", lambda there, here: (False, ["numpy_simd: ['AVX512_SKX'] -> []"]))
+    (line,) = reevaluate_check(["separable"])
+    assert re.fullmatch(r"separable: 1 of 3 arrays differ \(test_mse\), at most (\S+) relative \(test_mse\); "
+                        r"bits not promised on this platform: numpy_simd: \['AVX512_SKX'\] -> \[\]; "
+                        r"evaluated again in \d+ s", line)
+    assert 1e-16 < float(re.search(r"at most (\S+) relative", line)[1]) < 1e-15  # the ulp, measured
+    assert not_promised(line) and not identical(line)
+    assert reproduction._largest_difference({"a": np.ones(2)}, {"a": np.array([1.0, np.nan])}, ["a"]) == (np.inf, "a")
