@@ -115,7 +115,7 @@ register(Kind("la_sympnet", "LA-SympNet", "LA-SympNet", "#999933", (0, (1, 1)), 
               default_sizes=(4,) * 16))
 register(Kind("second_order", "second-order net", "second-order net", "#332288", (0, (4, 1, 1, 1, 1, 1)), "p",
               "hnnbook.models.second_order:SecondOrder", "hidden",
-              lambda h, d: f"q̇ = p, ṗ = {2 * d}→{'→'.join(map(str, h))}→{d}"))  # Paul Tol's indigo
+              lambda h, d: f"q̇ = p, ṗ = {2 * d}→{'→'.join(map(str, h))}→{d}", numpy_field=True))  # Paul Tol's indigo
 register(Kind("newtonian", "Newtonian net", "Newtonian net", "#44AA99", (0, (6, 2)), "d",
               "hnnbook.models.second_order:Newtonian", "hidden",
-              lambda h, d: f"q̇ = p, ṗ = {d}→{'→'.join(map(str, h))}→{d} of q"))  # Paul Tol's teal
+              lambda h, d: f"q̇ = p, ṗ = {d}→{'→'.join(map(str, h))}→{d} of q", numpy_field=True))  # Paul Tol's teal

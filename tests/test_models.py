@@ -150,13 +150,17 @@ def test_verlet_accepts_the_separable_model():
     assert I.integrate(m, x0, dt=0.01, n_steps=3, method=I.VERLET).states.shape == (4, 4, 2)
 
 
-@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("separable_hnn", 1), ("hnn", 3), ("mlp", 2)])
+@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("separable_hnn", 1), ("hnn", 3), ("mlp", 2),
+                                       ("second_order", 1), ("newtonian", 1), ("second_order", 3), ("newtonian", 2)])
 def test_numpy_inference_field_equals_model_field(kind, dim):
-    """The NumPy inference field (used in rollouts) equals the model's torch field to round-off."""
+    """The NumPy inference field (used in rollouts) equals the model's torch field to round-off;
+    a second-order or Newtonian net's q-part is p itself, bit for bit."""
     m = _build(kind, dim, seed=2)
     x = torch.randn(40, 2 * dim, dtype=torch.float64)
     f = models.fast(m)
-    assert f.separable == m.separable
+    assert isinstance(f, models.FastField) and f.separable == m.separable
+    if kind in ("second_order", "newtonian"):
+        assert torch.equal(f.vector_field(x)[:, :dim], x[:, dim:])
     with torch.no_grad():
         assert float((f.vector_field(x) - m.vector_field(x)).abs().max()) < 1e-14
 

@@ -34,6 +34,8 @@ class FastField:
         nets = (model.kinetic, model.potential) if self.kind == "separable_hnn" else (model.net,)
         self._params = [_params(n) for n in nets]
         self._ws = [npkernels.Workspace(_sizes(p), tanh="numpy") for p in self._params]
+        #: a second-order or Newtonian net's field is ``(p, f_θ(inputs(x)))`` (:mod:`hnnbook.models.second_order`)
+        self._inputs = getattr(model, "inputs", None)
 
     def field_numpy(self, x: np.ndarray) -> np.ndarray:
         """The field at ``x``, shape ``(batch, 2*dim)`` (a new array)."""
@@ -42,6 +44,9 @@ class FastField:
             return npkernels.mlp_forward(self._params[0], x, self._ws[0]).copy()
         if self.kind == "hnn":
             return npkernels.hnn_forward(self._params[0], x, self.dim, self._ws[0])
+        if self._inputs is not None:
+            d, inputs = self.dim, np.ascontiguousarray(self._inputs(x, self.dim))
+            return np.concatenate([x[:, d:], npkernels.mlp_forward(self._params[0], inputs, self._ws[0])], axis=1)
         (pt, pv), (wt, wv) = self._params, self._ws
         return npkernels.separable_forward(pt, pv, x, self.dim, wt, wv)
 
@@ -51,7 +56,7 @@ class FastField:
 
 def fast(model):
     """The NumPy inference field of ``model`` where its kind has one
-    (:attr:`hnnbook.kinds.Kind.numpy_field`: the MLP and the HNNs), or the model itself (SympNets,
-    LNN, a kind without a record), rolled out through torch."""
+    (:attr:`hnnbook.kinds.Kind.numpy_field`: the MLP, the HNNs, the second-order and Newtonian
+    nets), or the model itself (SympNets, LNN, a kind without a record), rolled out through torch."""
     kind = kinds.KINDS.get(getattr(model, "kind", None))
     return FastField(model) if kind is not None and kind.numpy_field else model
