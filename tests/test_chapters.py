@@ -141,3 +141,18 @@ def test_the_banner_names_every_config_the_chapter_sets(path):
     call = next(n for n in ast.walk(tree) if isinstance(n, ast.Call) and ast.unparse(n.func) == "hb.book.banner")
     named = {n.id for arg in call.args for n in ast.walk(arg) if isinstance(n, ast.Name)}
     assert configs and configs <= named, (path.name, configs - named)
+
+
+def test_nbval_tolerates_another_cpus_round_off_and_nothing_else():
+    """The chapters' stored outputs are compared with the new ones exactly but for their decimal
+    numbers, which may move by another CPU's round-off (tests/conftest.py): seen between an AMD
+    EPYC and an Intel Xeon, it passes; a changed digit of a result, a word or an integer fails."""
+    from conftest import numbers_agree
+
+    assert numbers_agree("1.0033058976535057e-07", "1.0033059082182179e-07")  # chapter 11, the two CPUs
+    assert numbers_agree("drift 5.55 × 10⁻¹⁶ of H", "drift 4.44 × 10⁻¹⁶ of H")  # ulps of an O(1) energy
+    assert not numbers_agree("9.66 × 10⁻¹⁰", "9.67 × 10⁻¹⁰")  # a printed digit of a result
+    assert not numbers_agree("0.5012", "0.5013")
+    assert not numbers_agree("3 of 5 seeds", "4 of 5 seeds")  # counts are exact
+    assert not numbers_agree("supported 0.5", "contradicted 0.5")
+    assert not numbers_agree("1.0 2.0", "1.0")
