@@ -21,8 +21,9 @@ start from the same parameters (the model's seed-0 initialisation) and the same 
 ``machine.json`` beside it) and a table on stdout: per step, ours, JAX's, and JAX/ours with its interquartile range over the rounds (above 1: the book is
 ahead), and how closely the two sides' first gradients agree (relative to the largest: the two
 compute the same step). Beside them, the floor of the book's arithmetic (``floor.py``'s count of
-the products and tanh evaluations a step cannot avoid, timed here) and JAX over it: the most any
-implementation of that arithmetic could lead JAX by. Measurements, not tests.
+the products and tanh evaluations a step cannot avoid, timed as a third side in the same rounds)
+and JAX over it, per round: the most any implementation of that arithmetic could lead JAX by.
+Measurements, not tests.
 """
 
 from __future__ import annotations
@@ -199,36 +200,49 @@ def anchor(label: str, cfg, kind: str, repeats: int, n_steps: int) -> dict:
     def theirs():
         jax.block_until_ready(steps(P0, zeros, zeros, jnp.float64(0.0), jxs, jys))
 
-    per = _common.interleaved({"ours": ours, "jax": theirs}, repeats, 1)
+    sides = {"ours": ours, "jax": theirs}
+    bound = step_floor(kind, model.widths(), dim, n_steps)
+    if bound is not None:
+        sides["floor"] = bound
+    per = _common.interleaved(sides, repeats, 1)
     ratios = [j / o for o, j in zip(per["ours"], per["jax"], strict=True)]
     jax_s = statistics.median(per["jax"]) / n_steps
-    floor_s = step_floor(kind, model.widths(), dim, repeats)
+    floor_s = None if bound is None else statistics.median(per["floor"]) / n_steps
+    # JAX / floor per round (the two timed in the same round, so the machine's drift cancels)
+    over_floor = None if bound is None else statistics.median(
+        j / f for j, f in zip(per["jax"], per["floor"], strict=True))
     return {"name": f"jax_{label}_{kind}", "system": label, "kind": kind, "widths": list(m_cfg.sizes),
             "n_parameters": models.count_parameters(model), "steps": n_steps,
             "ours_s": statistics.median(per["ours"]) / n_steps, "jax_s": jax_s,
             "jax_over_ours": statistics.median(ratios),
             "jax_over_ours_iqr": [float(q) for q in np.quantile(ratios, [0.25, 0.75])],
-            "floor_s": floor_s, "jax_over_floor": None if floor_s is None else jax_s / floor_s,
+            "floor_s": floor_s, "jax_over_floor": over_floor, "floor_interleaved": True,
             "gradient_agreement": agreement, "jax": jax.__version__}
 
 
-_TIMED: dict = {}
-
-
-def step_floor(kind: str, widths: dict, dim: int, repeats: int) -> float | None:
-    """Seconds of the products and tanh evaluations one training step of the book's arithmetic
-    cannot avoid (``floor.py``'s count, timed here with NumPy on one thread); None for the
-    LA-SympNet, whose arrays are too small for a product floor. ``jax_s / floor_s`` is the most
+def step_floor(kind: str, widths: dict, dim: int, n_steps: int):
+    """A function of no arguments doing ``n_steps`` times the products and tanh evaluations one
+    training step of the book's arithmetic cannot avoid (``floor.py``'s count, with NumPy on one
+    thread, into preallocated outputs), timed as a third side beside ours and JAX's; None for the
+    LA-SympNet, whose arrays are too small for a product floor. JAX's time over it is the most
     any implementation of that arithmetic could lead JAX by."""
     products = floor.step_products(kind, widths, dim)
     if not products:
         return None
-    for _, shape in products:
-        _TIMED.setdefault(shape, floor.product_seconds(*shape, repeats))
-    tanh = floor.step_tanh_widths(kind, widths)
-    for n in tanh:
-        _TIMED.setdefault(n, floor.tanh_seconds(n, repeats))
-    return sum(c * _TIMED[shape] for c, shape in products) + sum(_TIMED[n] for n in tanh)
+    rng = np.random.default_rng(0)
+    work = []
+    for c, (m, k, n) in products:
+        a, w, out = rng.standard_normal((m, k)), rng.standard_normal((n, k)), np.empty((m, n))
+        work += [(np.dot, (a, w.T), out)] * c
+    for n in floor.step_tanh_widths(kind, widths):
+        a = rng.standard_normal((512, n))
+        work.append((np.tanh, (a,), np.empty_like(a)))
+
+    def run():
+        for _ in range(n_steps):
+            for f, args, out in work:
+                f(*args, out=out)
+    return run
 
 
 def main() -> None:
