@@ -122,7 +122,7 @@ def test_sidecar_records_the_kernel_revision_of_the_numpy_engine(small_data):
     from hnnbook import config as C
     from hnnbook import training
 
-    for kind, hidden, rev in (("mlp", (8,), 1), ("la_sympnet", (2,), 3), ("g_sympnet", (6, 5), 2)):
+    for kind, hidden, rev in (("mlp", (8,), 1), ("la_sympnet", (2,), 3), ("g_sympnet", (6, 5), 3)):
         t = training.train(small_data, C.ModelConfig.of(kind, hidden), C.TrainConfig(epochs=1, seed=1))
         assert t.meta["kernel_revision"] == rev
     t = training.train(small_data, C.ModelConfig(kind="mlp", hidden=(8,)), C.TrainConfig(epochs=1, seed=1, engine="torch"))

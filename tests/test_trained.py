@@ -198,7 +198,7 @@ def test_load_checks_the_checksum(store_dir):
 
 def test_older_kernels_names_each_kind_trained_by_an_earlier_revision(tmp_path):
     """A NumPy-engine sidecar without a revision (written before revisions were recorded) is
-    revision 1: a note for the SympNets (the G-SympNet now 2, the LA-SympNet now 3), one per
+    revision 1: a note for the SympNets (the G-SympNet now 3, the LA-SympNet now 3), one per
     (kind, revision), none for the MLP (still 1), a torch-engine model or a SympNet of its current revision."""
     import json
 
@@ -206,14 +206,14 @@ def test_older_kernels_names_each_kind_trained_by_an_earlier_revision(tmp_path):
 
     folder = tmp_path / "models" / "pendulum"
     folder.mkdir(parents=True)
-    for i, meta in enumerate([{"kind": "g_sympnet"}, {"kind": "g_sympnet"}, {"kind": "g_sympnet", "kernel_revision": 2},
+    for i, meta in enumerate([{"kind": "g_sympnet"}, {"kind": "g_sympnet"}, {"kind": "g_sympnet", "kernel_revision": 3},
                               {"kind": "mlp"}, {"kind": "la_sympnet", "engine": "torch"}, {"kind": "la_sympnet"},
                               {"kind": "la_sympnet", "kernel_revision": 2}, {"kind": "la_sympnet", "kernel_revision": 2},
                               {"kind": "la_sympnet", "kernel_revision": 3}]):
         (folder / f"m{i}.json").write_text(json.dumps(meta))
     lines = trained.older_kernels(sorted(folder.glob("*.json")))
     assert len(lines) == 3
-    assert "2 g_sympnet model(s) trained by kernel revision 1 (now 2)" in lines[0]
+    assert "2 g_sympnet model(s) trained by kernel revision 1 (now 3)" in lines[0]
     assert "1 la_sympnet model(s) trained by kernel revision 1 (now 3)" in lines[1]
     assert "2 la_sympnet model(s) trained by kernel revision 2 (now 3)" in lines[2]
 

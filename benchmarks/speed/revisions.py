@@ -34,7 +34,7 @@ def _sides(kind, model, old_g, old_la):
     return {"before": old, "now": new}
 
 
-def measure(label, cfg, kind, old_g, old_la, repeats, calls=10) -> dict:
+def measure(label, cfg, kind, old_g, old_la, repeats, calls=10, g_before: int = 1) -> dict:
     m_cfg = next(m for m in cfg.models if m.kind == kind)
     model, shapes, theta, P, x, y = _common.kernel_inputs(m_cfg, hb.systems.get(cfg.data.system).dim, cfg.data.dt)
     grads = {k: np.zeros_like(theta) for k in ("before", "now")}
@@ -43,7 +43,7 @@ def measure(label, cfg, kind, old_g, old_la, repeats, calls=10) -> dict:
     per = _common.interleaved(fns, repeats, calls)  # its warm-up call fills both gradients
     diff = float(np.max(np.abs(grads["now"] - grads["before"])) / np.max(np.abs(grads["before"])))
     return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.sizes),
-            "revision": models.kernel_revision(model), "before_revision": 1 if kind == "g_sympnet" else 2,
+            "revision": models.kernel_revision(model), "before_revision": g_before if kind == "g_sympnet" else 2,
             **_common.speedup(per),
             "max_rel_gradient_difference": diff, "cpu": host.describe()["cpu"]}
 
@@ -51,6 +51,8 @@ def measure(label, cfg, kind, old_g, old_la, repeats, calls=10) -> dict:
 def main() -> None:
     ap = _common.parser(__doc__, 9)
     ap.add_argument("--before", default="823e951~1", help="git revision holding the G-SympNet's revision 1")
+    ap.add_argument("--g-before-revision", type=int, default=1,
+                    help="the G-SympNet kernel revision that --before holds (default 1; c4251b7 holds 2)")
     ap.add_argument("--la-before", default="4418cb4", help="git revision holding the LA-SympNet's revision 2")
     args = ap.parse_args()
     _common.one_thread()
@@ -60,7 +62,7 @@ def main() -> None:
     for label, cfg in (("pendulum", C.baselines_pendulum()), ("kepler", C.baselines_kepler()),
                        ("double_pendulum", C.baselines_double_pendulum("regular"))):
         for kind in ("g_sympnet", "la_sympnet"):
-            r = measure(label, cfg, kind, old_g, old_la, args.repeats)
+            r = measure(label, cfg, kind, old_g, old_la, args.repeats, g_before=args.g_before_revision)
             rows.append(r)
             print(f"{r['name']:36s} r{r['before_revision']} {r['before_s'] * 1e3:8.2f} ms  r{r['revision']} "
                   f"{r['now_s'] * 1e3:8.2f} ms  {r['speedup']:5.2f}× [{r['speedup_iqr'][0]:.2f}, "
