@@ -110,13 +110,19 @@ def _notebooks(parser, names: list[str]) -> None:
     notebooks(root, names)
 
 
-def _reproduce(parser, args) -> int:
-    names = args.experiments or list(registry.EXPERIMENTS)
+def _check_experiments(parser, names, jobs: int, flag: str = "") -> None:
+    """A usage error (exit 2, one line) for the first of ``names`` that is no experiment, or a
+    ``--jobs`` below 1 (``flag`` heads the first message: the option that named them)."""
     bad = [n for n in names if n not in registry.EXPERIMENTS]
     if bad:
-        parser.error(f"unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
-    if args.jobs < 1:
-        parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
+        parser.error(f"{flag}unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
+    if jobs < 1:
+        parser.error(f"--jobs={jobs} is invalid: allowed an integer >= 1")
+
+
+def _reproduce(parser, args) -> int:
+    names = args.experiments or list(registry.EXPERIMENTS)
+    _check_experiments(parser, names, args.jobs)
     if args.yes and not args.prune:
         parser.error("--yes is invalid without --prune")
     if args.device == "cuda" and not __import__("torch").cuda.is_available():
@@ -162,11 +168,7 @@ def prune(*, yes: bool = False, dry_run: bool = False, root: Path | None = None)
 def _verify(parser, args) -> int:
     """``verify``: problems, notes, a summary; then ``--reevaluate`` (the named experiments, or all)
     and ``--retrain``, each of which says why it did not run."""
-    bad = [n for n in args.reevaluate or () if n not in registry.EXPERIMENTS]
-    if bad:
-        parser.error(f"--reevaluate: unknown experiment {bad[0]!r}: allowed {', '.join(registry.EXPERIMENTS)}")
-    if args.jobs < 1:
-        parser.error(f"--jobs={args.jobs} is invalid: allowed an integer >= 1")
+    _check_experiments(parser, args.reevaluate or (), args.jobs, flag="--reevaluate: ")
     asked = {"reevaluate": args.reevaluate is not None, "retrain": args.retrain}
     problems = upkeep.verify()
     for line in problems:

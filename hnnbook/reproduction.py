@@ -224,9 +224,7 @@ def _reevaluate(name: str, scratch) -> str:
     exp = registry.get(name)
     old = exp.run(exp.preset(), progress=False).arrays
     path, _ = exp.location(exp.preset())
-    side = store.sidecar_path(path)
-    side = side if side.exists() else store.sidecar_path(store.write_target(path))
-    promised, why = host.bit_promise(store.read_json(side).get("platform"), host.describe())
+    promised, why = host.bit_promise(store.read_json(store.stored_sidecar(path)).get("platform"), host.describe())
     t0 = time.perf_counter()
     new = exp.run(exp.preset(), root=scratch, progress=False).arrays
     took = f"; evaluated again in {time.perf_counter() - t0:.0f} s"

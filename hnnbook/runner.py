@@ -173,9 +173,7 @@ def _stored_seconds(job) -> float | None:
     if not job.done():
         return None
     path, _ = job.location()
-    side = store.sidecar_path(path)
-    side = side if side.exists() else store.sidecar_path(store.write_target(path))
-    return json.loads(side.read_text()).get("train_seconds")
+    return json.loads(store.stored_sidecar(path).read_text()).get("train_seconds")
 
 
 def _makespan(seconds: list[float], n_jobs: int) -> float:

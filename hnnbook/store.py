@@ -252,6 +252,13 @@ def sidecar_path(path: Path) -> Path:
     return Path(path).with_suffix(".json")
 
 
+def stored_sidecar(path: Path) -> Path:
+    """The sidecar of the stored artifact ``path``: beside it, or beside its :func:`write_target`
+    (the overlay) where the committed store does not hold it."""
+    side = sidecar_path(path)
+    return side if side.exists() else sidecar_path(write_target(path))
+
+
 def lookup(path: Path, key: str) -> dict | None:
     """The sidecar of ``path`` if it exists with this key and an intact payload, else None
     (:func:`problem` says why)."""

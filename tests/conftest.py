@@ -109,12 +109,12 @@ def _tolerant_nbval():
             by = {}
             for o in outputs:
                 for k, v in (o.get("data") or {}).items():
-                    by.setdefault(k, []).append((o["data"], k, v))
+                    by.setdefault(k, []).append((o["data"], v))
             return by
 
         stored = values(ref)
         for k, new in values(test).items():
-            for (data, _, v), (_, _, r) in zip(new, stored.get(k, []), strict=False):
+            for (data, v), (_, r) in zip(new, stored.get(k, []), strict=False):
                 if isinstance(v, str) and isinstance(r, str) and numbers_agree(r, v):
                     data[k] = r
         return original(self, test, ref, skip_compare)

@@ -56,18 +56,28 @@ def _median_call(f, repeats: int, calls: int) -> float:
     return statistics.median(times)
 
 
-def product_seconds(m: int, k: int, n: int, repeats: int, calls: int = 200) -> float:
-    """Median seconds of one ``(m, k) @ (k, n)`` float64 product into a preallocated output."""
+def product_call(m: int, k: int, n: int):
+    """A function of no arguments: one ``(m, k) @ (k, n)`` float64 product into a preallocated output."""
     rng = np.random.default_rng(0)
     a, w, out = rng.standard_normal((m, k)), rng.standard_normal((n, k)), np.empty((m, n))
-    return _median_call(lambda: np.dot(a, w.T, out=out), repeats, calls)
+    return lambda: np.dot(a, w.T, out=out)
+
+
+def tanh_call(n: int):
+    """A function of no arguments: NumPy's tanh over a (512, n) float64 array into a preallocated output."""
+    a = np.random.default_rng(0).standard_normal((512, n))
+    out = np.empty_like(a)
+    return lambda: np.tanh(a, out=out)
+
+
+def product_seconds(m: int, k: int, n: int, repeats: int, calls: int = 200) -> float:
+    """Median seconds of one :func:`product_call`."""
+    return _median_call(product_call(m, k, n), repeats, calls)
 
 
 def tanh_seconds(n: int, repeats: int, calls: int = 200) -> float:
-    """Median seconds of NumPy's tanh over a (512, n) float64 array into a preallocated output."""
-    a = np.random.default_rng(0).standard_normal((512, n))
-    out = np.empty_like(a)
-    return _median_call(lambda: np.tanh(a, out=out), repeats, calls)
+    """Median seconds of one :func:`tanh_call`."""
+    return _median_call(tanh_call(n), repeats, calls)
 
 
 #: Products per pair of adjacent hidden layers (a, b), in units of one 512 x a x b product: the

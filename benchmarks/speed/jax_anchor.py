@@ -229,19 +229,13 @@ def step_floor(kind: str, widths: dict, dim: int, n_steps: int):
     products = floor.step_products(kind, widths, dim)
     if not products:
         return None
-    rng = np.random.default_rng(0)
-    work = []
-    for c, (m, k, n) in products:
-        a, w, out = rng.standard_normal((m, k)), rng.standard_normal((n, k)), np.empty((m, n))
-        work += [(np.dot, (a, w.T), out)] * c
-    for n in floor.step_tanh_widths(kind, widths):
-        a = rng.standard_normal((512, n))
-        work.append((np.tanh, (a,), np.empty_like(a)))
+    work = [f for c, shape in products for f in [floor.product_call(*shape)] * c]
+    work += [floor.tanh_call(n) for n in floor.step_tanh_widths(kind, widths)]
 
     def run():
         for _ in range(n_steps):
-            for f, args, out in work:
-                f(*args, out=out)
+            for f in work:
+                f()
     return run
 
 
