@@ -32,6 +32,7 @@ from hnnbook import host, models, store, training
 from hnnbook.data import generate
 from hnnbook.experiments import trained
 from hnnbook.experiments.trained import experiment_jobs
+from hnnbook.models import inference
 
 #: Epochs whose losses the round-off promise compares, and the relative tolerance. Measured on one
 #: AMD EPYC between OpenBLAS's SkylakeX and Haswell kernels and between NumPy's AVX-512 and AVX2
@@ -216,7 +217,9 @@ def _reevaluate(name: str, scratch) -> str:
     stored result: the line :func:`reevaluate_check` reports. Where the platform that computed the
     stored result is not one that promises this machine its bits (:func:`hnnbook.host.bit_promise`),
     a difference is reported with its size and the platform field that explains it, as
-    :data:`NOT_PROMISED`, not as a failure."""
+    :data:`NOT_PROMISED`, not as a failure. The experiment is evaluated at the inference revision
+    that computed the stored result (its sidecar's ``inference_revision``, 1 where it has none;
+    :mod:`hnnbook.models.inference`), so a result of an older revision keeps its bit check."""
     import time
 
     from hnnbook.experiments import registry
@@ -224,10 +227,15 @@ def _reevaluate(name: str, scratch) -> str:
     exp = registry.get(name)
     old = exp.run(exp.preset(), progress=False).arrays
     path, _ = exp.location(exp.preset())
-    promised, why = host.bit_promise(store.read_json(store.stored_sidecar(path)).get("platform"), host.describe())
+    meta = store.read_json(store.stored_sidecar(path))
+    promised, why = host.bit_promise(meta.get("platform"), host.describe())
+    revision = meta.get("inference_revision", 1)  # recorded since revision 2
     t0 = time.perf_counter()
-    new = exp.run(exp.preset(), root=scratch, progress=False).arrays
+    with inference.at_revision(revision):
+        new = exp.run(exp.preset(), root=scratch, progress=False).arrays
     took = f"; evaluated again in {time.perf_counter() - t0:.0f} s"
+    if revision != inference.REVISION:
+        took += f" at inference revision {revision}, which computed it"
     diffs = [k for k in sorted(set(old) | set(new))
              if k not in old or k not in new or old[k].shape != new[k].shape
              or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]

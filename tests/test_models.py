@@ -165,6 +165,26 @@ def test_numpy_inference_field_equals_model_field(kind, dim):
         assert float((f.vector_field(x) - m.vector_field(x)).abs().max()) < 1e-14
 
 
+@pytest.mark.parametrize("kind", ["mlp", "hnn", "separable_hnn", "newtonian"])
+def test_inference_revisions_differ_by_round_off_and_are_chosen_by_context(kind):
+    """Revision 1 of the inference field (``np.tanh``) and revision 2 (``tanh`` from ``exp``) agree
+    to round-off without being the same arithmetic; a field is built at :data:`REVISION` unless
+    ``at_revision`` says otherwise, and a revision that does not exist is refused by name."""
+    from hnnbook.models import inference
+
+    m = _build(kind, 1, seed=4)
+    x = torch.randn(64, 2, dtype=torch.float64)
+    one, two = (inference.FastField(m, revision=r).field_numpy(x.numpy()) for r in (1, 2))
+    assert np.abs(one - two).max() < 1e-14 and not np.array_equal(one, two)
+    assert models.fast(m).revision == inference.REVISION == 2
+    with inference.at_revision(1):
+        assert models.fast(m).revision == 1 and np.array_equal(models.fast(m).field_numpy(x.numpy()), one)
+    assert inference.current_revision() == 2
+    for bad in (0, 3, "2", True):
+        with pytest.raises(ValueError, match=r"inference_revision=.* is invalid: allowed one of \[1, 2\]"):
+            inference.FastField(m, revision=bad)
+
+
 @pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("hnn", 3), ("mlp", 2)])
 def test_compiled_rk4_step_equals_rk4_on_the_model_field(kind, dim):
     """The compiled field + RK4 step (the compute-cost chapter's path) is RK4 on the model's own

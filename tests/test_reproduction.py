@@ -188,3 +188,41 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     assert 1e-16 < float(re.search(r"at most (\S+) relative", line)[1]) < 1e-15  # the ulp, measured
     assert not_promised(line) and not identical(line)
     assert reproduction._largest_difference({"a": np.ones(2)}, {"a": np.array([1.0, np.nan])}, ["a"]) == (np.inf, "a")
+
+def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(store_dir, monkeypatch):
+    """A result's sidecar records the inference field's revision it was computed at; ``verify
+    --reevaluate`` evaluates it again at that revision (1 for a sidecar without one) and says so,
+    so an older result keeps its bit check; a revision that does not exist is a bad artifact."""
+    import json
+    import re
+
+    from hnnbook import config as C
+    from hnnbook import store
+    from hnnbook.experiments import separable
+    from hnnbook.experiments import skeleton as sk
+    from hnnbook.models import inference
+    from hnnbook.reproduction import identical, reevaluate_check
+
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
+    separable.run(C.separable(), progress=False)
+    from hnnbook.experiments import registry
+
+    path, _ = registry.get("separable").location(C.separable())
+    side = store.sidecar_path(path)
+    meta = json.loads(side.read_text())
+    assert meta["inference_revision"] == inference.REVISION
+    seen = []
+    real = sk.fit_mse
+    monkeypatch.setattr(separable, "fit_mse", lambda *a: seen.append(inference.current_revision()) or real(*a))
+    (line,) = reevaluate_check(["separable"])
+    assert identical(line) and "inference revision" not in line and set(seen) == {2}
+    del meta["inference_revision"]  # as written before the revision was recorded
+    side.write_text(json.dumps(meta))
+    seen.clear()
+    (line,) = reevaluate_check(["separable"])
+    assert re.fullmatch(r"separable: 3 arrays bit-identical; evaluated again in \d+ s at inference revision 1, "
+                        r"which computed it", line) and identical(line)
+    assert set(seen) == {1} and inference.current_revision() == 2
+    side.write_text(json.dumps({**meta, "inference_revision": 7}))
+    with pytest.raises(store.StoreError, match=r"inference_revision=7 is invalid: allowed one of \[1, 2\]"):
+        sk.check_result(path, json.loads(side.read_text()))

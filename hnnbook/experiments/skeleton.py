@@ -26,6 +26,7 @@ from hnnbook import config as C
 from hnnbook import host, integrators, metrics, models, store
 from hnnbook.data import generate
 from hnnbook.experiments.trained import Job
+from hnnbook.models import inference
 from hnnbook.training import TrainedModel, mse, torch_threads
 
 #: Figure rollouts are stored every STRIDE steps (dt = 0.05) to keep the committed store small.
@@ -131,8 +132,10 @@ def check_result(path: Path, meta: dict) -> dict:
     """Check an evaluated result's sidecar as a whole and load its arrays.
 
     Checked: ``key``, ``sha256``, ``what``, ``config`` (an object), ``models`` (a list of keys) and
-    ``version`` (an integer) present with their types; the key recomputed from them; the
-    checksum; the arrays load without pickles.
+    ``version`` (an integer) present with their types; ``inference_revision``, where present (a
+    result computed before it was recorded was computed at revision 1), one of
+    :data:`hnnbook.models.inference.TANH_BY_REVISION`; the key recomputed from them; the checksum;
+    the arrays load without pickles.
 
     Raises:
         store.StoreError: naming the file and the first thing that is wrong.
@@ -141,6 +144,10 @@ def check_result(path: Path, meta: dict) -> dict:
                        ("version", int)):
         if not isinstance(meta.get(name), kind) or isinstance(meta.get(name), bool):
             raise store.StoreError(path, f"sidecar lacks {name!r} or it is not a {kind.__name__}")
+    try:
+        inference.check_revision(meta.get("inference_revision", 1))
+    except ValueError as e:
+        raise store.StoreError(path, f"sidecar {e}") from None
     cfg_json = json.dumps(meta["config"], sort_keys=True, separators=(",", ":"))
     if result_location(meta["what"], cfg_json, meta["models"], path.parent.parent, meta["version"])[1] != meta["key"]:
         raise store.StoreError(path, "sidecar key is not the key of its own config, models and version")
@@ -198,7 +205,8 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
         store.write_arrays(path, arrays)
         store.write_json(store.sidecar_path(path), {"key": key, "sha256": store.sha256_file(path), "what": what,
                                                     "config": json.loads(cfg_json), "models": model_keys,
-                                                    "version": version, "platform": host.describe()})
+                                                    "version": version, "platform": host.describe(),
+                                                    "inference_revision": inference.current_revision()})
         return arrays
 
     arrays = store.fetch(path, key, lambda p: check_result(p, store.read_json(store.sidecar_path(p))), make,

@@ -4,17 +4,63 @@ At the batch sizes of a rollout (1 to a few dozen states) every torch operation 
 microseconds of dispatch, which dominates the arithmetic; the same formulas in NumPy cost about
 a microsecond each. :func:`fast` wraps any model in a dynamics with the same contract
 (``vector_field(x) -> dx/dt`` on float64 torch tensors, ``separable``) evaluating the closed-form
-field of :mod:`hnnbook.models.npkernels` (its passes, with ``np.tanh``: workspaces of
-``tanh="numpy"``). Tests assert it equals the model's own field to round-off.
+field of :mod:`hnnbook.models.npkernels` (its passes). Tests assert it equals the model's own field
+to round-off.
+
+The field has a revision, recorded in every evaluated result's sidecar (``inference_revision``),
+as a training kernel has one (:func:`hnnbook.models.kernel_revision`): a rewrite that moves only
+round-off gets a new revision, not a new key, so nothing stored is evaluated again for it.
+
+- Revision 1 evaluated the hidden layers' ``tanh`` by ``np.tanh``.
+- Revision 2 (:data:`REVISION`) builds it from NumPy's vectorised ``exp`` as the training kernels
+  do (``1 - 2 / (exp(2z) + 1)``, within 4e-16 of it). NumPy's float64 ``tanh`` is vectorised only
+  with AVX-512; without it, an RK4 step of 1,000 states through the pendulum ladder's fields took
+  1.7-2.0x less (``benchmarks/speed/fields.py``).
+
+A computation runs at :data:`REVISION` unless :func:`at_revision` says otherwise: ``verify
+--reevaluate`` evaluates each stored result at the revision that computed it, so its bits stay
+checkable.
 """
 
 from __future__ import annotations
+
+import contextlib
+import contextvars
 
 import numpy as np
 import torch
 
 from hnnbook import kinds
 from hnnbook.models import npkernels
+
+#: The inference field's current revision (see the module's docstring).
+REVISION = 2
+#: How each revision evaluates a hidden layer's ``tanh`` (:data:`hnnbook.models.npkernels.TANH`).
+TANH_BY_REVISION = {1: "numpy", 2: "exp"}
+_revision = contextvars.ContextVar("inference_revision", default=REVISION)
+
+
+def current_revision() -> int:
+    """The revision a field built now evaluates at: :data:`REVISION`, or :func:`at_revision`'s."""
+    return _revision.get()
+
+
+def check_revision(value) -> int:
+    """``value`` when it names a revision of :data:`TANH_BY_REVISION`; else a ``ValueError`` naming them."""
+    if isinstance(value, bool) or not isinstance(value, int) or value not in TANH_BY_REVISION:
+        raise ValueError(f"inference_revision={value!r} is invalid: allowed one of {sorted(TANH_BY_REVISION)}")
+    return value
+
+
+@contextlib.contextmanager
+def at_revision(value: int):
+    """Inside the block, fields are built at revision ``value`` (to evaluate a stored result again
+    as it was computed)."""
+    token = _revision.set(check_revision(value))
+    try:
+        yield
+    finally:
+        _revision.reset(token)
 
 
 def _params(seq) -> list[np.ndarray]:
@@ -29,11 +75,14 @@ def _sizes(params) -> tuple[int, ...]:
 class FastField:
     """A model's vector field evaluated in NumPy (same contract as the model for integrators)."""
 
-    def __init__(self, model):
+    def __init__(self, model, revision: int | None = None):
         self.kind, self.dim, self.separable = model.kind, model.dim, model.separable
+        #: the revision it evaluates at (default: :func:`current_revision`)
+        self.revision = check_revision(current_revision() if revision is None else revision)
         nets = (model.kinetic, model.potential) if self.kind == "separable_hnn" else (model.net,)
         self._params = [_params(n) for n in nets]
-        self._ws = [npkernels.Workspace(_sizes(p), tanh="numpy") for p in self._params]
+        tanh = TANH_BY_REVISION[self.revision]
+        self._ws = [npkernels.Workspace(_sizes(p), tanh=tanh) for p in self._params]
         #: a second-order or Newtonian net's field is ``(p, f_θ(inputs(x)))`` (:mod:`hnnbook.models.second_order`)
         self._inputs = getattr(model, "inputs", None)
 

@@ -187,8 +187,8 @@ def views(flat: np.ndarray, shape_list) -> list[np.ndarray]:
 
 
 #: How a workspace's hidden layers evaluate tanh: ``"exp"`` (``1 - 2 / (exp(2z) + 1)``, the
-#: training path) or ``"numpy"`` (``np.tanh``, the inference path of :mod:`hnnbook.models.inference`,
-#: whose arithmetic the committed rollouts were computed with).
+#: training path and the inference field's revision 2) or ``"numpy"`` (``np.tanh``, the inference
+#: field's revision 1, :data:`hnnbook.models.inference.TANH_BY_REVISION`).
 TANH = ("exp", "numpy")
 
 
