@@ -102,6 +102,35 @@ _CARDS_ALWAYS = 680
 _STACK_BELOW = (340, 400, 560, _CARDS_ALWAYS)
 
 
+#: The card layout's rules (each row a box whose first cell heads it, its other cells "header /
+#: value" pairs flowing in as many columns as fit), written once here and set out by
+#: :func:`card_css` for each class that draws cards.
+_CARD_RULES = (
+    ":is(table.hnn, tbody) { display: block; }",
+    "thead { display: none; }",
+    "tr {\n  display: grid; grid-template-columns: repeat(auto-fill, minmax(min(var(--hnn-cell), 100%), 1fr));\n"
+    "  column-gap: 1.2em; row-gap: 0.2em; padding: 0.45em 0.3em; border-bottom: 1px solid #b0b0b0;\n}",
+    "td { display: block; border: none; padding: 0.05em 0; }",
+    "td::before { content: attr(data-label); display: block; font-size: 0.85em; opacity: 0.72; }",
+    "td:first-child { grid-column: 1 / -1; font-weight: 600; }",
+    'td:first-child::before { display: inline; content: attr(data-label) ": "; font-weight: 400; }',
+)
+
+
+def card_css() -> str:
+    """The card rules of ``_static/hnnbook.css``: for ``hnn-cards`` at every width, and for each
+    ``hnn-stack-<px>`` of :data:`_STACK_BELOW` inside a container query narrower than ``<px>`` (a
+    container query cannot add a class, so the rules stand once per class; a test holds the
+    stylesheet to this text, so the breakpoints live here alone)."""
+    def rules(cls: str, indent: str) -> str:
+        return "\n".join(indent + f"div.{cls} {r}".replace("\n", "\n" + indent) for r in _CARD_RULES)
+
+    blocks = [rules("hnn-cards", "")]
+    blocks += [f"@container (max-width: {px}px) {{\n{rules(f'hnn-stack-{px}', '  ')}\n}}"
+               for px in sorted(_STACK_BELOW[1:], reverse=True)]
+    return "\n\n".join(blocks) + "\n"
+
+
 def layout(headers, rows) -> tuple[str, int]:
     """How a table is drawn, from its shape: ``(kind, px)``, where ``px`` estimates the narrowest
     width (min-content) its columns can be drawn in, from their unbreakable runs, and ``kind`` is

@@ -88,6 +88,23 @@ def test_a_table_is_drawn_as_cards_by_its_shape_each_value_labelled_by_its_heade
     assert 'class="hnn-table hnn-plain"' in Table(("T", "x"), (("1", "2"),))._repr_html_()
 
 
+def test_the_stylesheet_draws_cards_for_every_class_layout_can_give():
+    """The card rules of ``_static/hnnbook.css`` are :func:`hnnbook.book.card_css`'s text, which
+    has one block per ``hnn-stack-<px>`` that :func:`layout` can return, at that width: a
+    breakpoint changed in the code and not in the stylesheet (or the reverse) fails here."""
+    from pathlib import Path
+
+    from hnnbook.book import _STACK_BELOW, card_css
+
+    sheet = (Path(__file__).parents[1] / "_static" / "hnnbook.css").read_text()
+    assert card_css() in sheet, f"_static/hnnbook.css lacks hnnbook.book.card_css()'s text:\n{card_css()}"
+    for px in _STACK_BELOW[1:]:
+        block = re.search(rf"@container \(max-width: {px}px\) \{{(.*?)\n\}}", sheet, re.S)
+        assert block and block[1].count(f"div.hnn-stack-{px} ") == 7 and "hnn-stack" not in block[1].replace(
+            f"hnn-stack-{px}", "")
+    assert sheet.count("div.hnn-cards ") == 7 and len(re.findall(r"@container", sheet)) == len(_STACK_BELOW) - 1
+
+
 def test_each_claim_has_the_anchor_the_scorecard_links_to():
     claims = Claims((Claim("c", "q", 2.0, Estimate(2.0, 1.0, 3.0)), Claim("d", "q", 2.0, Estimate(9.0, 8.0, 10.0))))
     report = Report("long_horizon", claims=claims)
