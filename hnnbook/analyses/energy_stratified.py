@@ -43,6 +43,13 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
     per_bucket_b = [bucket_drift("hnn", n) for n in buckets]
     n = {len(b) for b in buckets.values()}
     sizes = f"{n.pop()} orbits each" if len(n) == 1 else " / ".join(str(len(b)) for b in buckets.values()) + " orbits"
+    mse_claims = {n.lower(): Claim(
+        f"Table 4: in the {n.lower()} tercile the ratio of mean trajectory MSE A/B is "
+        f"{P[n]['mse_mlp'][0] / P[n]['mse_hnn'][0]:.2g}×", f"ratio of mean trajectory MSE A/B in the {n.lower()} tercile",
+        P[n]["mse_mlp"][0] / P[n]["mse_hnn"][0],
+        ratio_est(*(nanmean(runs[k].mse[:, buckets[n], i], 1) for k in ("mlp", "hnn"))), null=1.0, kind="ratio",
+        note="the paper's value is the ratio of its Table 4 means", key=f"stratified_mse_{n.lower()}")
+        for n in buckets}
     claims = Claims((
         Claim(f"the MLP's mean drift grows ~{paper.STRATIFIED_GROWTH['mlp']:g}× from the low- to the high-energy "
               "tercile",
@@ -60,14 +67,8 @@ def report(res, horizon: float = paper.STRATIFIED_HORIZON) -> Report:
               null=1.0, kind="ratio",
               note="the two statements are one quantity, (A_high/A_low)/(B_high/B_low); "
                    f"terciles of our test set's H0 (sorted, {sizes}); ours reach {h0.max():.3f}, the paper's {P['High']['h0_range'][1]:.3f}"),
-    ) + tuple(
-        Claim(f"Table 4: in the {n.lower()} tercile the ratio of mean trajectory MSE A/B is "
-              f"{P[n]['mse_mlp'][0] / P[n]['mse_hnn'][0]:.2g}×", f"ratio of mean trajectory MSE A/B in the {n.lower()} tercile",
-              P[n]["mse_mlp"][0] / P[n]["mse_hnn"][0],
-              ratio_est(*(nanmean(runs[k].mse[:, buckets[n], i], 1) for k in ("mlp", "hnn"))), null=1.0, kind="ratio",
-              note="the paper's value is the ratio of its Table 4 means", key=f"stratified_mse_{n.lower()}")
-        for n in buckets))
+    ) + tuple(mse_claims.values()))
     values = {"growth_mlp": ga, "growth_hnn": gb, "h0_max": float(h0.max()), "paper_h0_max": P["High"]["h0_range"][1]}
-    values |= {f"mse_{c.key.rsplit('_', 1)[1]}_{w}": t for c in claims for w, t in
-               (("paper", c.paper_text), ("ours", c.ours_text)) if c.key}
+    values |= {f"mse_{t}_{w}": text for t, c in mse_claims.items()
+               for w, text in (("paper", c.paper_text), ("ours", c.ours_text))}
     return Report(SLUG, tables={"stratified": table}, claims=claims, values=values)
