@@ -18,7 +18,7 @@ with every product, ``exp`` and fused pass replaced by a no-op (``python_only_st
 Timing every call perturbs the epoch a little: the instrumented epoch and a plain one (median of
 ``--repeats`` marginal epochs, ``(t(3 epochs) - t(1 epoch)) / 2``) are both reported. The floor is
 ``floor.py``'s: the step's 512 x h x h products (12 for an HNN, 6 for an MLP) timed alone, and with
-one NumPy tanh per hidden unit and row added. Nothing is trained to completion; the numbers hold for
+one tanh per hidden unit and row added (the cheaper way here, ``floor.tanh_way``). Nothing is trained to completion; the numbers hold for
 the machine at hand (its CPU is recorded). Writes ``<out>/anatomy.json`` and a table on stdout.
 """
 

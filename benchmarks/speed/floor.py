@@ -9,8 +9,10 @@ and for an LNN 3 (1 + 2d + 2d²) per hidden-to-hidden layer (its unit values, fi
 derivatives, forward and twice backward). A G-SympNet's products are thin (one side is the d
 state columns): 6 of 512 x n x d per module, timed at that shape. The LA-SympNet's arrays are
 too small for a product floor to mean anything, so it is counted apart (``no_floor``). A second
-floor adds the tanh evaluations a step cannot avoid either (one per hidden unit and row, by NumPy's
-tanh at that width): for the G-SympNet, whose thin products are one multiply-add per tanh, they are
+floor adds the tanh evaluations a step cannot avoid either (one per hidden unit and row at that
+width, by the cheaper on this machine of NumPy's ``tanh`` and the ``tanh`` the training kernels
+build from NumPy's vectorised ``exp``: ``np.tanh`` is scalar without AVX-512, and the cheaper way
+is recorded in ``tanh_way``): for the G-SympNet, whose thin products are one multiply-add per tanh, they are
 most of its floor (``floor_with_tanh_s``, ``actual_over_floor_with_tanh``). Each
 product shape is timed with NumPy's OpenBLAS on one thread (the products the NumPy engine
 calls), and the floor is compared with the CPU seconds the sidecars record (a model trained by
@@ -63,11 +65,28 @@ def product_call(m: int, k: int, n: int):
     return lambda: np.dot(a, w.T, out=out)
 
 
-def tanh_call(n: int):
-    """A function of no arguments: NumPy's tanh over a (512, n) float64 array into a preallocated output."""
+#: The two ways a step can evaluate tanh: NumPy's ``np.tanh``, and ``1 - 2 / (exp(2z) + 1)`` with
+#: NumPy's vectorised ``exp`` and the kernels' fused division (``npkernels._tanh_from_exp``).
+TANH_WAYS = ("numpy", "exp")
+
+
+def tanh_call(n: int, way: str = "exp"):
+    """A function of no arguments: tanh over a (512, n) float64 array into a preallocated output,
+    one of :data:`TANH_WAYS` (the ``exp`` way's doubling of the argument is fused into the bias
+    addition in the kernels, so it is left out here)."""
+    from hnnbook.models import npkernels
+
+    if way not in TANH_WAYS:
+        raise ValueError(f"way={way!r} is invalid: allowed one of {TANH_WAYS}")
     a = np.random.default_rng(0).standard_normal((512, n))
     out = np.empty_like(a)
-    return lambda: np.tanh(a, out=out)
+    if way == "numpy":
+        return lambda: np.tanh(a, out=out)
+
+    def from_exp():
+        np.exp(a, out=out)
+        npkernels._tanh_from_exp(out)
+    return from_exp
 
 
 def product_seconds(m: int, k: int, n: int, repeats: int, calls: int = 200) -> float:
@@ -75,9 +94,14 @@ def product_seconds(m: int, k: int, n: int, repeats: int, calls: int = 200) -> f
     return _median_call(product_call(m, k, n), repeats, calls)
 
 
+def tanh_way(n: int, repeats: int, calls: int = 200) -> tuple[str, float]:
+    """The cheaper of :data:`TANH_WAYS` at width ``n`` on this machine, and its median seconds."""
+    return min(((w, _median_call(tanh_call(n, w), repeats, calls)) for w in TANH_WAYS), key=lambda t: t[1])
+
+
 def tanh_seconds(n: int, repeats: int, calls: int = 200) -> float:
-    """Median seconds of one :func:`tanh_call`."""
-    return _median_call(tanh_call(n), repeats, calls)
+    """Median seconds of one tanh over a (512, n) array by the cheaper way (:func:`tanh_way`)."""
+    return tanh_way(n, repeats, calls)[1]
 
 
 #: Products per pair of adjacent hidden layers (a, b), in units of one 512 x a x b product: the
@@ -161,7 +185,8 @@ def main() -> None:
     metas = [json.loads(p.read_text()) for p in sorted((args.store / "models").rglob("*.json"))]
     shapes = {shape for m in metas for _, shape in step_products(*of(m), m["dim"])}
     per_product = {shape: product_seconds(*shape, args.repeats) for shape in sorted(shapes)}
-    per_tanh = {n: tanh_seconds(n, args.repeats) for n in sorted({n for m in metas for n in step_tanh_widths(*of(m))})}
+    ways = {n: tanh_way(n, args.repeats) for n in sorted({n for m in metas for n in step_tanh_widths(*of(m))})}
+    per_tanh = {n: s for n, (_, s) in ways.items()}
     groups = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "floor_with_tanh_s": 0.0, "actual_s": 0.0})
     no_floor = defaultdict(lambda: {"models": 0, "actual_s": 0.0})
     by_cpu = defaultdict(lambda: {"models": 0, "floor_s": 0.0, "floor_with_tanh_s": 0.0, "actual_s": 0.0})
@@ -185,7 +210,8 @@ def main() -> None:
            "no_floor": dict(no_floor), "models": sum(g["models"] for g in groups.values()),
            "floor_cpu_min": floor / 60, "actual_cpu_min": actual / 60,
            "actual_over_floor": actual / floor, "floor_wall_min_2_cores": floor / 120,
-           "tanh_us": {str(n): s * 1e6 for n, s in per_tanh.items()}, "floor_with_tanh_cpu_min": floor_tanh / 60,
+           "tanh_us": {str(n): s * 1e6 for n, s in per_tanh.items()},
+           "tanh_way": {str(n): w for n, (w, _) in ways.items()}, "floor_with_tanh_cpu_min": floor_tanh / 60,
            "actual_over_floor_with_tanh": actual / floor_tanh,
            "fixed_cost": fixed_cost(metas), "here": here, "by_cpu": dict(by_cpu), "store": str(args.store)}
     if args.wall_seconds is not None:

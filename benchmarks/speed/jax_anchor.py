@@ -223,14 +223,14 @@ def anchor(label: str, cfg, kind: str, repeats: int, n_steps: int) -> dict:
 def step_floor(kind: str, widths: dict, dim: int, n_steps: int):
     """A function of no arguments doing ``n_steps`` times the products and tanh evaluations one
     training step of the book's arithmetic cannot avoid (``floor.py``'s count, with NumPy on one
-    thread, into preallocated outputs), timed as a third side beside ours and JAX's; None for the
+    thread, into preallocated outputs; each tanh by the cheaper way here, ``floor.tanh_way``), timed as a third side beside ours and JAX's; None for the
     LA-SympNet, whose arrays are too small for a product floor. JAX's time over it is the most
     any implementation of that arithmetic could lead JAX by."""
     products = floor.step_products(kind, widths, dim)
     if not products:
         return None
     work = [f for c, shape in products for f in [floor.product_call(*shape)] * c]
-    work += [floor.tanh_call(n) for n in floor.step_tanh_widths(kind, widths)]
+    work += [floor.tanh_call(n, floor.tanh_way(n, 3, 50)[0]) for n in floor.step_tanh_widths(kind, widths)]
 
     def run():
         for _ in range(n_steps):
