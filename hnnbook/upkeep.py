@@ -181,8 +181,9 @@ def verify(root: Path | None = None) -> list[str]:
 
 def notes(root: Path | None = None) -> list[str]:
     """What ``verify`` mentions without counting it a problem: what ``--prune`` would remove, files
-    that are not the store's, what a repair set aside, models trained by an older kernel revision
-    and models a worker trained with other source code."""
+    that are not the store's, what a repair set aside, models trained by an older kernel revision,
+    results computed at an older inference revision and models a worker trained with other source
+    code."""
     root = root or store.root()
     if not root.exists():
         return []
@@ -197,6 +198,8 @@ def notes(root: Path | None = None) -> list[str]:
             "kept for you to look at, never removed by the store" for p in set_aside]
     out += [f"{p}: not the store's (its name is none the store gives); verify and --prune leave it alone"
             for p in files if owned(p, root) is None and not p.name.startswith(".probe.")]
-    models = [p for p in files if owned(p, root) == "artifact" and p.suffix == ".json"
-              and p.relative_to(root).parts[0] == "models"]
-    return out + trained.older_kernels(models) + trained.other_sources(models)
+    sidecars = [p for p in files if owned(p, root) == "artifact" and p.suffix == ".json"]
+    models = [p for p in sidecars if p.relative_to(root).parts[0] == "models"]
+    results = [p for p in sidecars if p.relative_to(root).parts[0] == "results"]
+    return (out + trained.older_kernels(models) + skeleton.older_inference(results)
+            + trained.other_sources(models))

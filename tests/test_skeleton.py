@@ -76,3 +76,21 @@ def test_score_keeps_the_solvers_evaluation_count():
     assert held.score(systems.Pendulum()).evals_per_step == 4
     im = held.score(systems.Pendulum(), integrators.ImplicitMidpoint()).evals_per_step
     assert 2 < im < 10
+
+
+def test_older_inference_names_the_results_of_each_earlier_revision(tmp_path):
+    """A result sidecar without ``inference_revision`` (written before it was recorded) is
+    revision 1: one note naming those results; none for a result of the current revision."""
+    import json
+
+    from hnnbook.experiments import skeleton
+    from hnnbook.models import inference
+
+    folder = tmp_path / "results"
+    folder.mkdir()
+    for i, meta in enumerate([{"what": "pendulum"}, {"what": "kepler", "inference_revision": 1},
+                              {"what": "separable", "inference_revision": inference.REVISION}]):
+        (folder / f"r{i}.json").write_text(json.dumps(meta))
+    (line,) = skeleton.older_inference(sorted(folder.glob("*.json")))
+    assert f"2 result(s) computed at inference revision 1 (now {inference.REVISION}): kepler, pendulum;" in line
+    assert skeleton.older_inference([folder / "r2.json"]) == []

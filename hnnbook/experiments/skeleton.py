@@ -159,6 +159,27 @@ def check_result(path: Path, meta: dict) -> dict:
         raise store.StoreError(path, f"arrays do not load safely ({type(e).__name__}: {e})") from None
 
 
+def older_inference(sidecars: list[Path]) -> list[str]:
+    """One line per earlier inference revision that computed some of ``sidecars`` (the store's
+    result sidecars; none recorded means revision 1, :mod:`hnnbook.models.inference`): still
+    current, checked at that revision by ``verify --reevaluate``, and agreeing with a fresh
+    evaluation at the current revision to round-off, not bits."""
+    counts: dict[int, list[str]] = {}
+    for side in sidecars:
+        try:
+            meta = store.read_json(side)
+        except store.StoreError:
+            continue
+        then = meta.get("inference_revision", 1)
+        if then != inference.REVISION and isinstance(meta.get("what"), str):
+            counts.setdefault(then, []).append(meta["what"])
+    folders = ", ".join(sorted({str(p.parent) for p in sidecars}))
+    return [f"{folders}: {len(names)} result(s) computed at inference revision {then} (now {inference.REVISION}): "
+            f"{', '.join(sorted(names))}; `verify --reevaluate` checks their bits at revision {then}, and one "
+            "evaluated afresh agrees with them to round-off, not bits (hnnbook/models/inference.py)"
+            for then, names in sorted(counts.items())]
+
+
 def train_all(jobs: list[Job], root: Path | None, progress) -> dict[Job, TrainedModel]:
     """Every job's trained model through the store, by job (never by position).
 
