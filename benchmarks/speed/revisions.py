@@ -2,12 +2,13 @@
 
 Usage: ``python benchmarks/speed/revisions.py [--repeats 9] [--before 823e951~1] [--out benchmarks/speed/results/<cpu>_<date>]``
 
-For the SympNets at the book's widths (pendulum, Kepler, double pendulum), the training step
+For the SympNets and the LNN at the book's widths (pendulum, Kepler, double pendulum), the training step
 (one loss-and-gradient evaluation on 512 float64 states, one thread) of the current kernel and of
 its previous revision, interleaved round by round, with their largest gradient difference (the
 revisions change only round-off). The G-SympNet's revision 1 is ``hnnbook/models/npsympnet.py`` at
 git revision ``--before``, and the LA-SympNet's revision 2 the same file at ``--la-before`` (now
-``hnnbook/models/nplasympnet.py``), each written to a temporary module (Numba compiles it there).
+``hnnbook/models/nplasympnet.py``), and the LNN's revision 1 ``hnnbook/models/nplnn.py`` at
+``--lnn-before``, each written to a temporary module (Numba compiles it there).
 Output: ``<out>/revisions.jsonl`` and a table on stdout.
 """
 
@@ -24,26 +25,36 @@ from hnnbook import host, models
 from hnnbook.models import npkernels
 
 
-def _sides(kind, model, old_g, old_la):
+def _sides(kind, model, old):
     new, _ = model.numpy_kernel()
     if kind == "la_sympnet":
-        old = old_la.LAKernel(model.dim, model.sizes, model.dt).loss_and_grad
+        before = old["la"].LAKernel(model.dim, model.sizes, model.dt).loss_and_grad
+    elif kind == "lnn":
+        from hnnbook.models import autodiff, lnn
+
+        derivatives = old["lnn"].LagrangianDerivatives
+        before, _ = autodiff.numpy_kernel(lambda params, x: lnn.euler_lagrange(
+            *derivatives.apply(x, model.dim, *params), x, model.dim, model.guard))
     else:
-        ws, dim, dt = old_g.GWorkspace(model.dim, model.sizes), model.dim, model.dt
-        old = lambda P, G, x, y: old_g.g_loss_and_grad(P, G, x, y, dim, dt, ws)  # noqa: E731
-    return {"before": old, "now": new}
+        ws, dim, dt = old["g"].GWorkspace(model.dim, model.sizes), model.dim, model.dt
+        before = lambda P, G, x, y: old["g"].g_loss_and_grad(P, G, x, y, dim, dt, ws)  # noqa: E731
+    return {"before": before, "now": new}
 
 
-def measure(label, cfg, kind, old_g, old_la, repeats, calls=10, g_before: int = 1) -> dict:
+#: The revision each kind's ``--...-before`` module holds, where not ``--g-before-revision``.
+BEFORE_REVISION = {"la_sympnet": 2, "lnn": 1}
+
+
+def measure(label, cfg, kind, old, repeats, calls=10, g_before: int = 1) -> dict:
     m_cfg = next(m for m in cfg.models if m.kind == kind)
     model, shapes, theta, P, x, y = _common.kernel_inputs(m_cfg, hb.systems.get(cfg.data.system).dim, cfg.data.dt)
     grads = {k: np.zeros_like(theta) for k in ("before", "now")}
     views = {k: npkernels.views(g, shapes) for k, g in grads.items()}
-    fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old_g, old_la).items()}
+    fns = {k: (lambda f=f, G=views[k]: f(P, G, x, y)) for k, f in _sides(kind, model, old).items()}
     per = _common.interleaved(fns, repeats, calls)  # its warm-up call fills both gradients
     diff = float(np.max(np.abs(grads["now"] - grads["before"])) / np.max(np.abs(grads["before"])))
     return {"name": f"revision_{label}_{kind}", "kind": kind, "widths": list(m_cfg.sizes),
-            "revision": models.kernel_revision(model), "before_revision": g_before if kind == "g_sympnet" else 2,
+            "revision": models.kernel_revision(model), "before_revision": BEFORE_REVISION.get(kind, g_before),
             **_common.speedup(per),
             "max_rel_gradient_difference": diff, "cpu": host.describe()["cpu"]}
 
@@ -54,15 +65,17 @@ def main() -> None:
     ap.add_argument("--g-before-revision", type=int, default=1,
                     help="the G-SympNet kernel revision that --before holds (default 1; c4251b7 holds 2)")
     ap.add_argument("--la-before", default="4418cb4", help="git revision holding the LA-SympNet's revision 2")
+    ap.add_argument("--lnn-before", default="daa2379", help="git revision holding the LNN's revision 1")
     args = ap.parse_args()
     _common.one_thread()
-    old_g = _common.module_at(args.before, "hnnbook/models/npsympnet.py", "npsympnet_before")
-    old_la = _common.module_at(args.la_before, "hnnbook/models/npsympnet.py", "npsympnet_la_before")
+    old = {"g": _common.module_at(args.before, "hnnbook/models/npsympnet.py", "npsympnet_before"),
+           "la": _common.module_at(args.la_before, "hnnbook/models/npsympnet.py", "npsympnet_la_before"),
+           "lnn": _common.module_at(args.lnn_before, "hnnbook/models/nplnn.py", "nplnn_before")}
     rows = []
     for label, cfg in (("pendulum", C.baselines_pendulum()), ("kepler", C.baselines_kepler()),
                        ("double_pendulum", C.baselines_double_pendulum("regular"))):
-        for kind in ("g_sympnet", "la_sympnet"):
-            r = measure(label, cfg, kind, old_g, old_la, args.repeats, g_before=args.g_before_revision)
+        for kind in [k for k in ("g_sympnet", "la_sympnet", "lnn") if any(m.kind == k for m in cfg.models)]:
+            r = measure(label, cfg, kind, old, args.repeats, g_before=args.g_before_revision)
             rows.append(r)
             print(f"{r['name']:36s} r{r['before_revision']} {r['before_s'] * 1e3:8.2f} ms  r{r['revision']} "
                   f"{r['now_s'] * 1e3:8.2f} ms  {r['speedup']:5.2f}× [{r['speedup_iqr'][0]:.2f}, "
