@@ -15,7 +15,9 @@ one step Δt later, its ``vector_field`` refuses, and it is rolled out by
 (``target``: ``"step"`` for a map, the central-difference ``"derivative"`` for the rest). The
 SympNets and the LNN train through closed forms (:mod:`npsympnet`, :mod:`nplasympnet`, :mod:`nplnn`), the LNN's
 Euler–Lagrange solve through autograd (:mod:`hnnbook.models.autodiff`). A kernel rewritten within
-round-off carries a revision (:func:`kernel_revision`), recorded with each model trained by it.
+round-off carries a revision (:func:`kernel_revision`), recorded with each model trained by it;
+the rollouts' NumPy field carries one of its own, recorded with each result
+(:data:`hnnbook.models.inference.REVISION`).
 
 Paper: §3.2 (Model A = MLP, Model B = HNN).
 """
