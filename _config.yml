@@ -7,7 +7,7 @@ only_build_toc_files: true
 # make) ship Markdown files of their own; Sphinx must not read them.
 exclude_patterns: ["chapters/*.ipynb", "_build", "README.md", "CHANGELOG.md", "benchmarks", "data", "tests", ".ci",
                    ".pytest_cache", "**/.ipynb_checkpoints", ".venv", "venv", "env", ".env", "**/site-packages",
-                   "**/pyvenv.cfg", "_store", "_vendor", "_ext", "_scratch"]
+                   "**/pyvenv.cfg", "_store", "_vendor", "_ext", "_scratch", ".git"]
 
 execute:
   # Every build executes every chapter; a failing cell fails the build.
