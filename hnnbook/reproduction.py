@@ -229,7 +229,7 @@ def _reevaluate(name: str, scratch) -> str:
     path, _ = exp.location(exp.preset())
     meta = store.read_json(store.stored_sidecar(path))
     promised, why = host.bit_promise(meta.get("platform"), host.describe())
-    revision = meta.get("inference_revision", 1)  # recorded since revision 2
+    revision = inference.stored_revision(meta)
     t0 = time.perf_counter()
     with inference.at_revision(revision):
         new = exp.run(exp.preset(), root=scratch, progress=False).arrays

@@ -174,9 +174,9 @@ def _fresh(cfg, by, ts, n: int) -> dict:
 #: The version of each ladder's compute step: 2 on the pendulum for its fresh set
 #: (:data:`LADDER_FRESH`); one more everywhere since the second-order and Newtonian nets are rolled
 #: out through their NumPy field (:class:`hnnbook.models.FastField`), which moved their arrays at
-#: round-off (it had been their torch field). One field for every MLP-shaped kind, not a speed-up
-#: everywhere: the NumPy field is ahead where NumPy's float64 tanh is vectorised (AVX-512) and
-#: behind on an AVX2 CPU (``benchmarks/speed/fields.py``).
+#: round-off (it had been their torch field): one field for every MLP-shaped kind. At its revision
+#: 1 (``np.tanh``) it was behind the torch field on an AVX2 CPU; its revision 2 is ahead there
+#: (:mod:`hnnbook.models.inference`, ``benchmarks/speed/fields.py``).
 LADDER_VERSION = {"pendulum": 3, "henon_heiles": 2, "kepler": 2}
 #: ``ladder_<system>``: MLP → second-order net → Newtonian net → separable HNN → HNN (chapter 16).
 LADDER = {system: register(Experiment(f"ladder_{system}", partial(C.ladder, system), ladder_compute,

@@ -145,7 +145,7 @@ def check_result(path: Path, meta: dict) -> dict:
         if not isinstance(meta.get(name), kind) or isinstance(meta.get(name), bool):
             raise store.StoreError(path, f"sidecar lacks {name!r} or it is not a {kind.__name__}")
     try:
-        inference.check_revision(meta.get("inference_revision", 1))
+        inference.check_revision(inference.stored_revision(meta))
     except ValueError as e:
         raise store.StoreError(path, f"sidecar {e}") from None
     cfg_json = json.dumps(meta["config"], sort_keys=True, separators=(",", ":"))
@@ -170,7 +170,7 @@ def older_inference(sidecars: list[Path]) -> list[str]:
             meta = store.read_json(side)
         except store.StoreError:
             continue
-        then = meta.get("inference_revision", 1)
+        then = inference.stored_revision(meta)
         if then != inference.REVISION and isinstance(meta.get("what"), str):
             counts.setdefault(then, []).append(meta["what"])
     folders = ", ".join(sorted({str(p.parent) for p in sidecars}))

@@ -14,8 +14,8 @@ round-off gets a new revision, not a new key, so nothing stored is evaluated aga
 - Revision 1 evaluated the hidden layers' ``tanh`` by ``np.tanh``.
 - Revision 2 (:data:`REVISION`) builds it from NumPy's vectorised ``exp`` as the training kernels
   do (``1 - 2 / (exp(2z) + 1)``, within 4e-16 of it). NumPy's float64 ``tanh`` is vectorised only
-  with AVX-512; without it, an RK4 step of 1,000 states through the pendulum ladder's fields took
-  1.7-2.0x less (``benchmarks/speed/fields.py``).
+  with AVX-512; without it, an RK4 step of 1,000 states through the pendulum ladder's fields is
+  1.7-2.0x faster (``benchmarks/speed/fields.py``).
 
 A computation runs at :data:`REVISION` unless :func:`at_revision` says otherwise: ``verify
 --reevaluate`` evaluates each stored result at the revision that computed it, so its bits stay
@@ -50,6 +50,13 @@ def check_revision(value) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value not in TANH_BY_REVISION:
         raise ValueError(f"inference_revision={value!r} is invalid: allowed one of {sorted(TANH_BY_REVISION)}")
     return value
+
+
+def stored_revision(meta: dict):
+    """The revision a result's sidecar ``meta`` records (``inference_revision``): 1 where it has
+    none, as every result computed before the revision was recorded. Not checked
+    (:func:`check_revision` is)."""
+    return meta.get("inference_revision", 1)
 
 
 @contextlib.contextmanager
