@@ -21,6 +21,7 @@ emulated CPU paths.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import hashlib
 import multiprocessing as mp
 from dataclasses import dataclass
@@ -77,10 +78,13 @@ def prediction_band(values, coverage: float = BAND_COVERAGE) -> tuple[float, flo
     return float(10 ** (v.mean() - half)), float(10 ** (v.mean() + half))
 
 
-def _retrain(job) -> tuple[dict, list, float]:
-    """Retrain one job in a fresh process (the same path as ``reproduce``)."""
+def _retrain(job, revision: int | None = None) -> tuple[dict, list, float]:
+    """Retrain one job in a fresh process (the same path as ``reproduce``), at the kernel
+    ``revision`` that trained the committed model where it can still run (:func:`hnnbook.models.replayable`)."""
     data = generate(job.data)
-    t = training.train(data, job.model, job.train)
+    runnable = models.model_class(job.model.kind).kernel_revisions if revision is not None else None
+    with runnable.at(revision) if runnable is not None else contextlib.nullcontext():
+        t = training.train(data, job.model, job.train)
     return ({k: v.clone() for k, v in t.model.state_dict().items()}, t.history.tolist(),
             held_out_mse(t.model, job.data))
 
@@ -108,8 +112,9 @@ def retrain_check(root=None, n_jobs: int = 2) -> list[ModelCheck]:
     jobs = experiment_jobs(cfg)
     committed = {j: _committed(j, root) for j in jobs}
     targets = [j for j in jobs if j.train.seed == 42]
+    revisions = [models.replayable(committed[j].meta, committed[j].model) for j in targets]
     with cf.ProcessPoolExecutor(min(n_jobs, len(targets)), mp_context=mp.get_context("spawn")) as pool:
-        fresh = list(pool.map(_retrain, targets))
+        fresh = list(pool.map(_retrain, targets, revisions))
     here = host.describe()
     out = []
     for job, (state, history, fresh_test) in zip(targets, fresh, strict=False):
@@ -171,8 +176,8 @@ def fingerprint(epochs: int = 2) -> dict:
     """Digests of everything whose bits the book depends on, in seconds rather than minutes.
 
     The pendulum data (RK4 on the true field: MKL's sin), ``epochs`` of the MLP and HNN on the
-    NumPy engine (OpenBLAS products, NumPy's exp, Numba passes), a 200-step RK4 rollout of the HNN
-    through the NumPy inference field (NumPy's tanh, small products) with its true energy (MKL's
+    NumPy engine (OpenBLAS products, the compiled tanh, Numba passes), a 200-step RK4 rollout of the HNN
+    through the NumPy inference field (the compiled tanh, small products) with its true energy (MKL's
     cos), and the exact pendulum solution (SciPy's elliptic functions). Returns the digests and
     the raw loss histories (for round-off comparisons).
     """

@@ -167,22 +167,40 @@ def test_numpy_inference_field_equals_model_field(kind, dim):
 
 @pytest.mark.parametrize("kind", ["mlp", "hnn", "separable_hnn", "newtonian"])
 def test_inference_revisions_differ_by_round_off_and_are_chosen_by_context(kind):
-    """Revision 1 of the inference field (``np.tanh``) and revision 2 (``tanh`` from ``exp``) agree
-    to round-off without being the same arithmetic; a field is built at :data:`REVISION` unless
-    ``at_revision`` says otherwise, and a revision that does not exist is refused by name."""
+    """The inference field's revisions (1: ``np.tanh``; 2: ``tanh`` from NumPy's ``exp``; 3: from
+    the compiled ``exp``) agree to round-off without being the same arithmetic; a field is built at
+    :data:`REVISION` unless ``at_revision`` says otherwise, and a revision that does not exist is
+    refused by name."""
     from hnnbook.models import inference
 
     m = _build(kind, 1, seed=4)
     x = torch.randn(64, 2, dtype=torch.float64)
-    one, two = (inference.FastField(m, revision=r).field_numpy(x.numpy()) for r in (1, 2))
-    assert np.abs(one - two).max() < 1e-14 and not np.array_equal(one, two)
-    assert models.fast(m).revision == inference.REVISION == 2
+    fields = {r: inference.FastField(m, revision=r).field_numpy(x.numpy()) for r in (1, 2, 3)}
+    for a, b in ((1, 2), (2, 3), (1, 3)):
+        assert np.abs(fields[a] - fields[b]).max() < 1e-14 and not np.array_equal(fields[a], fields[b])
+    assert models.fast(m).revision == inference.REVISION == 3
+    assert np.array_equal(models.fast(m).field_numpy(x.numpy()), fields[3])
     with inference.at_revision(1):
-        assert models.fast(m).revision == 1 and np.array_equal(models.fast(m).field_numpy(x.numpy()), one)
-    assert inference.current_revision() == 2
-    for bad in (0, 3, "2", True):
-        with pytest.raises(ValueError, match=r"inference_revision=.* is invalid: allowed one of \[1, 2\]"):
+        assert models.fast(m).revision == 1 and np.array_equal(models.fast(m).field_numpy(x.numpy()), fields[1])
+    assert inference.current_revision() == 3
+    for bad in (0, 4, "2", True):
+        with pytest.raises(ValueError, match=r"inference_revision=.* is invalid: allowed one of \[1, 2, 3\]"):
             inference.FastField(m, revision=bad)
+
+
+def test_revisions_name_the_field_and_the_runnable_revisions():
+    from hnnbook.models.revisions import Revisions
+
+    r = Revisions("kernel_revision", {1: "exp", 2: "compiled"}, 2)
+    assert r.current() == 2 and r.way() == "compiled" and r.way(1) == "exp" and r.stored({}) == 1
+    with r.at(1):
+        assert r.current() == 1 and r.way() == "exp"
+    assert r.current() == 2
+    for bad in (0, 3, "1", True, 1.0):
+        with pytest.raises(ValueError, match=r"kernel_revision=.* is invalid: allowed one of \[1, 2\]"):
+            r.check(bad)
+    with pytest.raises(ValueError, match=r"current=3 is invalid: allowed one of \[1, 2\]"):
+        Revisions("x", {1: "exp", 2: "compiled"}, 3)
 
 
 @pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("hnn", 3), ("mlp", 2)])

@@ -108,6 +108,7 @@ def test_a_revised_kernel_is_promised_round_off_not_bits():
     here = host.describe()
     c = _committed_fake(here)
     state = {k: v.clone() for k, v in c.model.state_dict().items()}
+    c.model.kernel_revisions = None  # a kernel that keeps no older revision runnable (the SympNets', the LNN's)
     c.model.kernel_revision = 2
     c.meta["kernel_revision"] = 2
     assert reproduction.judge("x", c, state, c.history.copy(), 1e-6, here=here, **PEERS).promise == "bits"
@@ -118,11 +119,59 @@ def test_a_revised_kernel_is_promised_round_off_not_bits():
     assert reproduction.judge("x", c, state, c.history.copy(), 1e-6, here=here, **PEERS).promise == "round-off"
 
 
-def test_sidecar_records_the_kernel_revision_of_the_numpy_engine(small_data):
+def test_a_replayable_kernel_revision_keeps_the_bit_promise():
+    """The MLP-shaped kinds keep their kernel's older revisions runnable: a model of revision 1
+    is retrained at revision 1 and held to bits (same platform); a recorded revision the kernel
+    cannot run is held to round-off and named."""
+    from hnnbook import models
+    from hnnbook.models import npkernels
+
+    here = host.describe()
+    c = _committed_fake(here)
+    state = {k: v.clone() for k, v in c.model.state_dict().items()}
+    latest = npkernels.KERNEL.latest
+    assert latest >= 2 and models.kernel_revision(c.model) == latest
+    for meta, replay in (({}, 1), ({"kernel_revision": 1}, 1), ({"kernel_revision": latest}, latest),
+                         ({"kernel_revision": 99}, None), ({"engine": "torch"}, None)):
+        assert models.replayable(meta, c.model) == replay
+    c.meta["kernel_revision"] = 1
+    assert models.revision_change(c.meta, c.model) is None
+    assert reproduction.judge("x", c, state, c.history.copy(), 1e-6, here=here, **PEERS).promise == "bits"
+    c.meta["kernel_revision"] = 99
+    r = reproduction.judge("x", c, state, c.history * (1 + 3e-15), 1e-6, here=here, **PEERS)
+    assert r.promise == "round-off" and r.why == (f"kernel_revision: 99 -> {latest}",)
+
+
+def test_retraining_runs_at_the_recorded_kernel_revision(small_data, monkeypatch):
+    """``_retrain`` trains at the revision it is given (the committed model's): the sidecar says so,
+    the workspace's ``tanh`` is that revision's, and the two revisions' weights agree to round-off
+    without being the same bits."""
     from hnnbook import config as C
     from hnnbook import training
+    from hnnbook.models import npkernels
 
-    for kind, hidden, rev in (("mlp", (8,), 1), ("la_sympnet", (2,), 3), ("g_sympnet", (6, 5), 3)):
+    seen = []
+    real = npkernels.Workspace.__init__
+    monkeypatch.setattr(npkernels.Workspace, "__init__", lambda self, *a, **k: real(self, *a, **k) or seen.append(self.tanh))
+    cfg, tc = C.ModelConfig(kind="hnn", hidden=(8, 8)), C.TrainConfig(epochs=2, seed=3)
+    runs = {}
+    for rev in (1, npkernels.KERNEL.latest):
+        seen.clear()
+        with npkernels.KERNEL.at(rev):
+            t = training.train(small_data, cfg, tc)
+        assert t.meta["kernel_revision"] == rev and set(seen) == {npkernels.KERNEL.ways[rev]}
+        runs[rev] = t.model.state_dict()["net.0.weight"]
+    one, now = runs.values()
+    assert float((one - now).abs().max()) < 1e-12 and not bool((one == now).all())
+    assert npkernels.KERNEL.current() == npkernels.KERNEL.latest
+
+
+def test_sidecar_records_the_kernel_revision_of_the_numpy_engine(small_data):
+    from hnnbook import config as C
+    from hnnbook import models, training
+
+    for kind, hidden, rev in (("mlp", (8,), models.npkernels.KERNEL.latest), ("la_sympnet", (2,), models.LASympNet.kernel_revision),
+                              ("g_sympnet", (6, 5), models.GSympNet.kernel_revision), ("lnn", (6,), models.LNN.kernel_revision)):
         t = training.train(small_data, C.ModelConfig.of(kind, hidden), C.TrainConfig(epochs=1, seed=1))
         assert t.meta["kernel_revision"] == rev
     t = training.train(small_data, C.ModelConfig(kind="mlp", hidden=(8,)), C.TrainConfig(epochs=1, seed=1, engine="torch"))
@@ -215,14 +264,14 @@ def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(st
     real = sk.fit_mse
     monkeypatch.setattr(separable, "fit_mse", lambda *a: seen.append(inference.current_revision()) or real(*a))
     (line,) = reevaluate_check(["separable"])
-    assert identical(line) and "inference revision" not in line and set(seen) == {2}
+    assert identical(line) and "inference revision" not in line and set(seen) == {inference.REVISION}
     del meta["inference_revision"]  # as written before the revision was recorded
     side.write_text(json.dumps(meta))
     seen.clear()
     (line,) = reevaluate_check(["separable"])
     assert re.fullmatch(r"separable: 3 arrays bit-identical; evaluated again in \d+ s at inference revision 1, "
                         r"which computed it", line) and identical(line)
-    assert set(seen) == {1} and inference.current_revision() == 2
+    assert set(seen) == {1} and inference.current_revision() == inference.REVISION
     side.write_text(json.dumps({**meta, "inference_revision": 7}))
-    with pytest.raises(store.StoreError, match=r"inference_revision=7 is invalid: allowed one of \[1, 2\]"):
+    with pytest.raises(store.StoreError, match=r"inference_revision=7 is invalid: allowed one of \[1, 2, 3\]"):
         sk.check_result(path, json.loads(side.read_text()))

@@ -198,24 +198,27 @@ def test_load_checks_the_checksum(store_dir):
 
 def test_older_kernels_names_each_kind_trained_by_an_earlier_revision(tmp_path):
     """A NumPy-engine sidecar without a revision (written before revisions were recorded) is
-    revision 1: a note for the SympNets (the G-SympNet now 3, the LA-SympNet now 3), one per
-    (kind, revision), none for the MLP (still 1), a torch-engine model or a SympNet of its current revision."""
+    revision 1: a note for the SympNets (each now past 1), one per (kind, revision), none for the
+    MLP (its kernel still runs revision 1), a torch-engine model or a SympNet of its current revision."""
     import json
 
+    from hnnbook import models
     from hnnbook.experiments import trained
 
+    g_now, la_now = models.GSympNet.kernel_revision, models.LASympNet.kernel_revision
+    assert g_now > 2 and la_now > 2 and models.replayable({}, models.MLP) == 1  # the MLP's revision 1 still runs
     folder = tmp_path / "models" / "pendulum"
     folder.mkdir(parents=True)
-    for i, meta in enumerate([{"kind": "g_sympnet"}, {"kind": "g_sympnet"}, {"kind": "g_sympnet", "kernel_revision": 3},
+    for i, meta in enumerate([{"kind": "g_sympnet"}, {"kind": "g_sympnet"}, {"kind": "g_sympnet", "kernel_revision": g_now},
                               {"kind": "mlp"}, {"kind": "la_sympnet", "engine": "torch"}, {"kind": "la_sympnet"},
                               {"kind": "la_sympnet", "kernel_revision": 2}, {"kind": "la_sympnet", "kernel_revision": 2},
-                              {"kind": "la_sympnet", "kernel_revision": 3}]):
+                              {"kind": "la_sympnet", "kernel_revision": la_now}]):
         (folder / f"m{i}.json").write_text(json.dumps(meta))
     lines = trained.older_kernels(sorted(folder.glob("*.json")))
     assert len(lines) == 3
-    assert "2 g_sympnet model(s) trained by kernel revision 1 (now 3)" in lines[0]
-    assert "1 la_sympnet model(s) trained by kernel revision 1 (now 3)" in lines[1]
-    assert "2 la_sympnet model(s) trained by kernel revision 2 (now 3)" in lines[2]
+    assert f"2 g_sympnet model(s) trained by kernel revision 1 (now {g_now})" in lines[0]
+    assert f"1 la_sympnet model(s) trained by kernel revision 1 (now {la_now})" in lines[1]
+    assert f"2 la_sympnet model(s) trained by kernel revision 2 (now {la_now})" in lines[2]
 
 
 def test_widths_have_one_type_and_older_sidecars_forms_read_as_it():

@@ -10,9 +10,9 @@ derivatives, forward and twice backward). A G-SympNet's products are thin (one s
 state columns): 6 of 512 x n x d per module, timed at that shape. The LA-SympNet's arrays are
 too small for a product floor to mean anything, so it is counted apart (``no_floor``). A second
 floor adds the tanh evaluations a step cannot avoid either (one per hidden unit and row at that
-width, by the cheaper on this machine of NumPy's ``tanh`` and the ``tanh`` the training kernels
-build from NumPy's vectorised ``exp``: ``np.tanh`` is scalar without AVX-512, and the cheaper way
-is recorded in ``tanh_way``): for the G-SympNet, whose thin products are one multiply-add per tanh, they are
+width, by the cheapest on this machine of :data:`TANH_WAYS`: NumPy's ``tanh``, the ``tanh`` built
+from NumPy's ``exp`` and the compiled one of :mod:`hnnbook.models.nptanh`; NumPy's are scalar
+without AVX-512, and the cheapest way is recorded in ``tanh_way``): for the G-SympNet, whose thin products are one multiply-add per tanh, they are
 most of its floor (``floor_with_tanh_s``, ``actual_over_floor_with_tanh``). Each
 product shape is timed with NumPy's OpenBLAS on one thread (the products the NumPy engine
 calls), and the floor is compared with the CPU seconds the sidecars record (a model trained by
@@ -65,16 +65,19 @@ def product_call(m: int, k: int, n: int):
     return lambda: np.dot(a, w.T, out=out)
 
 
-#: The two ways a step can evaluate tanh: NumPy's ``np.tanh``, and ``1 - 2 / (exp(2z) + 1)`` with
-#: NumPy's vectorised ``exp`` and the kernels' fused division (``npkernels._tanh_from_exp``).
-TANH_WAYS = ("numpy", "exp")
+#: The ways a step can evaluate tanh: NumPy's ``np.tanh``; ``1 - 2 / (exp(2z) + 1)`` with NumPy's
+#: ``exp`` and the kernels' fused division (``npkernels._tanh_from_exp``); the same formula in one
+#: compiled pass with its own ``exp`` (``nptanh``, the training kernels' way since their revisions
+#: of 2026-12-22).
+TANH_WAYS = ("numpy", "exp", "compiled")
 
 
 def tanh_call(n: int, way: str = "exp"):
     """A function of no arguments: tanh over a (512, n) float64 array into a preallocated output,
     one of :data:`TANH_WAYS` (the ``exp`` way's doubling of the argument is fused into the bias
-    addition in the kernels, so it is left out here)."""
-    from hnnbook.models import npkernels
+    addition in the kernels, so it is left out here; the ``compiled`` way,
+    :mod:`hnnbook.models.nptanh`, is timed with its bias addition, which it fuses)."""
+    from hnnbook.models import npkernels, nptanh
 
     if way not in TANH_WAYS:
         raise ValueError(f"way={way!r} is invalid: allowed one of {TANH_WAYS}")
@@ -82,6 +85,10 @@ def tanh_call(n: int, way: str = "exp"):
     out = np.empty_like(a)
     if way == "numpy":
         return lambda: np.tanh(a, out=out)
+    if way == "compiled":  # in place on its own output (its cost does not depend on the values)
+        b = np.zeros(n)
+        out[:] = a
+        return lambda: nptanh.add_row_tanh(out, b)
 
     def from_exp():
         np.exp(a, out=out)

@@ -38,24 +38,39 @@ from hnnbook.models.network import count_parameters, widths
 from hnnbook.models.separable import SeparableHNN, matched_width
 from hnnbook.models.sympnet import GSympNet, LASympNet
 
-__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "model_class", "kernel_revision", "revision_change", "matched_width", "widths"]
+__all__ = ["MLP", "HNN", "SeparableHNN", "LNN", "GSympNet", "LASympNet", "FastField", "fast", "build", "count_parameters", "model_class", "kernel_revision", "replayable", "revision_change", "matched_width", "widths"]
 
 
 def kernel_revision(model) -> int:
-    """The revision of ``model``'s NumPy training kernel (its class's ``kernel_revision``; 1 where it
-    was never revised). A rewrite that moves a kernel's arithmetic only within round-off (another
-    order of the same sums) bumps it; one that moves it further bumps :data:`hnnbook.store.NUMERICS`.
-    The sidecar records it, and a retraining by another revision is promised round-off agreement,
-    not bits, like one on another CPU (:func:`hnnbook.reproduction.judge`)."""
-    return int(getattr(model, "kernel_revision", 1))
+    """The revision of ``model``'s NumPy training kernel that runs now (a class or an instance):
+    for a kind whose kernel keeps its older revisions runnable (``kernel_revisions``, a
+    :class:`hnnbook.models.revisions.Revisions`: the MLP-shaped kinds) the one in force there; else
+    its class's ``kernel_revision`` (1 where it was never revised). A rewrite that moves a kernel's
+    arithmetic only within round-off (another order of the same sums, another ``tanh``) bumps it;
+    one that moves it further bumps :data:`hnnbook.store.NUMERICS`. The sidecar records it."""
+    runnable = getattr(model, "kernel_revisions", None)
+    return runnable.current() if runnable is not None else int(getattr(model, "kernel_revision", 1))
+
+
+def replayable(meta: dict, model) -> int | None:
+    """The kernel revision a NumPy-engine sidecar ``meta`` records where ``model``'s kernel (a
+    class or an instance) can still run it, so a retraining runs at it
+    (``model.kernel_revisions.at``) and keeps the bit promise; None otherwise."""
+    runnable = getattr(model, "kernel_revisions", None)
+    then = meta.get("kernel_revision", 1)
+    if meta.get("engine", "numpy") != "numpy" or runnable is None or then not in runnable.ways:
+        return None
+    return then
 
 
 def revision_change(meta: dict, model) -> tuple[int, int] | None:
     """``(recorded, current)`` kernel revisions where a sidecar's ``meta`` of the NumPy engine
     records another revision of ``model``'s kernel (a class or an instance) than the current one
-    (a sidecar written before revisions were recorded: revision 1); None where they agree or the
-    model was trained by another engine, whose kernels carry no revision."""
-    if meta.get("engine", "numpy") != "numpy":
+    (a sidecar written before revisions were recorded: revision 1) and that revision can no longer
+    run (:func:`replayable`): a retraining then agrees with it to round-off, not bits. None where
+    they agree, where the recorded revision is replayable, or where the model was trained by another
+    engine, whose kernels carry no revision."""
+    if meta.get("engine", "numpy") != "numpy" or replayable(meta, model) is not None:
         return None
     then, now = meta.get("kernel_revision", 1), kernel_revision(model)
     return None if then == now else (then, now)

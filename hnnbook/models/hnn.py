@@ -21,6 +21,8 @@ class HNN(nn.Module):
     """Ĥ_θ with ``vector_field = (∂Ĥ/∂p, -∂Ĥ/∂q)``; 8,577 parameters at d = 1."""
 
     kind = "hnn"
+    #: the NumPy kernel's revisions, each still runnable (:data:`hnnbook.models.npkernels.KERNEL`)
+    kernel_revisions = npkernels.KERNEL
     separable = False
     #: Trained on the central-difference derivative targets (:meth:`hnnbook.data.Dataset.pairs`).
     target = "derivative"

@@ -12,10 +12,13 @@ as a training kernel has one (:func:`hnnbook.models.kernel_revision`): a rewrite
 round-off gets a new revision, not a new key, so nothing stored is evaluated again for it.
 
 - Revision 1 evaluated the hidden layers' ``tanh`` by ``np.tanh``.
-- Revision 2 (:data:`REVISION`) builds it from NumPy's vectorised ``exp`` as the training kernels
-  do (``1 - 2 / (exp(2z) + 1)``, within 4e-16 of it). NumPy's float64 ``tanh`` is vectorised only
-  with AVX-512; without it, an RK4 step of 1,000 states through the pendulum ladder's fields is
-  1.7-2.0x faster (``benchmarks/speed/fields.py``).
+- Revision 2 built it from NumPy's ``exp`` as the training kernels then did (``1 - 2 / (exp(2z) +
+  1)``, within 4e-16 of it). NumPy's float64 ``tanh`` is vectorised only with AVX-512; without it,
+  an RK4 step of 1,000 states through the pendulum ladder's fields is 1.7-2.0x faster
+  (``benchmarks/speed/fields.py``).
+- Revision 3 (:data:`REVISION`) evaluates the same formula in one compiled pass with its own
+  ``exp`` (:mod:`hnnbook.models.nptanh`), as the training kernels now do: NumPy's float64 ``exp``
+  is scalar without AVX-512 too, and this one gives the same bits on every CPU.
 
 A computation runs at :data:`REVISION` unless :func:`at_revision` says otherwise: ``verify
 --reevaluate`` evaluates each stored result at the revision that computed it, so its bits stay
@@ -24,50 +27,28 @@ checkable.
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
-
 import numpy as np
 import torch
 
 from hnnbook import kinds
 from hnnbook.models import npkernels
+from hnnbook.models.revisions import Revisions
 
-#: The inference field's current revision (see the module's docstring).
-REVISION = 2
-#: How each revision evaluates a hidden layer's ``tanh`` (:data:`hnnbook.models.npkernels.TANH`).
-TANH_BY_REVISION = {1: "numpy", 2: "exp"}
-_revision = contextvars.ContextVar("inference_revision", default=REVISION)
-
-
-def current_revision() -> int:
-    """The revision a field built now evaluates at: :data:`REVISION`, or :func:`at_revision`'s."""
-    return _revision.get()
-
-
-def check_revision(value) -> int:
-    """``value`` when it names a revision of :data:`TANH_BY_REVISION`; else a ``ValueError`` naming them."""
-    if isinstance(value, bool) or not isinstance(value, int) or value not in TANH_BY_REVISION:
-        raise ValueError(f"inference_revision={value!r} is invalid: allowed one of {sorted(TANH_BY_REVISION)}")
-    return value
-
-
-def stored_revision(meta: dict):
-    """The revision a result's sidecar ``meta`` records (``inference_revision``): 1 where it has
-    none, as every result computed before the revision was recorded. Not checked
-    (:func:`check_revision` is)."""
-    return meta.get("inference_revision", 1)
-
-
-@contextlib.contextmanager
-def at_revision(value: int):
-    """Inside the block, fields are built at revision ``value`` (to evaluate a stored result again
-    as it was computed)."""
-    token = _revision.set(check_revision(value))
-    try:
-        yield
-    finally:
-        _revision.reset(token)
+#: The inference field's revisions, each still runnable (see the module's docstring): how each
+#: evaluates a hidden layer's ``tanh`` (:data:`hnnbook.models.npkernels.TANH`).
+FIELD = Revisions("inference_revision", {1: "numpy", 2: "exp", 3: "compiled"}, 3)
+#: The current revision.
+REVISION = FIELD.latest
+TANH_BY_REVISION = FIELD.ways
+#: The revision a field built now evaluates at: :data:`REVISION`, or :func:`at_revision`'s.
+current_revision = FIELD.current
+#: ``value`` when it names a revision; else a ``ValueError`` naming them.
+check_revision = FIELD.check
+#: The revision a result's sidecar records (``inference_revision``; 1 where it has none).
+stored_revision = FIELD.stored
+#: Inside the block, fields are built at the given revision (to evaluate a stored result again as
+#: it was computed).
+at_revision = FIELD.at
 
 
 def _params(seq) -> list[np.ndarray]:

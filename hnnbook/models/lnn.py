@@ -126,8 +126,9 @@ class LNN(nn.Module):
     kind = "lnn"
     separable = False
     #: 2: the NumPy kernel's tanh built from NumPy's vectorised exp (``np.tanh`` is scalar
-    #: without AVX-512; :mod:`hnnbook.models.nplnn`).
-    kernel_revision = 2
+    #: without AVX-512; :mod:`hnnbook.models.nplnn`); 3: tanh one compiled pass with its own exp
+    #: (:mod:`hnnbook.models.nptanh`; NumPy's exp is scalar without AVX-512 too).
+    kernel_revision = 3
     #: Trained on the central-difference derivative targets, like the MLP and the HNN.
     target = "derivative"
 

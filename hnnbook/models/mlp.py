@@ -13,6 +13,8 @@ class MLP(nn.Module):
     """f_φ: R^{2d} -> R^{2d}, ``(q, p) -> (dq/dt, dp/dt)``; 8,642 parameters at d = 1."""
 
     kind = "mlp"
+    #: the NumPy kernel's revisions, each still runnable (:data:`hnnbook.models.npkernels.KERNEL`)
+    kernel_revisions = npkernels.KERNEL
     separable = False
     #: Trained on the central-difference derivative targets (:meth:`hnnbook.data.Dataset.pairs`).
     target = "derivative"

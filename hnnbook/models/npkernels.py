@@ -6,7 +6,9 @@ changes that ``benchmarks/speed/routes.py`` measures against the torch kernels a
 - the matrix products go to NumPy's OpenBLAS (``np.dot`` into preallocated buffers), which on
   this project's AMD EPYC runs a 512 x 64 x 64 float64 product in ~97 µs against ~110-125 µs
   for torch's MKL, and the twelve such products are most of an HNN step;
-- ``tanh(z) = 1 - 2 / (exp(2z) + 1)`` with NumPy's vectorised ``exp`` (absolute error <= 4e-16);
+- ``tanh(z) = 1 - 2 / (exp(2z) + 1)`` in one compiled pass with its own ``exp``
+  (:mod:`hnnbook.models.nptanh`, absolute error <= 4.5e-16, the same bits on every CPU; kernel
+  revision 1 took NumPy's ``exp``, :data:`KERNEL`);
 - the elementwise work between products is fused into single passes compiled by Numba
   (``njit``, no fastmath: IEEE arithmetic in the order written), into buffers reused across
   steps (:class:`Workspace`), so a step allocates nothing; ``1 - h²`` is recomputed from ``h``
@@ -22,6 +24,9 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+
+from hnnbook.models import nptanh
+from hnnbook.models.revisions import Revisions
 
 #: How every NumPy kernel's fused pass is compiled (this module's, :mod:`npsympnet`'s, :mod:`nplasympnet`'s and
 #: :mod:`nplnn`'s): cached, no fastmath (IEEE arithmetic in the order written), and
@@ -186,18 +191,27 @@ def views(flat: np.ndarray, shape_list) -> list[np.ndarray]:
     return out
 
 
-#: How a workspace's hidden layers evaluate tanh: ``"exp"`` (``1 - 2 / (exp(2z) + 1)``, the
-#: training path and the inference field's revision 2) or ``"numpy"`` (``np.tanh``, the inference
-#: field's revision 1, :data:`hnnbook.models.inference.TANH_BY_REVISION`).
-TANH = ("exp", "numpy")
+#: How a workspace's hidden layers evaluate tanh: ``"compiled"`` (``1 - 2 / (exp(2z) + 1)`` in one
+#: pass with its own ``exp``, :mod:`hnnbook.models.nptanh`: the training kernels' revision 2 and the
+#: inference field's revision 3), ``"exp"`` (the same formula with NumPy's ``exp``: the training
+#: kernels' revision 1 and the inference field's revision 2) or ``"numpy"`` (``np.tanh``, the
+#: inference field's revision 1, :data:`hnnbook.models.inference.FIELD`).
+TANH = ("compiled", "exp", "numpy")
+#: The revisions of this module's training kernels (the MLP, the HNNs, the second-order and
+#: Newtonian nets; :func:`hnnbook.models.kernel_revision`), each still runnable, so a retraining
+#: of a committed model runs at the revision that trained it (``KERNEL.at``) and keeps its bits.
+#: 2: tanh by :mod:`hnnbook.models.nptanh` (NumPy's float64 ``exp`` is a scalar libm call without
+#: AVX-512, ~5 ns an element against ~1.8); 1: by NumPy's ``exp``. Round-off only.
+KERNEL = Revisions("kernel_revision", {1: "exp", 2: "compiled"}, 2)
 
 
 class Workspace:
     """Buffers for one network with layer sizes ``sizes = (in, hidden..., out)``, reused by every
     call; ``rows(B)`` returns views for a batch of ``B`` rows (grown on demand). ``tanh`` is one of
-    :data:`TANH`."""
+    :data:`TANH` (default: the way of the training kernels' :data:`KERNEL` revision in force)."""
 
-    def __init__(self, sizes: tuple[int, ...], tanh: str = "exp"):
+    def __init__(self, sizes: tuple[int, ...], tanh: str | None = None):
+        tanh = KERNEL.way() if tanh is None else tanh
         if tanh not in TANH:
             raise ValueError(f"tanh={tanh!r} is invalid: allowed one of {TANH}")
         self.sizes = tuple(sizes)
@@ -219,7 +233,7 @@ class Workspace:
         if B not in self._views:
             self._views[B] = {k: (v[:B] if isinstance(v, np.ndarray) else
                                   [t if k == "w" else t[:B] for t in v]) for k, v in self._buf.items()}
-            self._views[B]["np_tanh"] = self.tanh == "numpy"
+            self._views[B]["tanh"] = self.tanh
         return self._views[B]
 
 
@@ -228,13 +242,15 @@ def _hidden(P, x, w) -> list[np.ndarray]:
     hs = [x]
     for l, h in enumerate(w["h"]):
         np.dot(hs[-1], P[2 * l].T, out=h)
-        if w["np_tanh"]:
+        if w["tanh"] == "compiled":
+            nptanh.add_row_tanh(h, P[2 * l + 1])
+        elif w["tanh"] == "exp":
+            _add_row_double(h, P[2 * l + 1])
+            np.exp(h, out=h)  # NumPy's exp (vectorised with AVX-512); with the division, cheaper than np.tanh
+            _tanh_from_exp(h)
+        else:
             _add_row(h, P[2 * l + 1])
             np.tanh(h, out=h)
-        else:
-            _add_row_double(h, P[2 * l + 1])
-            np.exp(h, out=h)  # NumPy's vectorised exp; with the division, ~40% cheaper than np.tanh
-            _tanh_from_exp(h)
         hs.append(h)
     return hs
 

@@ -20,9 +20,10 @@ Every product is one OpenBLAS call over the whole batch (unit-major layout); eve
 step between them is one Numba pass, so a step allocates no (n, B, d, 2d) temporaries beyond
 the tape. The Euler–Lagrange solve after it stays in torch (its arrays are (B, d, 2d)).
 
-(Revision 2 of the kernel, :attr:`hnnbook.models.lnn.LNN.kernel_revision`: the units' ``tanh`` is
-built from NumPy's vectorised ``exp``, ``1 - 2 / (exp(2z) + 1)``, as the MLP kernels build it;
-revision 1 called ``np.tanh``, which is scalar without AVX-512. Round-off only.)
+(Revision 3 of the kernel, :attr:`hnnbook.models.lnn.LNN.kernel_revision`: the units' ``tanh``,
+``1 - 2 / (exp(2z) + 1)``, is one compiled pass with its own ``exp``
+(:func:`hnnbook.models.nptanh.add_col_tanh`, the same bits on every CPU); revision 2 took NumPy's
+``exp`` for it, revision 1 ``np.tanh``, both scalar without AVX-512. Round-off only.)
 """
 
 from __future__ import annotations
@@ -30,16 +31,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from hnnbook.models.npkernels import _tanh_from_exp, jit
-
-
-@jit
-def _add_col_double(z, b):
-    """``z = 2 (z + b)`` (``b`` broadcast along columns: unit-major layout), the argument of ``exp``
-    in :func:`hnnbook.models.npkernels._tanh_from_exp`."""
-    for u in range(z.shape[0]):
-        for j in range(z.shape[1]):
-            z[u, j] = 2.0 * (z[u, j] + b[u])
+from hnnbook.models import nptanh
+from hnnbook.models.npkernels import jit
 
 
 @jit
@@ -131,9 +124,7 @@ def derivatives(P, x: np.ndarray, dim: int):
     for l, (W, b) in enumerate(zip(Ws[:-1], bs[:-1], strict=True)):
         n = W.shape[0]
         s = np.dot(W, s_prev)
-        _add_col_double(s, b)  # revision 2: tanh from NumPy's vectorised exp, as the MLP kernels build it
-        np.exp(s, out=s)
-        _tanh_from_exp(s)
+        nptanh.add_col_tanh(s, b)  # revision 3: tanh in one compiled pass (its own exp)
         J, T = np.empty((n, B, K)), np.empty((n, B, dim * K))
         s1, s2 = np.empty((n, B)), np.empty((n, B))
         if l == 0:  # the state's derivatives are the identity: Ĵ = W for every sample, T̂ = 0

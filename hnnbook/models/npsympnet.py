@@ -12,12 +12,13 @@ and, given ∂loss/∂w = ḡ_w (∂loss/∂z so far ḡ_z), its backward pass i
 
 The thin products with the state's d columns on the inside (``z Kᵀ``, ``ḡ_w Kᵀ``: k = d ≤ 3) and
 the two that sum over the batch into ∂K are Numba loops fused with the elementwise passes around
-them; the products that reduce over the width go to OpenBLAS; tanh is built from NumPy's
-vectorised ``exp`` as the MLP kernels build it (:func:`hnnbook.models.npkernels._tanh_from_exp`);
-the batch goes through in blocks of :data:`ROW_BLOCK` rows, so a block's tapes stay in cache.
-(Revision 3 of the kernel, :attr:`hnnbook.models.sympnet.GSympNet.kernel_revision`: revision 2
-took ``np.tanh``, which is scalar on a CPU without AVX-512, where it was 20 of the pendulum step's
-22 ms; revision 1 also multiplied ``s ⊙ a`` before its product, summed ∂K by OpenBLAS and took the
+them; the products that reduce over the width go to OpenBLAS; tanh is one compiled pass,
+:func:`hnnbook.models.nptanh.tanh_` (``1 - 2 / (exp(2u) + 1)`` with its own ``exp``, the same bits
+on every CPU); the batch goes through in blocks of :data:`ROW_BLOCK` rows, so a block's tapes
+stay in cache. (Revision 4 of the kernel, :attr:`hnnbook.models.sympnet.GSympNet.kernel_revision`:
+revision 3 built tanh from NumPy's ``exp``, a scalar libm call on a CPU without AVX-512, which was
+most of the step there; revision 2 took ``np.tanh``, slower still, 20 of the pendulum step's 22 ms;
+revision 1 also multiplied ``s ⊙ a`` before its product, summed ∂K by OpenBLAS and took the
 batch whole. Each moves round-off only, ``benchmarks/speed/revisions.py``.) Autograd on the same map
 (:func:`hnnbook.models.autodiff.numpy_kernel`) spends most of its step in ``torch.mm`` on those thin
 shapes and in temporaries (``benchmarks/speed/price.py`` measures both). The map and the difference-form
@@ -28,7 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hnnbook.models.npkernels import _tanh_from_exp, jit
+from hnnbook.models import nptanh
+from hnnbook.models.npkernels import jit
 
 
 @jit
@@ -149,9 +151,7 @@ def _forward(P, x, dim: int, w: dict):
         kt[:] = K.T
         np.multiply(K, a[:, None], out=ak)
         _pre(z, kt, b, s)
-        np.multiply(s, 2.0, out=s)  # exact: tanh(u) = 1 - 2 / (exp(2u) + 1), NumPy's vectorised exp
-        np.exp(s, out=s)
-        _tanh_from_exp(s)
+        nptanh.tanh_(s)  # revision 4: tanh(u) = 1 - 2 / (exp(2u) + 1) in one pass, its exp compiled
         upd += np.dot(s, ak)
     return q, p
 

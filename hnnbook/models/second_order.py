@@ -31,6 +31,8 @@ class _Accelerated(nn.Module):
     """``(dq/dt, dp/dt) = (p, net(inputs(x)))``; subclasses choose the inputs."""
 
     target = "derivative"
+    #: the NumPy kernel's revisions, each still runnable (:data:`hnnbook.models.npkernels.KERNEL`)
+    kernel_revisions = npkernels.KERNEL
 
     def __init__(self, dim: int, n_in: int, hidden: tuple[int, ...], generator: torch.Generator):
         super().__init__()

@@ -34,6 +34,8 @@ class SeparableHNN(nn.Module):
     """Ĥ = T̂(p) + V̂(q); ``vector_field = (∇T̂(p), -∇V̂(q))``."""
 
     kind = "separable_hnn"
+    #: the NumPy kernel's revisions, each still runnable (:data:`hnnbook.models.npkernels.KERNEL`)
+    kernel_revisions = npkernels.KERNEL
     separable = True
     #: Trained on the central-difference derivative targets (:meth:`hnnbook.data.Dataset.pairs`).
     target = "derivative"

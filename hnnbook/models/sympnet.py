@@ -133,8 +133,9 @@ class GSympNet(_SympNet):
     kind = "g_sympnet"
     #: 2: ``a`` folded into K in the forward product, ``∂K``'s batch sums fused into the backward
     #: pass, the batch in row blocks (:data:`hnnbook.models.npsympnet.ROW_BLOCK`); 3: tanh built from
-    #: NumPy's vectorised exp (``np.tanh`` is scalar without AVX-512).
-    kernel_revision = 3
+    #: NumPy's vectorised exp (``np.tanh`` is scalar without AVX-512); 4: tanh one compiled pass
+    #: with its own exp (:mod:`hnnbook.models.nptanh`; NumPy's exp is scalar without AVX-512 too).
+    kernel_revision = 4
 
     def __init__(self, dim: int, *, module_widths: tuple[int, ...], generator: torch.Generator,
                  dt: float | None = None):
