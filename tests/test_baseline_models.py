@@ -305,3 +305,26 @@ def test_lnn_field_equals_the_plain_pseudo_inverse_reference():
     x = torch.randn(20, 4, dtype=torch.float64, generator=_gen(1))
     with torch.no_grad():
         assert torch.allclose(m.vector_field(x), reference.plain_lnn_field(m.net, x), rtol=1e-8, atol=1e-10)
+
+
+@pytest.mark.parametrize("hidden, d", [((9,), 1), ((8, 7, 6), 2), ((6, 5), 3)])
+def test_lnn_derivatives_and_their_gradient_equal_the_torch_twin_far_from_linear(hidden, d):
+    """The NumPy kernel's ∂L̂/∂x and ∂²L̂/∂q̇∂x (forward over reverse) and their parameter gradient
+    against any cotangent equal autograd through the torch twin (forward propagation of every
+    unit's derivatives), with weights large enough that tanh's second and third derivatives count."""
+    from hnnbook.models import lnn, nplnn
+
+    m = _big(models.build(C.ModelConfig(kind="lnn", hidden=hidden), d, generator=_gen()))
+    params = list(m.net.parameters())
+    x = torch.randn(40, 2 * d, dtype=torch.float64, generator=_gen(1))
+    g, h = lnn.tanh_lagrangian_derivatives(params, x, d)
+    cg, ch = torch.randn(g.shape, dtype=torch.float64, generator=_gen(2)), torch.randn(h.shape, dtype=torch.float64, generator=_gen(3))
+    ref = torch.autograd.grad((g * cg).sum() + (h * ch).sum(), params[:-1])  # the output bias is unused
+    P = [p.detach().numpy() for p in params]
+    grad, hess, tape = nplnn.derivatives(P, x.numpy(), d)
+    np.testing.assert_allclose(grad, g.detach().numpy(), rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(hess, h.detach().numpy(), rtol=1e-12, atol=1e-13)
+    out = nplnn.backward(P, tape, cg.numpy(), ch.numpy(), d)
+    assert [o.shape for o in out] == [tuple(p.shape) for p in params] and not out[-1].any()
+    for o, r in zip(out[:-1], ref, strict=True):
+        np.testing.assert_allclose(o, r.numpy(), rtol=1e-10, atol=1e-12)

@@ -127,8 +127,9 @@ class LNN(nn.Module):
     separable = False
     #: 2: the NumPy kernel's tanh built from NumPy's vectorised exp (``np.tanh`` is scalar
     #: without AVX-512; :mod:`hnnbook.models.nplnn`); 3: tanh one compiled pass with its own exp
-    #: (:mod:`hnnbook.models.nptanh`; NumPy's exp is scalar without AVX-512 too).
-    kernel_revision = 3
+    #: (:mod:`hnnbook.models.nptanh`; NumPy's exp is scalar without AVX-512 too); 4: the derivatives
+    #: forward over reverse, 6 (1 + d) product columns a layer against 3 (1 + 2d + 2d²).
+    kernel_revision = 4
     #: Trained on the central-difference derivative targets, like the MLP and the HNN.
     target = "derivative"
 

@@ -3,12 +3,13 @@
 An LA-SympNet's arrays are (B, d) with d ≤ 3 and its matrices d x d: autograd spends its step on
 the ~2,000 operations' dispatch, not on arithmetic. Here the state is held transposed, (2, d, B),
 and each operation runs on every row at once in compiled loops over the rows (which LLVM
-vectorises): the map in segments between the activations, whose tanh is NumPy's on the whole
-half, and the reverse pass in one call, each parameter's sum over the rows taken in eight
-interleaved partial sums. (Revision 3 of the kernel, :attr:`hnnbook.models.sympnet.LASympNet.kernel_revision`:
-revision 2 ran the map and its reverse pass row by row with the C library's scalar tanh and
-summed over the rows one by one; the same arithmetic per row otherwise, 4-7x slower,
-``benchmarks/speed/revisions.py``.) Each operation is one of
+vectorises): the map in segments between the activations, whose tanh is one compiled pass on
+the whole half (:func:`hnnbook.models.nptanh.tanh_into`), and the reverse pass in one call, each
+parameter's sum over the rows taken in eight interleaved partial sums. (Revision 4 of the kernel,
+:attr:`hnnbook.models.sympnet.LASympNet.kernel_revision`: revision 3 took NumPy's ``tanh``,
+scalar without AVX-512; revision 2 ran the map and its reverse pass row by row with the C
+library's scalar tanh and summed over the rows one by one; the same arithmetic per row
+otherwise, 4-7x slower, ``benchmarks/speed/revisions.py``.) Each operation is one of
 
     LIN_UP   p <- p + q S,  S = A + Aᵀ       LIN_LOW  q <- q + p S
     BIAS     q <- q + b_q,  p <- p + b_p
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hnnbook.models import nptanh
 from hnnbook.models.npkernels import jit
 
 #: The operations of the map (:func:`la_layout`).
@@ -234,7 +236,7 @@ class LAKernel:
         o = 0
         for a, h in self.acts:
             _la_run(theta, self.ops, self.offs, o, a, S, zs, ts, acc)
-            np.tanh(S[h], out=ts[a])
+            nptanh.tanh_into(S[h], ts[a])  # revision 4: the compiled tanh
             o = a
         _la_run(theta, self.ops, self.offs, o, self.ops.size, S, zs, ts, acc)
         return S, GS, zs, ts

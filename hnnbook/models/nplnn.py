@@ -2,28 +2,30 @@
 training path (:func:`hnnbook.models.lnn.tanh_lagrangian_derivatives` is the torch twin it is
 tested against).
 
-The tanh network's unit values ``s``, first derivatives ``J`` (n, B, 2d) with respect to the
-state and second derivatives ``T`` (n, B, d, 2d) with respect to (q̇, state) are propagated
-forward, layer by layer (σ₁ = 1 − s², σ₂ = −2 s σ₁, ``Ĵ = W J``, ``T̂ = W T``):
+The Euler–Lagrange field needs ∂L̂/∂x ``(B, 2d)`` and ∂²L̂/∂q̇∂x ``(B, d, 2d)`` of the tanh
+network. They come forward over reverse: a forward pass carries each unit's value and its d
+tangents along the q̇ directions, a reverse pass the adjoint and its d tangents, so every layer's
+product has 1 + d columns a row (σ₁ = 1 − s², σ₂ = −2 s σ₁, σ₃ = σ₁ (6 s² − 2)):
 
-    J = σ₁ ⊙ Ĵ,     T_vc = σ₂ ⊙ Ĵ_{d+v} Ĵ_c + σ₁ ⊙ T̂_vc,
+    forward:  z_l = W_l s_{l−1} + b_l,   ż_{l,k} = W_l ṡ_{l−1,k}   (ż_{1,k} = W_1 e_{d+k}),
+              s_l = tanh(z_l),           ṡ_{l,k} = σ₁ ż_{l,k};
+    reverse:  ḡ_L = w, ġ_L = 0;          a_l = σ₁ ḡ_l,   ȧ_{l,k} = σ₁ ġ_{l,k} + σ₂ ḡ_l ż_{l,k},
+              [ḡ_{l−1}; ġ_{l−1}] = W_lᵀ [a_l; ȧ_l];   [∂L̂/∂x; ∂²L̂/∂q̇_k∂x] = W_1ᵀ [a_1; ȧ_{1,k}].
 
-and the network's ∂L̂/∂x and ∂²L̂/∂q̇∂x are ``w J`` and ``w T`` for the output weights ``w``.
-The backward pass runs the same recursion in reverse: given ∂/∂J and ∂/∂T of a layer,
+The parameter gradient runs that computation backwards once: up the reverse pass
+(:func:`_adj_back`: ∂ḡ, ∂ġ, and the parts of ∂σ₁, ∂σ₂, ∂ż it gives), then down the forward pass
+(:func:`_fwd_back`: ∂z = σ₁ ∂s + σ₂ ∂σ₁ + σ₃ ∂σ₂), with ``∂W_l`` from both passes' products.
+Each pass's arrays are unit-major, ``(n, 1 + d, B)`` (block 0 the value, blocks 1..d the
+tangents), so every product is one OpenBLAS call over the whole batch and every elementwise step
+one Numba pass. A step costs 6 (1 + d) columns of products a hidden-to-hidden layer, where the
+forward propagation of every unit's first and second derivatives that revisions 1 to 3 used
+costs 3 (1 + 2d + 2d²): 24 against 75 at Kepler's d = 3, 12 against 15 at d = 1. The
+Euler–Lagrange solve after it stays in torch (its arrays are (B, d, 2d)).
 
-    ∂Ĵ_c = σ₁ ∂J_c + σ₂ Σ_v ∂T_vc Ĵ_{d+v}  (+ σ₂ Σ_c' ∂T_vc' Ĵ_c' at c = d + v),   ∂T̂ = σ₁ ∂T,
-    ∂σ₁ = Σ ∂J Ĵ + Σ ∂T T̂,   ∂σ₂ = Σ_vc ∂T_vc Ĵ_{d+v} Ĵ_c,
-    ∂a = σ₁ (∂s − 2 s ∂σ₁ + (6 s² − 2) ∂σ₂),
-
-then ``∂W = ∂a sᵀ + ∂Ĵ Jᵀ + ∂T̂ Tᵀ`` of the layer below and ``∂(s, J, T)`` below ``= Wᵀ ∂(a, Ĵ, T̂)``.
-Every product is one OpenBLAS call over the whole batch (unit-major layout); every elementwise
-step between them is one Numba pass, so a step allocates no (n, B, d, 2d) temporaries beyond
-the tape. The Euler–Lagrange solve after it stays in torch (its arrays are (B, d, 2d)).
-
-(Revision 3 of the kernel, :attr:`hnnbook.models.lnn.LNN.kernel_revision`: the units' ``tanh``,
-``1 - 2 / (exp(2z) + 1)``, is one compiled pass with its own ``exp``
-(:func:`hnnbook.models.nptanh.add_col_tanh`, the same bits on every CPU); revision 2 took NumPy's
-``exp`` for it, revision 1 ``np.tanh``, both scalar without AVX-512. Round-off only.)
+(Revision 4 of the kernel, :attr:`hnnbook.models.lnn.LNN.kernel_revision`: forward over
+reverse; revisions 1 to 3 propagated J ``(n, B, 2d)`` and T ``(n, B, d, 2d)`` forward, with
+``np.tanh`` (1), ``tanh`` from NumPy's ``exp`` (2) and from :mod:`hnnbook.models.nptanh` (3). Each
+moves round-off only, ``benchmarks/speed/revisions.py``.)
 """
 
 from __future__ import annotations
@@ -36,149 +38,227 @@ from hnnbook.models.npkernels import jit
 
 
 @jit
-def _layer(s, Ja, Ta, dim, J, T, s1, s2):
-    """``J = σ₁ Ĵ``, ``T_vc = σ₂ Ĵ_{d+v} Ĵ_c + σ₁ T̂_vc`` (layer 1: Ĵ = W and T̂ = 0, passed as
-    broadcast views)."""
-    n, B = s.shape
-    K = 2 * dim
+def _fwd(Zp, b, S):
+    """Layer values from the product ``Zp = W S_below`` (n, 1+d, B), block 0 before its bias:
+    ``Zp[:, 0] <- s = tanh(Zp[:, 0] + b)`` kept in place, ``S = [s; σ' ż_k]``."""
+    n, K, B = Zp.shape
+    a1 = np.empty(B)
     for u in range(n):
-        for b in range(B):
-            sv = s[u, b]
-            a1 = 1.0 - sv * sv
-            a2 = -2.0 * sv * a1
-            s1[u, b] = a1
-            s2[u, b] = a2
-            for c in range(K):
-                J[u, b, c] = a1 * Ja[u, b, c]
-            for v in range(dim):
-                jv = a2 * Ja[u, b, dim + v]
-                for c in range(K):
-                    T[u, b, v * K + c] = jv * Ja[u, b, c] + a1 * Ta[u, b, v * K + c]
+        bu = b[u]
+        for j in range(B):
+            Zp[u, 0, j] = 2.0 * (Zp[u, 0, j] + bu)
+        for j in range(B):
+            s = nptanh.tanh_of_double(Zp[u, 0, j])
+            Zp[u, 0, j] = s
+            S[u, 0, j] = s
+            a1[j] = 1.0 - s * s
+        for k in range(1, K):
+            for j in range(B):
+                S[u, k, j] = a1[j] * Zp[u, k, j]
 
 
 @jit
-def _back_layer(gJ, gT, gs, s, s1, s2, Ja, Ta, dim, gJa, gTa, ga):
-    """Through layer l > 1: ``∂Ĵ``, ``∂T̂`` and ``∂a`` from ``∂J``, ``∂T`` and ``∂s`` (module docstring)."""
-    n, B = s.shape
-    K = 2 * dim
+def _adj(G, Zp, A):
+    """``A = [ḡ σ'; ġ_k σ' + ḡ σ'' ż_k]`` from ``G = [ḡ; ġ_k]`` (n, 1+d, B)."""
+    n, K, B = Zp.shape
+    a1, ga2 = np.empty(B), np.empty(B)
     for u in range(n):
-        for b in range(B):
-            a1 = s1[u, b]
-            a2 = s2[u, b]
-            g1 = 0.0
-            g2 = 0.0
-            for c in range(K):
-                g1 += gJ[u, b, c] * Ja[u, b, c]
-                gJa[u, b, c] = a1 * gJ[u, b, c]
-            for v in range(dim):
-                jv = Ja[u, b, dim + v]
-                acc = 0.0
-                for c in range(K):
-                    t = gT[u, b, v * K + c]
-                    g1 += t * Ta[u, b, v * K + c]
-                    gTa[u, b, v * K + c] = a1 * t
-                    g2 += t * jv * Ja[u, b, c]
-                    gJa[u, b, c] += a2 * t * jv
-                    acc += t * Ja[u, b, c]
-                gJa[u, b, dim + v] += a2 * acc
-            sv = s[u, b]
-            ga[u, b] = a1 * (gs[u, b] - 2.0 * sv * g1 + (6.0 * sv * sv - 2.0) * g2)
+        for j in range(B):
+            s = Zp[u, 0, j]
+            v = 1.0 - s * s
+            a1[j] = v
+            g = G[u, 0, j]
+            A[u, 0, j] = g * v
+            ga2[j] = g * (-2.0 * s * v)
+        for k in range(1, K):
+            for j in range(B):
+                A[u, k, j] = G[u, k, j] * a1[j] + ga2[j] * Zp[u, k, j]
 
 
 @jit
-def _back_first(gJ, gT, gs, s, s1, s2, W, dim, ga, gW):
-    """Through layer 1: ``∂a`` into ``ga`` and the direct part of ``∂W`` (through Ĵ = W) into ``gW``."""
-    n, B = s.shape
-    K = 2 * dim
+def _adj_top(w, Zp, A):
+    """:func:`_adj` at the top layer, where ``ḡ = w`` and ``ġ = 0``."""
+    n, K, B = Zp.shape
+    ga2 = np.empty(B)
     for u in range(n):
-        for c in range(K):
-            gW[u, c] = 0.0
-        for b in range(B):
-            a1 = s1[u, b]
-            a2 = s2[u, b]
-            g1 = 0.0
-            g2 = 0.0
-            for c in range(K):
-                g1 += gJ[u, b, c] * W[u, c]
-                gW[u, c] += a1 * gJ[u, b, c]
-            for v in range(dim):
-                wv = W[u, dim + v]
-                acc = 0.0
-                for c in range(K):
-                    t = gT[u, b, v * K + c]
-                    g2 += t * wv * W[u, c]
-                    gW[u, c] += a2 * t * wv
-                    acc += t * W[u, c]
-                gW[u, dim + v] += a2 * acc
-            sv = s[u, b]
-            ga[u, b] = a1 * (gs[u, b] - 2.0 * sv * g1 + (6.0 * sv * sv - 2.0) * g2)
+        g = w[u]
+        for j in range(B):
+            s = Zp[u, 0, j]
+            v = 1.0 - s * s
+            A[u, 0, j] = g * v
+            ga2[j] = g * (-2.0 * s * v)
+        for k in range(1, K):
+            for j in range(B):
+                A[u, k, j] = ga2[j] * Zp[u, k, j]
+
+
+@jit
+def _adj_back(Ah, G, Zp, Gh, dsp, dspp, dz):
+    """Through the adjoint step :func:`_adj` backwards: ``Gh = ∂[ḡ; ġ]``, and the parts of ``∂σ'``,
+    ``∂σ''`` and ``∂ż`` it gives, from ``Ah = ∂A``."""
+    n, K, B = Zp.shape
+    a1, a2 = np.empty(B), np.empty(B)
+    for u in range(n):
+        for j in range(B):
+            s = Zp[u, 0, j]
+            v = 1.0 - s * s
+            a1[j] = v
+            a2[j] = -2.0 * s * v
+            ah = Ah[u, 0, j]
+            Gh[u, 0, j] = ah * v
+            dsp[u, j] = ah * G[u, 0, j]
+            dspp[u, j] = 0.0
+        for k in range(1, K):
+            for j in range(B):
+                t = Ah[u, k, j]
+                zk = Zp[u, k, j]
+                g = G[u, 0, j]
+                Gh[u, 0, j] += t * a2[j] * zk
+                Gh[u, k, j] = t * a1[j]
+                dsp[u, j] += t * G[u, k, j]
+                dspp[u, j] += t * g * zk
+                dz[u, k, j] = t * g * a2[j]
+
+
+@jit
+def _adj_back_top(Ah, w, Zp, gw, dsp, dspp, dz):
+    """:func:`_adj_back` at the top layer (``ḡ = w``, ``ġ = 0``): ``gw = Σ_batch ∂ḡ``."""
+    n, K, B = Zp.shape
+    a2, acc = np.empty(B), np.empty(B)
+    for u in range(n):
+        g = w[u]
+        for j in range(B):
+            s = Zp[u, 0, j]
+            v = 1.0 - s * s
+            a2[j] = -2.0 * s * v
+            ah = Ah[u, 0, j]
+            acc[j] = ah * v
+            dsp[u, j] = ah * g
+            dspp[u, j] = 0.0
+        for k in range(1, K):
+            for j in range(B):
+                t = Ah[u, k, j]
+                zk = Zp[u, k, j]
+                acc[j] += t * a2[j] * zk
+                dspp[u, j] += t * g * zk
+                dz[u, k, j] = t * g * a2[j]
+        tot = 0.0
+        for j in range(B):
+            tot += acc[j]
+        gw[u] = tot
+
+
+@jit
+def _fwd_back(Sh, Zp, dsp, dspp, dz, Zh, gb):
+    """Through :func:`_fwd` backwards: ``Zh = ∂[z; ż]`` and ``gb = Σ_batch ∂z`` from ``Sh = ∂S``
+    (None at the top layer, whose ``S`` no product reads) and the adjoint step's parts."""
+    n, K, B = Zp.shape
+    a1, sp = np.empty(B), np.empty(B)
+    top = Sh is None
+    for u in range(n):
+        for j in range(B):
+            s = Zp[u, 0, j]
+            a1[j] = 1.0 - s * s
+            sp[j] = dsp[u, j]
+        for k in range(1, K):
+            if top:
+                for j in range(B):
+                    Zh[u, k, j] = dz[u, k, j]
+            else:
+                for j in range(B):
+                    t = Sh[u, k, j]
+                    Zh[u, k, j] = dz[u, k, j] + t * a1[j]
+                    sp[j] += t * Zp[u, k, j]
+        tot = 0.0
+        for j in range(B):
+            s = Zp[u, 0, j]
+            v = a1[j]
+            r = sp[j] * (-2.0 * s * v) + dspp[u, j] * v * (6.0 * s * s - 2.0)
+            if not top:
+                r += Sh[u, 0, j] * v
+            Zh[u, 0, j] = r
+            tot += r
+        gb[u] = tot
 
 
 def derivatives(P, x: np.ndarray, dim: int):
     """∂L̂/∂x ``(B, 2d)``, ∂²L̂/∂q̇∂x ``(B, d, 2d)`` and the tape for :func:`backward`;
     ``P = [W1, b1, ..., w, b_out]`` as NumPy arrays."""
     Ws, bs = P[0::2], P[1::2]
-    B, K = x.shape[0], 2 * dim
-    tape = []
-    s_prev, J_prev, T_prev = x.T, None, None
-    for l, (W, b) in enumerate(zip(Ws[:-1], bs[:-1], strict=True)):
-        n = W.shape[0]
-        s = np.dot(W, s_prev)
-        nptanh.add_col_tanh(s, b)  # revision 3: tanh in one compiled pass (its own exp)
-        J, T = np.empty((n, B, K)), np.empty((n, B, dim * K))
-        s1, s2 = np.empty((n, B)), np.empty((n, B))
-        if l == 0:  # the state's derivatives are the identity: Ĵ = W for every sample, T̂ = 0
-            _layer(s, np.broadcast_to(W[:, None, :], (n, B, K)), np.broadcast_to(0.0, (n, B, dim * K)),
-                   dim, J, T, s1, s2)
-            tape.append((s_prev, None, None, s, s1, s2, None, None))
+    B, K = x.shape[0], 1 + dim
+    L = len(Ws) - 1
+    Zs, Ss = [], []
+    for l in range(L):
+        W, n = Ws[l], Ws[l].shape[0]
+        Zp = np.empty((n, K, B))
+        if l == 0:  # the state's tangents along q̇_k are the unit vectors: ż_{1,k} = W_1's column d + k
+            Zp[:, 0, :] = np.dot(W, x.T)
+            Zp[:, 1:, :] = W[:, dim:, None]
         else:
-            m = W.shape[1]
-            Ja = np.dot(W, J_prev.reshape(m, -1)).reshape(n, B, K)
-            Ta = np.dot(W, T_prev.reshape(m, -1)).reshape(n, B, dim * K)
-            _layer(s, Ja, Ta, dim, J, T, s1, s2)
-            tape.append((s_prev, J_prev, T_prev, s, s1, s2, Ja, Ta))
-        s_prev, J_prev, T_prev = s, J, T
-    w = Ws[-1]
-    m = w.shape[1]
-    grad = np.dot(w, J_prev.reshape(m, -1)).reshape(B, K)
-    hess = np.dot(w, T_prev.reshape(m, -1)).reshape(B, dim, K)
-    return grad, hess, (tape, J_prev, T_prev)
+            np.dot(W, Ss[-1].reshape(W.shape[1], -1), out=Zp.reshape(n, -1))
+        S = np.empty((n, K, B))
+        _fwd(Zp, bs[l], S)
+        Zs.append(Zp)
+        Ss.append(S)
+    As, Gs = [None] * L, [None] * L
+    A = np.empty_like(Zs[-1])
+    _adj_top(Ws[-1][0], Zs[-1], A)
+    As[-1] = A
+    for l in range(L - 1, 0, -1):
+        n, m = Ws[l].shape
+        G = np.dot(Ws[l].T, A.reshape(n, -1)).reshape(m, K, B)
+        A = np.empty_like(G)
+        _adj(G, Zs[l - 1], A)
+        Gs[l - 1], As[l - 1] = G, A
+    O = np.dot(Ws[0].T, A.reshape(Ws[0].shape[0], -1)).reshape(2 * dim, K, B)
+    grad = np.ascontiguousarray(O[:, 0, :].T)
+    hess = np.ascontiguousarray(O[:, 1:, :].transpose(2, 1, 0))
+    return grad, hess, (x, Zs, Ss, As, Gs)
 
 
 def backward(P, tape, g_grad: np.ndarray, g_hess: np.ndarray, dim: int) -> list[np.ndarray]:
     """∂loss/∂θ (a list in ``P``'s order) from ∂loss/∂(∂L̂/∂x) ``(B, 2d)`` and ∂loss/∂(∂²L̂/∂q̇∂x)
     ``(B, d, 2d)``; the output bias's is zero (no derivative of L̂ sees it)."""
-    layers, J_top, T_top = tape
+    x, Zs, Ss, As, Gs = tape
     Ws = P[0::2]
-    w = Ws[-1]
-    B, K = g_grad.shape
-    m = w.shape[1]
+    L = len(Ws) - 1
+    B, K = x.shape[0], 1 + dim
     grads = [None] * len(P)
-    grads[-2] = (np.dot(J_top.reshape(m, -1), g_grad.reshape(-1)) + np.dot(T_top.reshape(m, -1), g_hess.reshape(-1)))[None, :]
-    grads[-1] = np.zeros_like(P[-1])
-    gJ = np.multiply.outer(w[0], g_grad)                    # (n, B, K)
-    gT = np.multiply.outer(w[0], g_hess.reshape(B, -1))     # (n, B, d K)
-    gs = np.zeros((m, B))
-    for l in range(len(layers) - 1, -1, -1):
-        s_in, J_in, T_in, s, s1, s2, Ja, Ta = layers[l]
-        W = Ws[l]
-        n = W.shape[0]
-        ga = np.empty((n, B))
-        if l == 0:
-            gW = np.empty_like(W)
-            _back_first(gJ, gT, gs, s, s1, s2, W, dim, ga, gW)
-            gW += np.dot(ga, s_in.T)
+    top = np.empty((2 * dim, K, B))  # ∂ of W_1ᵀ [a_1; ȧ_1], the outputs
+    top[:, 0, :] = g_grad.T
+    top[:, 1:, :] = g_hess.transpose(2, 1, 0)
+    n1 = Ws[0].shape[0]
+    gW = [None] * L
+    gW[0] = np.dot(As[0].reshape(n1, -1), top.reshape(2 * dim, -1).T)
+    Ah = np.dot(Ws[0], top.reshape(2 * dim, -1)).reshape(n1, K, B)
+    parts = []
+    for l in range(L):  # up the reverse pass
+        n = Ws[l].shape[0]
+        dsp, dspp, dz = np.empty((n, B)), np.empty((n, B)), np.empty((n, K, B))
+        if l < L - 1:
+            Gh = np.empty((n, K, B))
+            _adj_back(Ah, Gs[l], Zs[l], Gh, dsp, dspp, dz)
+            up = Ws[l + 1].shape[0]
+            gW[l + 1] = np.dot(As[l + 1].reshape(up, -1), Gh.reshape(n, -1).T)
+            Ah = np.dot(Ws[l + 1], Gh.reshape(n, -1)).reshape(up, K, B)
         else:
-            gJa, gTa = np.empty_like(Ja), np.empty_like(Ta)
-            _back_layer(gJ, gT, gs, s, s1, s2, Ja, Ta, dim, gJa, gTa, ga)
-            mi = W.shape[1]
-            gW = np.dot(ga, s_in.T)
-            gW += np.dot(gJa.reshape(n, -1), J_in.reshape(mi, -1).T)
-            gW += np.dot(gTa.reshape(n, -1), T_in.reshape(mi, -1).T)
-            gs = np.dot(W.T, ga)
-            gJ = np.dot(W.T, gJa.reshape(n, -1)).reshape(mi, B, K)
-            gT = np.dot(W.T, gTa.reshape(n, -1)).reshape(mi, B, -1)
-        grads[2 * l], grads[2 * l + 1] = gW, ga.sum(1)
+            gw = np.empty(n)
+            _adj_back_top(Ah, Ws[-1][0], Zs[l], gw, dsp, dspp, dz)
+            grads[-2], grads[-1] = gw[None, :], np.zeros_like(P[-1])
+        parts.append((dsp, dspp, dz))
+    Sh = None
+    for l in range(L - 1, -1, -1):  # down the forward pass
+        n = Ws[l].shape[0]
+        Zh, gb = np.empty((n, K, B)), np.empty(n)
+        _fwd_back(Sh, Zs[l], *parts[l], Zh, gb)
+        if l > 0:
+            m = Ws[l].shape[1]
+            gW[l] += np.dot(Zh.reshape(n, -1), Ss[l - 1].reshape(m, -1).T)
+            Sh = np.dot(Ws[l].T, Zh.reshape(n, -1)).reshape(m, K, B)
+        else:
+            gW[0] += np.dot(Zh[:, 0, :], x)
+            gW[0][:, dim:] += Zh[:, 1:, :].sum(2)
+        grads[2 * l], grads[2 * l + 1] = gW[l], gb
     return grads
 
 

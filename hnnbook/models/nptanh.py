@@ -149,3 +149,12 @@ def add_col_tanh(z, b):
         for j in range(z.shape[1]):
             z[u, j] = 2.0 * (z[u, j] + bu)
     _tanh_flat(z.reshape(-1))
+
+
+@jit
+def tanh_into(z, out):
+    """``out = tanh(z)`` (2-D, both C-contiguous, of one shape)."""
+    zf, of = z.reshape(-1), out.reshape(-1)
+    for i in range(zf.shape[0]):
+        of[i] = 2.0 * zf[i]
+    _tanh_flat(of)

@@ -167,8 +167,9 @@ class LASympNet(_SympNet):
 
     kind = "la_sympnet"
     #: 3: the compiled map and reverse pass on every row at once, NumPy's tanh between segments
-    #: (2 ran them row by row with the C library's tanh; 1 was autograd through NumPy's tanh).
-    kernel_revision = 3
+    #: (2 ran them row by row with the C library's tanh; 1 was autograd through NumPy's tanh);
+    #: 4: the compiled tanh of :mod:`hnnbook.models.nptanh` between segments.
+    kernel_revision = 4
 
     def __init__(self, dim: int, *, sublayer_counts: tuple[int, ...], generator: torch.Generator,
                  dt: float | None = None):
