@@ -5,8 +5,10 @@ Usage: ``python benchmarks/speed/floor.py [--repeats 7] [--out benchmarks/speed/
 For every committed model (``data/models/**.json``) it counts the steps of its training
 (300 epochs x ceil(pairs / 512)) and the products each step cannot avoid, in units of one
 512 x h x h product: 12 for an HNN, 6 for an MLP, 2 x 12 for the separable HNN's two networks,
-and for an LNN 3 (1 + 2d + 2d²) per hidden-to-hidden layer (its unit values, first and second
-derivatives, forward and twice backward). A G-SympNet's products are thin (one side is the d
+and for an LNN 6 (1 + d) per hidden-to-hidden layer (its kernel's revision 4 goes forward over
+reverse: the values and d tangents forward, the adjoints and their d tangents back, each product
+once more for the weight gradient and once for the input's; revisions 1-3 propagated the first
+and second derivatives forward, 3 (1 + 2d + 2d²)). A G-SympNet's products are thin (one side is the d
 state columns): 6 of 512 x n x d per module, timed at that shape. The LA-SympNet's arrays are
 too small for a product floor to mean anything, so it is counted apart (``no_floor``). A second
 floor adds the tanh evaluations a step cannot avoid either (one per hidden unit and row at that
@@ -113,10 +115,11 @@ def tanh_seconds(n: int, repeats: int, calls: int = 200) -> float:
 
 #: Products per pair of adjacent hidden layers (a, b), in units of one 512 x a x b product: the
 #: forward pass and twice backward (the weight gradient and the input gradient); the HNN's input
-#: gradient doubles it (its loss differentiates a backward pass); an LNN's unit values, first and
-#: second derivatives carry 1 + 2d + 2d² columns a row. The MLP's kernel trains the ladder's rungs.
+#: gradient doubles it (its loss differentiates a backward pass); an LNN's forward and reverse
+#: passes carry 1 + d columns a row each (forward over reverse, its kernel's revision 4), and each is
+#: run backwards once. The MLP's kernel trains the ladder's rungs.
 PER_PAIR = {"mlp": lambda d: 3, "second_order": lambda d: 3, "newtonian": lambda d: 3, "hnn": lambda d: 6,
-            "separable_hnn": lambda d: 6, "lnn": lambda d: 3 * (1 + 2 * d + 2 * d * d)}
+            "separable_hnn": lambda d: 6, "lnn": lambda d: 6 * (1 + d)}
 
 
 def _nets(kind: str, widths: dict) -> list[list[int]]:

@@ -75,6 +75,9 @@ def main() -> None:
     ap.add_argument("--g-before-revision", type=int, default=1,
                     help="the G-SympNet kernel revision that --before holds (default 1; c4251b7 holds 2)")
     ap.add_argument("--la-before", default="4418cb4", help="git revision holding the LA-SympNet's revision 2")
+    ap.add_argument("--la-before-revision", type=int, default=2, choices=[2, 3],
+                    help="the LA-SympNet kernel revision that --la-before holds (default 2, in npsympnet.py; "
+                         "3 is in nplasympnet.py, 7017ea6 holds it)")
     ap.add_argument("--lnn-before", default="daa2379", help="git revision holding the LNN's revision 1")
     ap.add_argument("--lnn-before-revision", type=int, default=1,
                     help="the LNN kernel revision that --lnn-before holds (default 1; 7017ea6 holds 2)")
@@ -83,7 +86,8 @@ def main() -> None:
     args = ap.parse_args()
     _common.one_thread()
     old = {"g": _common.module_at(args.before, "hnnbook/models/npsympnet.py", "npsympnet_before"),
-           "la": _common.module_at(args.la_before, "hnnbook/models/npsympnet.py", "npsympnet_la_before"),
+           "la": _common.module_at(args.la_before, "hnnbook/models/" + ("npsympnet.py" if args.la_before_revision == 2
+                                                                         else "nplasympnet.py"), "npsympnet_la_before"),
            "lnn": _common.module_at(args.lnn_before, "hnnbook/models/nplnn.py", "nplnn_before")}
     rows = []
     for label, cfg in (("pendulum", C.baselines_pendulum()), ("kepler", C.baselines_kepler()),
@@ -91,7 +95,8 @@ def main() -> None:
         done = {"mlp", "hnn", "separable_hnn"} if label == "ladder_pendulum" else set()
         for kind in [k for k in args.kinds if any(m.kind == k for m in cfg.models) and k not in done]:
             r = measure(label, cfg, kind, old, args.repeats,
-                        before={"g_sympnet": args.g_before_revision, "lnn": args.lnn_before_revision})
+                        before={"g_sympnet": args.g_before_revision, "lnn": args.lnn_before_revision,
+                                "la_sympnet": args.la_before_revision})
             rows.append(r)
             print(f"{r['name']:36s} r{r['before_revision']} {r['before_s'] * 1e3:8.2f} ms  r{r['revision']} "
                   f"{r['now_s'] * 1e3:8.2f} ms  {r['speedup']:5.2f}× [{r['speedup_iqr'][0]:.2f}, "
