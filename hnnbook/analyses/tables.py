@@ -8,6 +8,7 @@ trajectories; ratios are ratios of means, as in the paper.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -80,7 +81,11 @@ def boot(stat, *arrays, n: int = BOOT_N, seed: int = BOOT_SEED, level: float = 0
     return Estimate(value, float(lo), float(hi))
 
 
+@functools.lru_cache(maxsize=64)
 def _t_quantile(n: int, level: float) -> float:
+    """Student's t quantile for a two-sided ``level`` interval with ``n - 1`` degrees of freedom
+    (remembered: the coverage study asks for the same few thousands of times, and SciPy's ``ppf``
+    costs ~0.3 ms a call)."""
     from scipy import stats
 
     return float(stats.t.ppf((1 + level) / 2, n - 1))
