@@ -277,3 +277,29 @@ def test_every_badge_reads_at_wcag_aa_contrast():
     assert contrast("#fff", "#000") == pytest.approx(21.0) and contrast("#E69F00", "#fff") < 4.5  # the rule bites
     ratios = {tier: round(contrast(bg, fg), 2) for tier, (bg, fg) in verdicts._BADGE.items()}
     assert all(v >= 4.5 for v in ratios.values()), ratios
+
+
+@pytest.mark.parametrize("m", [5, 15, 20])
+def test_the_bootstrap_distribution_is_scipys_to_the_bit(m):
+    """:func:`bootstrap_distribution` draws SciPy's paired percentile-bootstrap resamples and
+    evaluates each distinct one once: the distribution equals ``scipy.stats.bootstrap``'s, value
+    for value, for one- to three-array statistics, including one undefined on some resamples."""
+    import warnings
+
+    from scipy import stats
+
+    from hnnbook.analyses.tables import bootstrap_distribution
+
+    rng = np.random.default_rng(m)
+    a, b, c = rng.lognormal(size=m), rng.lognormal(size=m), rng.standard_normal(m)
+    c[0] = np.nan
+    for stat, arrays in ((np.mean, (a,)), (lambda x, y: x.mean() / y.mean(), (a, b)),
+                         (lambda v: v.std(ddof=1) / v.mean(), (a,)), (lambda x, y, z: np.nanmean(z) * (x / y).mean(), (a, b, c))):
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ref = stats.bootstrap(arrays, stat, paired=True, vectorized=False, n_resamples=3000, method="percentile",
+                                  rng=np.random.default_rng(7)).bootstrap_distribution
+        ours = bootstrap_distribution(stat, *arrays, n=3000, seed=7)
+        assert ours.shape == ref.shape and ours.tobytes() == ref.tobytes()
+    with pytest.raises(ValueError, match=r"arrays of lengths \[5, 4\] are invalid"):
+        bootstrap_distribution(np.mean, np.ones(5), np.ones(4))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import warnings
 
 import numpy as np
 
@@ -60,25 +61,44 @@ def boot(stat, *arrays, n: int = BOOT_N, seed: int = BOOT_SEED, level: float = 0
     """``stat(*arrays)`` with a percentile bootstrap interval, resampling the first axis (the
     seeds, or the orbits of one seed) of every array together, with replacement.
 
-    The resampling is ``scipy.stats.bootstrap`` (``paired=True``, ``method="percentile"``, a
-    generator seeded by ``seed``); the interval's ends are quantiles of its bootstrap distribution
-    that skip a resample whose statistic is undefined (NaN), as a seed whose every orbit diverged
-    makes it.
+    The resamples are those of ``scipy.stats.bootstrap`` (``paired=True``, ``method="percentile"``,
+    a generator seeded by ``seed``: the row indices ``rng.integers(0, len, (n, len))``), drawn here
+    and evaluated once per distinct row of indices (:func:`bootstrap_distribution`; at five seeds
+    10,000 resamples hold about 3,000 distinct rows); the interval's ends are quantiles of the
+    bootstrap distribution that skip a resample whose statistic is undefined (NaN), as a seed whose
+    every orbit diverged makes it.
     """
-    import warnings
-
-    from scipy import stats
-
     arrays = [np.asarray(a, dtype=float) for a in arrays]
     value = float(stat(*arrays))
     if len(arrays[0]) < 2:
         return Estimate.exact(value)
+    dist = bootstrap_distribution(stat, *arrays, n=n, seed=seed)
     with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # every resample alike (an exact quantity) is an interval of width 0
-        res = stats.bootstrap(arrays, stat, paired=True, vectorized=False, n_resamples=n, confidence_level=level,
-                              method="percentile", rng=np.random.default_rng(seed))
-    lo, hi = np.nanquantile(res.bootstrap_distribution, [(1 - level) / 2, (1 + level) / 2])
+        warnings.simplefilter("ignore")  # a distribution all NaN has no quantile
+        lo, hi = np.nanquantile(dist, [(1 - level) / 2, (1 + level) / 2])
     return Estimate(value, float(lo), float(hi))
+
+
+def bootstrap_distribution(stat, *arrays, n: int = BOOT_N, seed: int = BOOT_SEED) -> np.ndarray:
+    """The ``n`` values of ``stat`` on the paired bootstrap resamples of ``arrays`` (their first
+    axis resampled together) that ``scipy.stats.bootstrap(arrays, stat, paired=True,
+    vectorized=False, n_resamples=n, method="percentile", rng=np.random.default_rng(seed))``
+    evaluates, in its order and to the bit (a test holds it to SciPy's), without SciPy's per-resample
+    machinery: ``stat`` runs once per distinct row of indices, on the same gathered arrays.
+
+    Raises:
+        ValueError: the arrays differ in length along their first axis.
+    """
+    arrays = [np.asarray(a, dtype=float) for a in arrays]
+    m = len(arrays[0])
+    if any(len(a) != m for a in arrays):
+        raise ValueError(f"arrays of lengths {[len(a) for a in arrays]} are invalid: a paired bootstrap needs one length")
+    idx = np.random.default_rng(seed).integers(0, m, (n, m))
+    rows, inverse = np.unique(idx, axis=0, return_inverse=True)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a resample may make the statistic undefined (NaN)
+        values = np.array([stat(*(a[r] for a in arrays)) for r in rows], dtype=float)
+    return values[inverse.reshape(-1)]
 
 
 @functools.lru_cache(maxsize=64)
