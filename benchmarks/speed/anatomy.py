@@ -8,7 +8,8 @@ validation pass over 14,985 pairs) of ``hnnbook.training.train`` with the NumPy 
 and times every call the step makes into a library: each ``np.dot`` (by its shape: the 512 x h x h
 products the floor counts, the h x 512 x h weight-gradient products (also counted by the floor,
 transposed operand), and the thin first and last layers it does not count), ``np.exp`` and the
-fused passes of ``hnnbook.models.npkernels`` (by name), Adam, and the validation pass as a whole.
+fused passes of ``hnnbook.models.npkernels`` and the compiled ``tanh`` of ``hnnbook.models.nptanh``
+(by name), Adam, and the validation pass as a whole.
 What no call accounts for (the batch gather, Python between the calls, the wrappers' own cost)
 is the remainder; less the instrumented epoch's excess over a plain one it estimates the remainder
 of an uninstrumented epoch (``remainder_less_timers_s``: a timer costs more in place than the
@@ -37,12 +38,12 @@ import numpy as np
 import hnnbook as hb
 from hnnbook import config as C
 from hnnbook import host, training
-from hnnbook.models import npkernels
+from hnnbook.models import npkernels, nptanh
 
 #: The categories a call falls into, in the order of the table.
 CATEGORIES = ("products counted by the floor", "thin products (first and last layer)", "tanh (bias, exp, division)",
               "other fused passes", "adam", "validation (all of it)", "remainder (gather, python, wrappers)")
-TANH_PASSES = {"_add_row_double", "_tanh_from_exp"}
+TANH_PASSES = {"_add_row_double", "_tanh_from_exp", "add_row_tanh"}  # the last: nptanh, kernel revision 2
 
 
 class _Clock:
@@ -81,6 +82,17 @@ class _NumpyProxy:
         return getattr(np, name)
 
 
+class _ModuleProxy:
+    """A module whose Numba-compiled functions ``f`` are ``passes(name, f)``."""
+
+    def __init__(self, module, passes):
+        self._module, self._passes = module, passes
+
+    def __getattr__(self, name):
+        f = getattr(self._module, name)
+        return self._passes(name, f) if hasattr(f, "py_func") else f
+
+
 @contextlib.contextmanager
 def _patched_kernels(np_proxy, passes):
     """:mod:`npkernels`' Python code with ``np_proxy`` for ``np`` and each Numba-compiled pass ``f``
@@ -91,6 +103,7 @@ def _patched_kernels(np_proxy, passes):
         for name, f in saved.items():
             if hasattr(f, "py_func"):
                 setattr(npkernels, name, passes(name, f))
+        npkernels.nptanh = _ModuleProxy(nptanh, passes)  # the compiled tanh the kernels call there
         yield
     finally:
         vars(npkernels).update(saved)
@@ -169,7 +182,7 @@ def anatomy(kind: str, data, repeats: int) -> dict:
         return time.perf_counter() - t, tm.meta
 
     _, meta = epochs(1)  # warm-up: Numba's cached code loaded, buffers made
-    h = meta["widths"]["kinetic"][1] if kind == "separable_hnn" else meta["widths"][1]
+    h = meta["widths"]["kinetic" if kind == "separable_hnn" else "net"][1]  # the first hidden width
     plain, runs = [], []
     for _ in range(repeats):  # plain and instrumented epochs in turn, so the load falls on both alike
         plain.append((epochs(3)[0] - epochs(1)[0]) / 2)
