@@ -7,8 +7,10 @@ a G-SympNet step. Here the same formula is one Numba pass with its own ``exp``:
 
     exp(y) = 2^k · P(r),   k = round(y / ln 2),   r = y − k ln2_hi − k ln2_lo,   |r| <= ln 2 / 2,
 
-``P`` the Taylor polynomial of degree 13 (truncation below 5e-18 relative), ``k`` rounded by the
-1.5 · 2^52 shift and ``2^k`` assembled from its bits, every multiply-add one ``llvm.fma`` (a
+``P`` the degree-11 polynomial that interpolates ``exp`` at the 12 Chebyshev nodes of [−ln 2 / 2,
+ln 2 / 2] (relative error below 4.3e-18 there; its coefficients computed in 120-bit arithmetic and
+rounded once, :data:`_C`; a Taylor polynomial needs degree 13 for as much, and cost 15 % more
+here), ``k`` rounded by the 1.5 · 2^52 shift and ``2^k`` assembled from its bits, every multiply-add one ``llvm.fma`` (a
 single rounding by definition, vectorised by LLVM where the CPU has FMA). Each element's
 arithmetic is therefore a fixed sequence of correctly rounded IEEE operations: the same bits on
 every CPU, whatever its vector width, which NumPy's ``exp`` does not promise (its AVX-512 and scalar
@@ -37,10 +39,13 @@ _SHIFT_BITS = 0x4338000000000000     # its bits
 _LOG2E = 1.4426950408889634
 _LN2_HI = 0.6931471803691238         # ln 2's leading 32 bits: k · _LN2_HI is exact for |k| < 2^20
 _LN2_LO = 1.9082149292705877e-10
-#: Taylor coefficients 1/n!, n = 13 down to 0 (Horner order).
-_C = (1.0 / 6227020800.0, 1.0 / 479001600.0, 1.0 / 39916800.0, 1.0 / 3628800.0, 1.0 / 362880.0,
-      1.0 / 40320.0, 1.0 / 5040.0, 1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0)
-_C13, _C12, _C11, _C10, _C9, _C8, _C7, _C6, _C5, _C4, _C3, _C2, _C1, _C0 = _C
+#: The interpolating polynomial's coefficients, degree 11 down to 0 (Horner order): the monomial
+#: coefficients of the interpolant of ``exp`` at ``(ln 2 / 2) cos(π (k + 1/2) / 12)``, k = 0..11,
+#: solved in 120-bit arithmetic (mpmath) and rounded to float64.
+_C = (2.5110037605963777e-08, 2.763263963904103e-07, 2.755724091857897e-06, 2.4801485482328494e-05,
+      0.00019841269890047113, 0.0013888888952314775, 0.008333333333319601, 0.0416666666664881,
+      0.1666666666666668, 0.5000000000000019, 1.0, 1.0)
+_C11, _C10, _C9, _C8, _C7, _C6, _C5, _C4, _C3, _C2, _C1, _C0 = _C
 #: ``|2z|`` beyond which the formula's ``tanh`` is ±1 exactly.
 CLAMP = 40.0
 
@@ -82,9 +87,7 @@ def exp_small(y):
     kf = t - _SHIFT
     r = _fma(-kf, _LN2_HI, y)
     r = _fma(-kf, _LN2_LO, r)
-    p = _fma(_C13, r, _C12)
-    p = _fma(p, r, _C11)
-    p = _fma(p, r, _C10)
+    p = _fma(_C11, r, _C10)
     p = _fma(p, r, _C9)
     p = _fma(p, r, _C8)
     p = _fma(p, r, _C7)
