@@ -328,3 +328,24 @@ def test_lnn_derivatives_and_their_gradient_equal_the_torch_twin_far_from_linear
     assert [o.shape for o in out] == [tuple(p.shape) for p in params] and not out[-1].any()
     for o, r in zip(out[:-1], ref, strict=True):
         np.testing.assert_allclose(o, r.numpy(), rtol=1e-10, atol=1e-12)
+
+
+def test_lnn_kernel_on_its_workspace_is_the_kernel_on_new_arrays_and_refuses_an_overwritten_tape():
+    """The workspace only keeps the arrays: derivatives and gradient equal those on new arrays to
+    the bit, step after step; a backward whose tape a later forward overwrote raises."""
+    from hnnbook.models import nplnn
+
+    m = _big(models.build(C.ModelConfig(kind="lnn", hidden=(7, 6)), 2, generator=_gen()))
+    P = [p.detach().numpy() for p in m.net.parameters()]
+    ws = nplnn.Workspace()
+    for seed in (1, 2):
+        x = torch.randn(30, 4, dtype=torch.float64, generator=_gen(seed)).numpy()
+        cg, ch = np.random.default_rng(seed).standard_normal((30, 4)), np.random.default_rng(seed).standard_normal((30, 2, 4))
+        fresh, kept = nplnn.derivatives(P, x, 2), nplnn.derivatives(P, x, 2, ws)
+        assert fresh[0].tobytes() == kept[0].tobytes() and fresh[1].tobytes() == kept[1].tobytes()
+        for a, b in zip(nplnn.backward(P, fresh[2], cg, ch, 2), nplnn.backward(P, kept[2], cg, ch, 2), strict=True):
+            assert a.tobytes() == b.tobytes()
+    _, _, tape = nplnn.derivatives(P, x, 2, ws)
+    nplnn.derivatives(P, x, 2, ws)
+    with pytest.raises(RuntimeError, match="tape was overwritten"):
+        nplnn.backward(P, tape, cg, ch, 2)

@@ -157,8 +157,8 @@ class LNN(nn.Module):
     def _predict(self, params, x):
         return lnn_field(params, x, self.dim, self.guard)
 
-    def _predict_numpy(self, params, x):
-        return euler_lagrange(*nplnn.LagrangianDerivatives.apply(x, self.dim, *params), x, self.dim, self.guard)
+    def _predict_numpy(self, params, x, ws=None):
+        return euler_lagrange(*nplnn.LagrangianDerivatives.apply(x, self.dim, ws, *params), x, self.dim, self.guard)
 
     def kernel(self):
         return autodiff.torch_kernel(self._predict)
@@ -166,7 +166,8 @@ class LNN(nn.Module):
     def numpy_kernel(self):
         """The CPU training path: the derivatives and their gradient in closed form
         (:mod:`hnnbook.models.nplnn`), the Euler–Lagrange solve by autograd."""
-        return autodiff.numpy_kernel(self._predict_numpy)
+        ws = nplnn.Workspace()  # the kernel's arrays, made once for the training
+        return autodiff.numpy_kernel(lambda params, x: self._predict_numpy(params, x, ws))
 
     def widths(self) -> dict[str, list[int]]:
         return {"net": widths(self.net)}

@@ -181,66 +181,115 @@ def _fwd_back(Sh, Zp, dsp, dspp, dz, Zh, gb):
         gb[u] = tot
 
 
-def derivatives(P, x: np.ndarray, dim: int):
-    """∂L̂/∂x ``(B, 2d)``, ∂²L̂/∂q̇∂x ``(B, d, 2d)`` and the tape for :func:`backward`;
-    ``P = [W1, b1, ..., w, b_out]`` as NumPy arrays."""
+class Workspace:
+    """The arrays of :func:`derivatives` and :func:`backward`, made once per shape and reused by
+    every step (as :class:`hnnbook.models.npkernels.Workspace` holds the MLP kernels'): a Kepler
+    LNN's dozens of 2 MB arrays a step, allocated afresh, are each mapped and faulted in page by
+    page, which cost a third of its step (``benchmarks/speed/README.md``).
+
+    A forward's tape lives until the next forward: :func:`backward` refuses a tape that a later
+    forward has overwritten (the training step runs forward, then backward, then the next
+    forward; a validation pass runs forwards only)."""
+
+    def __init__(self):
+        self._arrays: dict = {}
+        self.generation = 0
+
+    def get(self, name, shape) -> np.ndarray:
+        """The array kept under ``(name, shape)`` (uninitialised the first time)."""
+        key = (name, tuple(shape))
+        a = self._arrays.get(key)
+        if a is None:
+            a = self._arrays[key] = np.empty(shape)
+        return a
+
+
+class _Fresh:
+    """:class:`Workspace`'s interface, a new array every time (a call without a workspace)."""
+
+    generation = 0
+
+    @staticmethod
+    def get(name, shape) -> np.ndarray:
+        return np.empty(shape)
+
+
+def derivatives(P, x: np.ndarray, dim: int, ws: Workspace | None = None):
+    """∂L̂/∂x ``(B, 2d)``, ∂²L̂/∂q̇∂x ``(B, d, 2d)`` (new arrays) and the tape for :func:`backward`;
+    ``P = [W1, b1, ..., w, b_out]`` as NumPy arrays; the tape's arrays are ``ws``'s (new ones
+    without it)."""
+    ws = _Fresh() if ws is None else ws
+    ws.generation += 1
     Ws, bs = P[0::2], P[1::2]
     B, K = x.shape[0], 1 + dim
     L = len(Ws) - 1
     Zs, Ss = [], []
     for l in range(L):
         W, n = Ws[l], Ws[l].shape[0]
-        Zp = np.empty((n, K, B))
+        Zp = ws.get(("Z", l), (n, K, B))
         if l == 0:  # the state's tangents along q̇_k are the unit vectors: ż_{1,k} = W_1's column d + k
-            Zp[:, 0, :] = np.dot(W, x.T)
+            first = ws.get("first", (n, B))
+            np.dot(W, x.T, out=first)
+            Zp[:, 0, :] = first
             Zp[:, 1:, :] = W[:, dim:, None]
         else:
             np.dot(W, Ss[-1].reshape(W.shape[1], -1), out=Zp.reshape(n, -1))
-        S = np.empty((n, K, B))
+        S = ws.get(("S", l), (n, K, B))
         _fwd(Zp, bs[l], S)
         Zs.append(Zp)
         Ss.append(S)
     As, Gs = [None] * L, [None] * L
-    A = np.empty_like(Zs[-1])
+    A = ws.get(("A", L - 1), Zs[-1].shape)
     _adj_top(Ws[-1][0], Zs[-1], A)
     As[-1] = A
     for l in range(L - 1, 0, -1):
         n, m = Ws[l].shape
-        G = np.dot(Ws[l].T, A.reshape(n, -1)).reshape(m, K, B)
-        A = np.empty_like(G)
+        G = ws.get(("G", l - 1), (m, K, B))
+        np.dot(Ws[l].T, A.reshape(n, -1), out=G.reshape(m, -1))
+        A = ws.get(("A", l - 1), (m, K, B))
         _adj(G, Zs[l - 1], A)
         Gs[l - 1], As[l - 1] = G, A
-    O = np.dot(Ws[0].T, A.reshape(Ws[0].shape[0], -1)).reshape(2 * dim, K, B)
+    O = ws.get("O", (2 * dim, K, B))
+    np.dot(Ws[0].T, A.reshape(Ws[0].shape[0], -1), out=O.reshape(2 * dim, -1))
     grad = np.ascontiguousarray(O[:, 0, :].T)
     hess = np.ascontiguousarray(O[:, 1:, :].transpose(2, 1, 0))
-    return grad, hess, (x, Zs, Ss, As, Gs)
+    return grad, hess, (x, Zs, Ss, As, Gs, ws, ws.generation)
 
 
 def backward(P, tape, g_grad: np.ndarray, g_hess: np.ndarray, dim: int) -> list[np.ndarray]:
-    """∂loss/∂θ (a list in ``P``'s order) from ∂loss/∂(∂L̂/∂x) ``(B, 2d)`` and ∂loss/∂(∂²L̂/∂q̇∂x)
-    ``(B, d, 2d)``; the output bias's is zero (no derivative of L̂ sees it)."""
-    x, Zs, Ss, As, Gs = tape
+    """∂loss/∂θ (a list of new arrays in ``P``'s order) from ∂loss/∂(∂L̂/∂x) ``(B, 2d)`` and
+    ∂loss/∂(∂²L̂/∂q̇∂x) ``(B, d, 2d)``; the output bias's is zero (no derivative of L̂ sees it).
+
+    Raises:
+        RuntimeError: a later :func:`derivatives` on the same workspace overwrote the tape.
+    """
+    x, Zs, Ss, As, Gs, ws, generation = tape
+    if ws.generation != generation:
+        raise RuntimeError("the LNN kernel's tape was overwritten by a later forward on its workspace "
+                           "before its backward ran")
     Ws = P[0::2]
     L = len(Ws) - 1
     B, K = x.shape[0], 1 + dim
     grads = [None] * len(P)
-    top = np.empty((2 * dim, K, B))  # ∂ of W_1ᵀ [a_1; ȧ_1], the outputs
+    top = ws.get("top", (2 * dim, K, B))  # ∂ of W_1ᵀ [a_1; ȧ_1], the outputs
     top[:, 0, :] = g_grad.T
     top[:, 1:, :] = g_hess.transpose(2, 1, 0)
     n1 = Ws[0].shape[0]
     gW = [None] * L
     gW[0] = np.dot(As[0].reshape(n1, -1), top.reshape(2 * dim, -1).T)
-    Ah = np.dot(Ws[0], top.reshape(2 * dim, -1)).reshape(n1, K, B)
+    Ah = ws.get(("Ah", 0), (n1, K, B))
+    np.dot(Ws[0], top.reshape(2 * dim, -1), out=Ah.reshape(n1, -1))
     parts = []
     for l in range(L):  # up the reverse pass
         n = Ws[l].shape[0]
-        dsp, dspp, dz = np.empty((n, B)), np.empty((n, B)), np.empty((n, K, B))
+        dsp, dspp, dz = ws.get(("dsp", l), (n, B)), ws.get(("dspp", l), (n, B)), ws.get(("dz", l), (n, K, B))
         if l < L - 1:
-            Gh = np.empty((n, K, B))
+            Gh = ws.get(("Gh", l), (n, K, B))
             _adj_back(Ah, Gs[l], Zs[l], Gh, dsp, dspp, dz)
             up = Ws[l + 1].shape[0]
             gW[l + 1] = np.dot(As[l + 1].reshape(up, -1), Gh.reshape(n, -1).T)
-            Ah = np.dot(Ws[l + 1], Gh.reshape(n, -1)).reshape(up, K, B)
+            Ah = ws.get(("Ah", l + 1), (up, K, B))
+            np.dot(Ws[l + 1], Gh.reshape(n, -1), out=Ah.reshape(up, -1))
         else:
             gw = np.empty(n)
             _adj_back_top(Ah, Ws[-1][0], Zs[l], gw, dsp, dspp, dz)
@@ -249,12 +298,13 @@ def backward(P, tape, g_grad: np.ndarray, g_hess: np.ndarray, dim: int) -> list[
     Sh = None
     for l in range(L - 1, -1, -1):  # down the forward pass
         n = Ws[l].shape[0]
-        Zh, gb = np.empty((n, K, B)), np.empty(n)
+        Zh, gb = ws.get(("Zh", l), (n, K, B)), np.empty(n)
         _fwd_back(Sh, Zs[l], *parts[l], Zh, gb)
         if l > 0:
             m = Ws[l].shape[1]
             gW[l] += np.dot(Zh.reshape(n, -1), Ss[l - 1].reshape(m, -1).T)
-            Sh = np.dot(Ws[l].T, Zh.reshape(n, -1)).reshape(m, K, B)
+            Sh = ws.get(("Sh", l - 1), (m, K, B))
+            np.dot(Ws[l].T, Zh.reshape(n, -1), out=Sh.reshape(m, -1))
         else:
             gW[0] += np.dot(Zh[:, 0, :], x)
             gW[0][:, dim:] += Zh[:, 1:, :].sum(2)
@@ -264,12 +314,13 @@ def backward(P, tape, g_grad: np.ndarray, g_hess: np.ndarray, dim: int) -> list[
 
 class LagrangianDerivatives(torch.autograd.Function):
     """``(∂L̂/∂x, ∂²L̂/∂q̇∂x)`` of the tanh network with CPU parameters ``params``, differentiable
-    once in the parameters (the state gets no gradient)."""
+    once in the parameters (the state gets no gradient); its tape in the :class:`Workspace` ``ws``
+    (None: new arrays)."""
 
     @staticmethod
-    def forward(ctx, x, dim, *params):
+    def forward(ctx, x, dim, ws, *params):
         P = [p.detach().numpy() for p in params]
-        grad, hess, tape = derivatives(P, x.detach().numpy(), dim)
+        grad, hess, tape = derivatives(P, x.detach().numpy(), dim, ws)
         ctx.tape, ctx.P, ctx.dim = tape, P, dim
         return torch.from_numpy(grad), torch.from_numpy(hess)
 
@@ -277,4 +328,4 @@ class LagrangianDerivatives(torch.autograd.Function):
     def backward(ctx, g_grad, g_hess):
         grads = backward(ctx.P, ctx.tape, np.ascontiguousarray(g_grad.numpy()), np.ascontiguousarray(g_hess.numpy()),
                          ctx.dim)
-        return (None, None, *(torch.from_numpy(g) for g in grads))
+        return (None, None, None, *(torch.from_numpy(g) for g in grads))
