@@ -75,9 +75,6 @@ def test_tanh_bits_are_the_specified_sequence_in_every_pass():
     out = np.empty_like(z)
     nptanh.tanh_into(z, out)
     assert out.tobytes() == replay.tobytes()
-    a = z.T.copy()
-    nptanh.add_col_tanh(a, b)
-    assert a.tobytes() == np.array([[_tanh_replay(float(v)) for v in row] for row in z.T + b[:, None]]).tobytes()
 
 
 def test_exp_within_one_ulp_of_libm():

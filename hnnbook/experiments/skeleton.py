@@ -134,7 +134,7 @@ def check_result(path: Path, meta: dict) -> dict:
     Checked: ``key``, ``sha256``, ``what``, ``config`` (an object), ``models`` (a list of keys) and
     ``version`` (an integer) present with their types; ``inference_revision``, where present (a
     result computed before it was recorded was computed at revision 1), one of
-    :data:`hnnbook.models.inference.TANH_BY_REVISION`; the key recomputed from them; the checksum;
+    the revisions of :data:`hnnbook.models.inference.FIELD`; the key recomputed from them; the checksum;
     the arrays load without pickles.
 
     Raises:

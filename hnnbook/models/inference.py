@@ -39,7 +39,6 @@ from hnnbook.models.revisions import Revisions
 FIELD = Revisions("inference_revision", {1: "numpy", 2: "exp", 3: "compiled"}, 3)
 #: The current revision.
 REVISION = FIELD.latest
-TANH_BY_REVISION = FIELD.ways
 #: The revision a field built now evaluates at: :data:`REVISION`, or :func:`at_revision`'s.
 current_revision = FIELD.current
 #: ``value`` when it names a revision; else a ``ValueError`` naming them.
@@ -69,7 +68,7 @@ class FastField:
         self.revision = check_revision(current_revision() if revision is None else revision)
         nets = (model.kinetic, model.potential) if self.kind == "separable_hnn" else (model.net,)
         self._params = [_params(n) for n in nets]
-        tanh = TANH_BY_REVISION[self.revision]
+        tanh = FIELD.way(self.revision)
         self._ws = [npkernels.Workspace(_sizes(p), tanh=tanh) for p in self._params]
         #: a second-order or Newtonian net's field is ``(p, f_θ(inputs(x)))`` (:mod:`hnnbook.models.second_order`)
         self._inputs = getattr(model, "inputs", None)

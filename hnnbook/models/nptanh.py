@@ -145,16 +145,6 @@ def add_row_tanh(z, b):
 
 
 @jit
-def add_col_tanh(z, b):
-    """``z = tanh(z + b)`` in place (2-D, C-contiguous), ``b`` broadcast along columns (unit-major layers)."""
-    for u in range(z.shape[0]):
-        bu = b[u]
-        for j in range(z.shape[1]):
-            z[u, j] = 2.0 * (z[u, j] + bu)
-    _tanh_flat(z.reshape(-1))
-
-
-@jit
 def tanh_into(z, out):
     """``out = tanh(z)`` (2-D, both C-contiguous, of one shape)."""
     zf, of = z.reshape(-1), out.reshape(-1)
