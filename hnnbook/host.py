@@ -142,11 +142,17 @@ def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
     """Whether a computation on ``here`` is promised the bits it gave on ``trained_on``.
 
     Returns ``(promised, differences)``: promised when every field of :data:`DECIDES_BITS` agrees;
-    ``differences`` names each field that does not (``"field: there -> here"``).
+    ``differences`` names each field that does not (``"field: there -> here"``), and says so where
+    this process's ``OPENBLAS_CORETYPE`` chose OpenBLAS's kernel rather than the CPU.
     """
     if not trained_on:
         return False, ["no platform recorded for the committed artifact"]
     diffs = [f"{k}: {trained_on.get(k)!r} -> {here.get(k)!r}" for k in DECIDES_BITS if trained_on.get(k) != here.get(k)]
+    forced = here.get("openblas_coretype_env")
+    if forced and trained_on.get("openblas") != here.get("openblas") and forced != trained_on.get("openblas_coretype_env"):
+        # some machines set it for old OpenBLAS builds; it, not the CPU, then chose the kernel
+        i = next(i for i, d in enumerate(diffs) if d.startswith("openblas:"))
+        diffs[i] += f" (OPENBLAS_CORETYPE={forced} is set here and chose that kernel)"
     return not diffs, diffs
 
 

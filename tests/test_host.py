@@ -48,3 +48,14 @@ def test_bit_promise_names_each_differing_field():
     promised, why = host.bit_promise(d, other)
     assert not promised and len(why) == 1 and why[0].startswith("openblas:")  # the CPU name alone decides nothing
     assert host.bit_promise(None, d) == (False, ["no platform recorded for the committed artifact"])
+
+
+def test_bit_promise_says_when_openblas_coretype_chose_the_kernel():
+    """A machine that sets OPENBLAS_CORETYPE (some do, for old OpenBLAS builds) runs the kernel it
+    names: the difference says so, since unsetting it is what would restore the promise."""
+    d = dict(host.describe(), openblas=["openblas 0.3.31 (SkylakeX)"], openblas_coretype_env=None)
+    forced = dict(d, openblas=["openblas 0.3.31 (Haswell)"], openblas_coretype_env="Haswell")
+    promised, (why,) = host.bit_promise(d, forced)
+    assert not promised and why.startswith("openblas:") and why.endswith("(OPENBLAS_CORETYPE=Haswell is set here and chose that kernel)")
+    assert host.bit_promise(forced, dict(forced)) == (True, [])  # the same setting on both sides decides nothing
+    assert host.bit_promise(d, dict(d, openblas=forced["openblas"]))[1][0].endswith("(Haswell)']")  # unset: no hint
