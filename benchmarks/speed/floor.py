@@ -9,7 +9,9 @@ and for an LNN 6 (1 + d) per hidden-to-hidden layer (its kernel's revision 4 goe
 reverse: the values and d tangents forward, the adjoints and their d tangents back, each product
 once more for the weight gradient and once for the input's; revisions 1-3 propagated the first
 and second derivatives forward, 3 (1 + 2d + 2d²)). A G-SympNet's products are thin (one side is the d
-state columns): 6 of 512 x n x d per module, timed at that shape. The LA-SympNet's arrays are
+state columns): per module two each of 512 x d x n, 512 x n x d and d x 512 x n, each timed
+as the cheaper of OpenBLAS and a plain compiled loop (:data:`THIN`; before 2026-12-24 all six
+were timed as 512 x n x d by OpenBLAS, which put the floor above the kernel's own step). The LA-SympNet's arrays are
 too small for a product floor to mean anything, so it is counted apart (``no_floor``). A second
 floor adds the tanh evaluations a step cannot avoid either (one per hidden unit and row at that
 width, by the cheapest on this machine of :data:`TANH_WAYS`: NumPy's ``tanh``, the ``tanh`` built
@@ -60,11 +62,61 @@ def _median_call(f, repeats: int, calls: int) -> float:
     return statistics.median(times)
 
 
-def product_call(m: int, k: int, n: int):
-    """A function of no arguments: one ``(m, k) @ (k, n)`` float64 product into a preallocated output."""
+#: A product with a side this thin (the G-SympNet's d state columns) is timed both ways, by
+#: OpenBLAS and by a plain compiled loop, and the cheaper counts: at such shapes OpenBLAS's
+#: packing and call cost dominate its arithmetic, and the G-SympNet's kernel does four of its six
+#: thin products in loops of its own, so OpenBLAS's time alone overstated its floor (ours / floor
+#: came out below 1 on two CPUs).
+THIN = 3
+
+
+def _blas_call(m: int, k: int, n: int):
     rng = np.random.default_rng(0)
     a, w, out = rng.standard_normal((m, k)), rng.standard_normal((n, k)), np.empty((m, n))
     return lambda: np.dot(a, w.T, out=out)
+
+
+def _loop_product():
+    """``out = a @ b`` as one plain compiled loop (row by row, the inner loop along ``out``'s row),
+    compiled once."""
+    global _LOOP
+    if _LOOP is None:
+        import numba
+
+        @numba.njit(cache=True, nogil=True)
+        def loop(a, b, out):
+            m, k = a.shape
+            n = b.shape[1]
+            for i in range(m):
+                for j in range(n):
+                    out[i, j] = 0.0
+                for p in range(k):
+                    aip = a[i, p]
+                    for j in range(n):
+                        out[i, j] += aip * b[p, j]
+        _LOOP = loop
+    return _LOOP
+
+
+_LOOP = None
+
+
+def _loop_call(m: int, k: int, n: int):
+    rng = np.random.default_rng(0)
+    a, b, out = rng.standard_normal((m, k)), rng.standard_normal((k, n)), np.empty((m, n))
+    loop = _loop_product()
+    return lambda: loop(a, b, out)
+
+
+def product_call(m: int, k: int, n: int):
+    """A function of no arguments: one ``(m, k) @ (k, n)`` float64 product into a preallocated
+    output, by OpenBLAS; where a side is at most :data:`THIN`, by the cheaper (timed here) of
+    OpenBLAS and a plain compiled loop."""
+    blas = _blas_call(m, k, n)
+    if min(m, k, n) > THIN:
+        return blas
+    loop = _loop_call(m, k, n)
+    return min((blas, loop), key=lambda f: _median_call(f, 5, 50))
 
 
 #: The ways a step can evaluate tanh: NumPy's ``np.tanh``; ``1 - 2 / (exp(2z) + 1)`` with NumPy's
@@ -144,9 +196,11 @@ def step_products(kind: str, widths: dict, dim: int) -> list[tuple[int, tuple[in
         for net in _nets(kind, widths):
             for a, b in zip(net[1:-2], net[2:-1], strict=True):
                 counts[512, a, b] = counts.get((512, a, b), 0) + PER_PAIR[kind](dim)
-    elif kind == "g_sympnet":
+    elif kind == "g_sympnet":  # per module: u = z Kᵀ and h = ḡ_w Kᵀ (d inside), s (aK) and g K (over
+        # the width), ∂K's gᵀ z and sᵀ ḡ_w (over the batch)
         for n in widths["module_widths"]:
-            counts[512, n, dim] = counts.get((512, n, dim), 0) + 6
+            for shape in ((512, dim, n), (512, n, dim), (dim, 512, n)):
+                counts[shape] = counts.get(shape, 0) + 2
     return [(c, shape) for shape, c in counts.items()]
 
 
