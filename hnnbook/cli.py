@@ -10,6 +10,7 @@ local process pool or, with ``--scheduler tcp://HOST:PORT``, on a Dask cluster
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -193,7 +194,11 @@ def _verify(parser, args) -> int:
         if elsewhere:
             print(f"verify --reevaluate: {len(elsewhere)} of {len(diffs)} result(s) were computed on a platform that "
                   "does not promise this machine their bits, so a change cannot be shown to keep their numbers "
-                  "here: evaluate them again on a machine like theirs (their sidecars' `platform`)", file=sys.stderr)
+                  "here: evaluate them again on a machine like theirs (their sidecars' `platform`)"
+                  + (f", or here with OPENBLAS_CORETYPE unset (it is {forced!r}: it, not the CPU, chose OpenBLAS's "
+                     "kernel; `env -u OPENBLAS_CORETYPE python -m hnnbook verify --reevaluate ...`)"
+                     if (forced := os.environ.get("OPENBLAS_CORETYPE")) and any("OPENBLAS_CORETYPE=" in x for x in elsewhere)
+                     else ""), file=sys.stderr)
         if not all(reproduction.identical(x) or reproduction.not_promised(x) for x in diffs):
             if args.retrain:
                 print("verify --retrain: not run: --reevaluate found differences, listed above", file=sys.stderr)

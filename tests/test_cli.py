@@ -337,6 +337,29 @@ def test_verify_reevaluates_the_named_experiments_alone(capsys):
     assert identical(line) or not_promised(line)  # bits where the result's platform promises them here
 
 
+@pytest.mark.parametrize("forced", [None, "Haswell"])
+def test_verify_reevaluate_says_to_unset_an_openblas_coretype_that_withheld_the_bits(forced, capsys, monkeypatch):
+    """Where the bits were withheld because this environment's OPENBLAS_CORETYPE chose OpenBLAS's
+    kernel, the summary says that unsetting it here is the check; elsewhere it says only to use a
+    machine like the result's."""
+    import hnnbook.cli as cli
+    from hnnbook import host
+
+    if forced:
+        monkeypatch.setenv("OPENBLAS_CORETYPE", forced)
+    else:
+        monkeypatch.delenv("OPENBLAS_CORETYPE", raising=False)
+    here = dict(host.describe(), openblas=["openblas 0.3.31 (X)"], openblas_coretype_env=forced)
+    _, why = host.bit_promise(dict(here, openblas=["openblas 0.3.31 (SkylakeX)"], openblas_coretype_env=None), here)
+    line = f"pendulum: 1 of 3 arrays differ (a), at most 1e-10 relative (a); bits not promised on this platform: {why[0]}; evaluated again in 1 s"
+    monkeypatch.setattr(cli, "reevaluate", lambda names, jobs: [line])
+    assert cli.main(["verify", "--reevaluate", "pendulum", "--jobs", "1"]) == 0
+    (summary,) = [x for x in capsys.readouterr().err.splitlines() if "result(s) were computed on a platform" in x]
+    assert summary.endswith("(their sidecars' `platform`)") == (forced is None)
+    if forced:
+        assert "or here with OPENBLAS_CORETYPE unset (it is 'Haswell'" in summary and "env -u OPENBLAS_CORETYPE" in summary
+
+
 @pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="checks the refusal on a machine without CUDA")
 def test_cuda_refused_cleanly_without_a_gpu(capsys):
     """Asking for CUDA where there is none is a one-line usage error, not a torch traceback."""
