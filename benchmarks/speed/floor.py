@@ -76,36 +76,14 @@ def _blas_call(m: int, k: int, n: int):
     return lambda: np.dot(a, w.T, out=out)
 
 
-def _loop_product():
-    """``out = a @ b`` as one plain compiled loop (row by row, the inner loop along ``out``'s row),
-    compiled once."""
-    global _LOOP
-    if _LOOP is None:
-        import numba
-
-        @numba.njit(cache=True, nogil=True)
-        def loop(a, b, out):
-            m, k = a.shape
-            n = b.shape[1]
-            for i in range(m):
-                for j in range(n):
-                    out[i, j] = 0.0
-                for p in range(k):
-                    aip = a[i, p]
-                    for j in range(n):
-                        out[i, j] += aip * b[p, j]
-        _LOOP = loop
-    return _LOOP
-
-
-_LOOP = None
-
-
 def _loop_call(m: int, k: int, n: int):
+    """A function of no arguments: ``(m, k) @ (k, n)`` as the G-SympNet kernel's own plain loop
+    (``npsympnet._pre`` with a zero bias: row by row, the inner loop along the output's row)."""
+    from hnnbook.models import npsympnet
+
     rng = np.random.default_rng(0)
-    a, b, out = rng.standard_normal((m, k)), rng.standard_normal((k, n)), np.empty((m, n))
-    loop = _loop_product()
-    return lambda: loop(a, b, out)
+    a, b, out, zero = rng.standard_normal((m, k)), rng.standard_normal((k, n)), np.empty((m, n)), np.zeros(n)
+    return lambda: npsympnet._pre(a, b, zero, out)
 
 
 def product_call(m: int, k: int, n: int):
