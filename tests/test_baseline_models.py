@@ -330,6 +330,39 @@ def test_lnn_derivatives_and_their_gradient_equal_the_torch_twin_far_from_linear
         np.testing.assert_allclose(o, r.numpy(), rtol=1e-10, atol=1e-12)
 
 
+def test_lnn_kernel_at_one_degree_of_freedom_equals_autograd_on_both_sides_of_the_guard():
+    """At d = 1 the kernel solves Euler–Lagrange, forms the loss and differentiates both in one
+    compiled pass (revision 5); with the guard at the median |∂²L̂/∂q̇²| of a strongly nonlinear
+    network, half the rows take the exact solve and half the clamped one, and the loss and its
+    gradient equal autograd through the torch field on every row, the field's values to the bit."""
+    from hnnbook.models import lnn, nplnn
+
+    m = _big(models.build(C.ModelConfig(kind="lnn", hidden=(9, 8)), 1, generator=_gen()))
+    x = torch.randn(64, 2, dtype=torch.float64, generator=_gen(1))
+    y = torch.randn(64, 2, dtype=torch.float64, generator=_gen(2))
+    params = list(m.net.parameters())
+    _, h = lnn.tanh_lagrangian_derivatives(params, x, 1)
+    mid = h[:, 0, 1].detach().abs().sort().values[31:33]
+    m.guard = float(mid.mean())  # between two rows' |m|: no row sits on the switch, where round-off decides
+    live = (h[:, 0, 1].detach() ** 2 >= m.guard ** 2).numpy()
+    assert live.sum() == 32  # both branches taken, half each
+    shapes = [tuple(p.shape) for p in m.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in m.parameters()]).numpy().copy()
+    grad = np.zeros_like(theta)
+    lg, fw = m.numpy_kernel()
+    loss = lg(npkernels.views(theta, shapes), npkernels.views(grad, shapes), x.numpy(), y.numpy())
+    pred = m.vector_field(x)
+    ref = ((pred - y) ** 2).sum() / 64
+    ref_flat = torch.cat([(g if g is not None else torch.zeros_like(p)).reshape(-1) for g, p in
+                          zip(torch.autograd.grad(ref, params, allow_unused=True), params, strict=True)])
+    assert loss == pytest.approx(float(ref.detach()), rel=1e-13)
+    np.testing.assert_allclose(grad, ref_flat.numpy(), rtol=1e-10, atol=1e-13)
+    P = [p.detach().numpy() for p in params]
+    g_, h_, _ = nplnn.derivatives(P, x.numpy(), 1)
+    field = torch.from_numpy(np.ascontiguousarray(fw(npkernels.views(theta, shapes), x.numpy())))
+    assert torch.equal(field, lnn.euler_lagrange(torch.from_numpy(g_), torch.from_numpy(h_), x, 1, m.guard))
+
+
 def test_lnn_kernel_on_its_workspace_is_the_kernel_on_new_arrays_and_refuses_an_overwritten_tape():
     """The workspace only keeps the arrays: derivatives and gradient equal those on new arrays to
     the bit, step after step; a backward whose tape a later forward overwrote raises."""

@@ -42,8 +42,10 @@ def _sides(kind, model, old):
         from hnnbook.models import autodiff, lnn
 
         derivatives = old["lnn"].LagrangianDerivatives
+        # revision 4 on takes a workspace (its second argument); revisions 1 to 3 did not
+        ws = (old["lnn"].Workspace(),) if hasattr(old["lnn"], "Workspace") else ()
         before, _ = autodiff.numpy_kernel(lambda params, x: lnn.euler_lagrange(
-            *derivatives.apply(x, model.dim, *params), x, model.dim, model.guard))
+            *derivatives.apply(x, model.dim, *ws, *params), x, model.dim, model.guard))
     else:
         ws, dim, dt = old["g"].GWorkspace(model.dim, model.sizes), model.dim, model.dt
         before = lambda P, G, x, y: old["g"].g_loss_and_grad(P, G, x, y, dim, dt, ws)  # noqa: E731

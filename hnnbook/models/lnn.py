@@ -128,8 +128,10 @@ class LNN(nn.Module):
     #: 2: the NumPy kernel's tanh built from NumPy's vectorised exp (``np.tanh`` is scalar
     #: without AVX-512; :mod:`hnnbook.models.nplnn`); 3: tanh one compiled pass with its own exp
     #: (:mod:`hnnbook.models.nptanh`; NumPy's exp is scalar without AVX-512 too); 4: the derivatives
-    #: forward over reverse, 6 (1 + d) product columns a layer against 3 (1 + 2d + 2d²).
-    kernel_revision = 4
+    #: forward over reverse, 6 (1 + d) product columns a layer against 3 (1 + 2d + 2d²); 5: at
+    #: d = 1 the Euler–Lagrange solve, the loss and their gradient in one compiled pass
+    #: (:func:`hnnbook.models.nplnn.el1_loss`) instead of torch's autograd; d > 1 as 4.
+    kernel_revision = 5
     #: Trained on the central-difference derivative targets, like the MLP and the HNN.
     target = "derivative"
 
@@ -165,9 +167,14 @@ class LNN(nn.Module):
 
     def numpy_kernel(self):
         """The CPU training path: the derivatives and their gradient in closed form
-        (:mod:`hnnbook.models.nplnn`), the Euler–Lagrange solve by autograd."""
+        (:mod:`hnnbook.models.nplnn`), the Euler–Lagrange solve by autograd, or at d = 1 in
+        closed form too (:func:`hnnbook.models.nplnn.el1_loss_and_grad`)."""
         ws = nplnn.Workspace()  # the kernel's arrays, made once for the training
-        return autodiff.numpy_kernel(lambda params, x: self._predict_numpy(params, x, ws))
+        loss_and_grad, forward = autodiff.numpy_kernel(lambda params, x: self._predict_numpy(params, x, ws))
+        if self.dim == 1:
+            def loss_and_grad(P, G, x, y):
+                return nplnn.el1_loss_and_grad(P, G, x, y, self.guard, ws)
+        return loss_and_grad, forward
 
     def widths(self) -> dict[str, list[int]]:
         return {"net": widths(self.net)}
