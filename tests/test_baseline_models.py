@@ -357,10 +357,12 @@ def test_lnn_kernel_at_one_degree_of_freedom_equals_autograd_on_both_sides_of_th
                           zip(torch.autograd.grad(ref, params, allow_unused=True), params, strict=True)])
     assert loss == pytest.approx(float(ref.detach()), rel=1e-13)
     np.testing.assert_allclose(grad, ref_flat.numpy(), rtol=1e-10, atol=1e-13)
+    # the field inside the pass is euler_lagrange's to the bit: scored against that field as its
+    # target, every row's error is exactly zero
     P = [p.detach().numpy() for p in params]
     g_, h_, _ = nplnn.derivatives(P, x.numpy(), 1)
-    field = torch.from_numpy(np.ascontiguousarray(fw(npkernels.views(theta, shapes), x.numpy())))
-    assert torch.equal(field, lnn.euler_lagrange(torch.from_numpy(g_), torch.from_numpy(h_), x, 1, m.guard))
+    field = lnn.euler_lagrange(torch.from_numpy(g_), torch.from_numpy(h_), x, 1, m.guard).numpy()
+    assert nplnn.el1_loss(g_, h_, x.numpy(), field, m.guard, 1.0, np.empty((64, 2)), np.empty((64, 1, 2))) == 0.0
 
 
 def test_lnn_kernel_on_its_workspace_is_the_kernel_on_new_arrays_and_refuses_an_overwritten_tape():
