@@ -14,7 +14,7 @@ import os
 import sys
 from pathlib import Path
 
-from hnnbook import cluster, store, training, upkeep
+from hnnbook import cluster, host, store, training, upkeep
 from hnnbook import config as C
 from hnnbook.cli_parser import EXIT
 from hnnbook.cli_parser import parser as build_parser
@@ -192,13 +192,14 @@ def _verify(parser, args) -> int:
             print(f"verify --reevaluate: {line}", file=sys.stderr)
         elsewhere = [x for x in diffs if reproduction.not_promised(x)]
         if elsewhere:
+            where = "on a machine like theirs (their sidecars' `platform`)"
+            if any(host.forced_kernel(x) for x in elsewhere):
+                where += (f", or here with OPENBLAS_CORETYPE unset (it is {os.environ.get('OPENBLAS_CORETYPE')!r}: it, "
+                          "not the CPU, chose OpenBLAS's kernel; `env -u OPENBLAS_CORETYPE python -m hnnbook verify "
+                          "--reevaluate ...`)")
             print(f"verify --reevaluate: {len(elsewhere)} of {len(diffs)} result(s) were computed on a platform that "
                   "does not promise this machine their bits, so a change cannot be shown to keep their numbers "
-                  "here: evaluate them again on a machine like theirs (their sidecars' `platform`)"
-                  + (f", or here with OPENBLAS_CORETYPE unset (it is {forced!r}: it, not the CPU, chose OpenBLAS's "
-                     "kernel; `env -u OPENBLAS_CORETYPE python -m hnnbook verify --reevaluate ...`)"
-                     if (forced := os.environ.get("OPENBLAS_CORETYPE")) and any("OPENBLAS_CORETYPE=" in x for x in elsewhere)
-                     else ""), file=sys.stderr)
+                  f"here: evaluate them again {where}", file=sys.stderr)
         if not all(reproduction.identical(x) or reproduction.not_promised(x) for x in diffs):
             if args.retrain:
                 print("verify --retrain: not run: --reevaluate found differences, listed above", file=sys.stderr)

@@ -138,6 +138,17 @@ def describe() -> dict:
     }
 
 
+#: What :func:`bit_promise` appends to an ``openblas`` difference where this environment's
+#: ``OPENBLAS_CORETYPE`` chose the kernel (:func:`forced_kernel` finds it in a line).
+FORCED_KERNEL = "(OPENBLAS_CORETYPE={} is set here and chose that kernel)"
+
+
+def forced_kernel(line: str) -> bool:
+    """Whether a line quotes a difference that ``OPENBLAS_CORETYPE`` made (:data:`FORCED_KERNEL`)."""
+    head, tail = FORCED_KERNEL.split("{}")
+    return head in line and tail in line
+
+
 def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
     """Whether a computation on ``here`` is promised the bits it gave on ``trained_on``.
 
@@ -152,7 +163,7 @@ def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
     if forced and trained_on.get("openblas") != here.get("openblas") and forced != trained_on.get("openblas_coretype_env"):
         # some machines set it for old OpenBLAS builds; it, not the CPU, then chose the kernel
         i = next(i for i, d in enumerate(diffs) if d.startswith("openblas:"))
-        diffs[i] += f" (OPENBLAS_CORETYPE={forced} is set here and chose that kernel)"
+        diffs[i] += " " + FORCED_KERNEL.format(forced)
     return not diffs, diffs
 
 

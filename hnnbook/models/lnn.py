@@ -170,11 +170,10 @@ class LNN(nn.Module):
         (:mod:`hnnbook.models.nplnn`), the Euler–Lagrange solve by autograd, or at d = 1 in
         closed form too (:func:`hnnbook.models.nplnn.el1_loss_and_grad`)."""
         ws = nplnn.Workspace()  # the kernel's arrays, made once for the training
-        loss_and_grad, forward = autodiff.numpy_kernel(lambda params, x: self._predict_numpy(params, x, ws))
-        if self.dim == 1:
-            def loss_and_grad(P, G, x, y):
-                return nplnn.el1_loss_and_grad(P, G, x, y, self.guard, ws)
-        return loss_and_grad, forward
+        by_autograd, forward = autodiff.numpy_kernel(lambda params, x: self._predict_numpy(params, x, ws))
+        if self.dim != 1:
+            return by_autograd, forward
+        return (lambda P, G, x, y: nplnn.el1_loss_and_grad(P, G, x, y, self.guard, ws)), forward
 
     def widths(self) -> dict[str, list[int]]:
         return {"net": widths(self.net)}
