@@ -28,6 +28,16 @@ def _median(f, calls: int = 300, repeats: int = 7) -> float:
     return statistics.median(times)
 
 
+def blocked(dz, h, G, T, c: int):
+    """A function of no arguments: ``G = dzᵀ h`` summed over blocks of ``c`` rows (``T`` a buffer)."""
+    def f():
+        np.dot(dz[:c].T, h[:c], out=G)
+        for r in range(c, dz.shape[0], c):
+            np.dot(dz[r:r + c].T, h[r:r + c], out=T)
+            G.__iadd__(T)
+    return f
+
+
 def main() -> None:
     threadpoolctl.threadpool_limits(1)
     print(threadpoolctl.threadpool_info()[0]["architecture"])
@@ -35,17 +45,9 @@ def main() -> None:
     for w in (45, 64, 90, 128):
         dz, h = rng.standard_normal((512, w)), rng.standard_normal((512, w))
         G, T = np.empty((w, w)), np.empty((w, w))
-
-        def blocked(c):
-            def f():
-                np.dot(dz[:c].T, h[:c], out=G)
-                for r in range(c, 512, c):
-                    np.dot(dz[r:r + c].T, h[r:r + c], out=T)
-                    G.__iadd__(T)
-            return f
-
-        whole = _median(lambda: np.dot(dz.T, h, out=G))
-        print(w, f"dz.T@h {whole * 1e6:.1f}us", " ".join(f"split{c} {_median(blocked(c)) * 1e6:.1f}" for c in (256, 128, 64)))
+        whole = _median(lambda dz=dz, h=h, G=G: np.dot(dz.T, h, out=G))
+        splits = " ".join(f"split{c} {_median(blocked(dz, h, G, T, c)) * 1e6:.1f}" for c in (256, 128, 64))
+        print(w, f"dz.T@h {whole * 1e6:.1f}us", splits)
 
 
 if __name__ == "__main__":
