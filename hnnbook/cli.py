@@ -171,6 +171,8 @@ def _verify(parser, args) -> int:
     and ``--retrain``, each of which says why it did not run."""
     _check_experiments(parser, args.reevaluate or (), args.jobs, flag="--reevaluate: ")
     asked = {"reevaluate": args.reevaluate is not None, "retrain": args.retrain}
+    if args.fresh_seeds is not None and (args.reevaluate is None or args.fresh_seeds < 1):
+        parser.error(f"--fresh-seeds={args.fresh_seeds} is invalid: allowed an integer >= 1, with --reevaluate")
     problems = upkeep.verify()
     for line in problems:
         print(line, file=sys.stderr)
@@ -187,7 +189,7 @@ def _verify(parser, args) -> int:
     from hnnbook import reproduction
 
     if asked["reevaluate"]:
-        diffs = reevaluate(args.reevaluate or None, jobs=args.jobs)
+        diffs = reevaluate(args.reevaluate or None, jobs=args.jobs, fresh_seeds=args.fresh_seeds)
         for line in diffs:
             print(f"verify --reevaluate: {line}", file=sys.stderr)
         elsewhere = [x for x in diffs if reproduction.not_promised(x)]

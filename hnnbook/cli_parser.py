@@ -75,6 +75,10 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
                           "in a scratch store, and compare every array bit for bit (the check that a refactor "
                           "kept the numbers; all of them: about 2 h of evaluation, spread over --jobs processes, "
                           "73 min with --jobs 2; name the experiments a change touches to check those alone)")
+    ver.add_argument("--fresh-seeds", type=int, metavar="K",
+                     help="with --reevaluate: score each 1,000-orbit fresh set (data_draws, kepler_draws, roundoff, "
+                          "ladder_pendulum: most of the time) by the models of the first K seeds alone and compare "
+                          "those seeds' fresh-set arrays; every other array is compared whole (default: every seed)")
     ver.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                      help="with --reevaluate: experiments evaluated in parallel, as reproduce evaluates them "
                           "(default: cores)")

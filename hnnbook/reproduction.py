@@ -217,17 +217,23 @@ def _largest_difference(old: dict, new: dict, names: list[str]) -> tuple[float, 
     return worst
 
 
-def _reevaluate(name: str, scratch) -> str:
+def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     """One experiment evaluated again into ``scratch`` and compared, array by array, with the
     stored result: the line :func:`reevaluate_check` reports. Where the platform that computed the
     stored result is not one that promises this machine its bits (:func:`hnnbook.host.bit_promise`),
     a difference is reported with its size and the platform field that explains it, as
     :data:`NOT_PROMISED`, not as a failure. The experiment is evaluated at the inference revision
     that computed the stored result (its sidecar's ``inference_revision``, 1 where it has none;
-    :mod:`hnnbook.models.inference`), so a result of an older revision keeps its bit check."""
+    :mod:`hnnbook.models.inference`), so a result of an older revision keeps its bit check.
+
+    ``fresh_seeds``: an experiment that scores fresh sets (``Experiment.fresh_axis``) scores them
+    by the first that many seeds' models alone, and its fresh-set arrays are compared on those
+    seeds (:func:`hnnbook.experiments.skeleton.fresh_seeds`); the line says so. Every other array is
+    compared whole."""
+    import contextlib
     import time
 
-    from hnnbook.experiments import registry
+    from hnnbook.experiments import registry, skeleton
 
     exp = registry.get(name)
     old = exp.run(exp.preset(), progress=False).arrays
@@ -235,12 +241,21 @@ def _reevaluate(name: str, scratch) -> str:
     meta = store.read_json(store.stored_sidecar(path))
     promised, why = host.bit_promise(meta.get("platform"), host.describe())
     revision = inference.stored_revision(meta)
+    sampled = skeleton.fresh_arrays(old) if fresh_seeds is not None and exp.fresh_axis is not None else []
     t0 = time.perf_counter()
-    with inference.at_revision(revision):
+    with inference.at_revision(revision), (skeleton.fresh_seeds(fresh_seeds) if sampled else contextlib.nullcontext()):
         new = exp.run(exp.preset(), root=scratch, progress=False).arrays
     took = f"; evaluated again in {time.perf_counter() - t0:.0f} s"
     if revision != inference.REVISION:
         took += f" at inference revision {revision}, which computed it"
+    if sampled:
+        n = old[sampled[0]].shape[exp.fresh_axis]
+        k = min(fresh_seeds, n)
+        took += f"; its fresh sets scored by the first {k} of {n} seeds alone (--fresh-seeds {fresh_seeds})"
+        first = range(k)
+        old = {a: v.take(first, exp.fresh_axis) if a in sampled else v for a, v in old.items()}
+        new = {a: v.take(first, exp.fresh_axis) if a in sampled and v.ndim > exp.fresh_axis else v
+               for a, v in new.items()}
     diffs = [k for k in sorted(set(old) | set(new))
              if k not in old or k not in new or old[k].shape != new[k].shape
              or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
@@ -287,10 +302,11 @@ def scratch_store():
     return scratch()
 
 
-def reevaluate_check(names=None) -> list[str]:
+def reevaluate_check(names=None, fresh_seeds: int | None = None) -> list[str]:
     """Evaluate every stored experiment (default: all) again from its stored models into a scratch
     store (the models copied there, no results) and compare every array with the stored result
-    (in this process; :func:`hnnbook.runner.reevaluate` runs the same in reproduce's pool).
+    (in this process; :func:`hnnbook.runner.reevaluate` runs the same in reproduce's pool);
+    ``fresh_seeds``: the fresh sets scored and compared for that many seeds alone (:func:`_reevaluate`).
 
     Returns one line per experiment: ``"<name>: <n> arrays bit-identical; evaluated again in <s> s"``
     or what differs (:func:`identical` tells the two apart; :func:`not_promised` tells a difference
@@ -299,4 +315,4 @@ def reevaluate_check(names=None) -> list[str]:
     from hnnbook.experiments import registry
 
     with scratch_store() as scratch:
-        return [_reevaluate(name, scratch) for name in names or registry.EXPERIMENTS]
+        return [_reevaluate(name, scratch, fresh_seeds) for name in names or registry.EXPERIMENTS]

@@ -141,22 +141,23 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
 def _reevaluate_job(args) -> tuple[str, str]:
     from hnnbook.reproduction import _reevaluate
 
-    name, scratch = args
-    return name, _reevaluate(name, scratch)
+    name, scratch, fresh_seeds = args
+    return name, _reevaluate(name, scratch, fresh_seeds)
 
 
-def reevaluate(names: list[str] | None = None, jobs: int = 1) -> list[str]:
+def reevaluate(names: list[str] | None = None, jobs: int = 1, fresh_seeds: int | None = None) -> list[str]:
     """``verify --reevaluate``: :func:`hnnbook.reproduction.reevaluate_check`, the experiments in
     a pool of ``jobs`` spawned processes (the longest first), as :func:`reproduce` evaluates them,
-    so each array is computed as the stored one was. Lines come back in the order named."""
+    so each array is computed as the stored one was. Lines come back in the order named.
+    ``fresh_seeds``: ``--fresh-seeds``, the fresh sets scored and compared for that many seeds alone."""
     from hnnbook import reproduction
 
     names = list(names or registry.EXPERIMENTS)
     if jobs <= 1:
-        return reproduction.reevaluate_check(names)
+        return reproduction.reevaluate_check(names, fresh_seeds)
     with reproduction.scratch_store() as scratch:
         order = sorted(names, key=lambda n: -registry.get(n).priority)  # the longest evaluations first
-        lines = dict(_local(_reevaluate_job, [(n, scratch) for n in order], jobs))
+        lines = dict(_local(_reevaluate_job, [(n, scratch, fresh_seeds) for n in order], jobs))
     return [lines[n] for n in names]
 
 

@@ -311,6 +311,8 @@ def test_quick_profile_prune_in_a_clone_leaves_the_committed_store(tmp_path):
     (["reproduce", "--yes"], "--yes is invalid without --prune"),
     (["verify", "--reevaluate", "separable", "nope"], "--reevaluate: unknown experiment 'nope'"),
     (["verify", "--reevaluate", "--jobs", "0"], "--jobs=0"),
+    (["verify", "--fresh-seeds", "1"], "--fresh-seeds=1 is invalid: allowed an integer >= 1, with --reevaluate"),
+    (["verify", "--reevaluate", "--fresh-seeds", "0"], "--fresh-seeds=0 is invalid"),
 ])
 def test_cli_bad_arguments_exit_2_with_one_line(argv, text, capsys):
     """Bad CLI arguments exit with code 2 and a readable message, not a traceback."""

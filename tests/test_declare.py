@@ -62,7 +62,8 @@ def test_a_changed_compute_step_is_evaluated_again_and_no_other_result_moves(tmp
 
 @pytest.mark.parametrize(("kw", "field"), [(dict(name="Toy"), "name"), (dict(name="1toy"), "name"),
                                            (dict(version=0), "version"), (dict(version=True), "version"),
-                                           (dict(compute=3), "compute"), (dict(jobs=None), "jobs")])
+                                           (dict(compute=3), "compute"), (dict(jobs=None), "jobs"),
+                                           (dict(fresh_axis=-1), "fresh_axis"), (dict(fresh_axis=1.0), "fresh_axis")])
 def test_a_bad_declaration_is_refused_naming_the_field(kw, field):
     args = dict(name="toy", preset=_cfg, compute=_fit) | kw
     with pytest.raises(ValueError, match=f"Experiment.{field}="):

@@ -238,6 +238,51 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     assert not_promised(line) and not identical(line)
     assert reproduction._largest_difference({"a": np.ones(2)}, {"a": np.array([1.0, np.nan])}, ["a"]) == (np.inf, "a")
 
+def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alone(store_dir, monkeypatch):
+    """``verify --reevaluate --fresh-seeds 1`` (issue 34): the fresh sets are scored by the first
+    seed's models alone (fewer rollouts), their arrays compared on that seed and every other array
+    whole, and the line says so; a change of the first seed's fresh-set scores is found, one of the
+    second seed's is found by the whole check alone (what the flag leaves out); nothing scored so
+    is written into the store."""
+    import dataclasses
+    import re
+
+    from hnnbook import config as C
+    from hnnbook.experiments import data_draws
+    from hnnbook.experiments import skeleton as sk
+    from hnnbook.reproduction import identical, reevaluate_check
+
+    monkeypatch.setenv("HNNBOOK_PROFILE", "quick")  # 2 draws x 2 kinds x 2 seeds, 3 test and 50 fresh orbits
+    data_draws.run(progress=False)
+    calls = []
+    score = sk.HeldOut.score
+    monkeypatch.setattr(sk.HeldOut, "score", lambda self, *a: calls.append(len(self.x0)) or score(self, *a))
+    (line,) = reevaluate_check(["data_draws"], fresh_seeds=1)
+    assert re.fullmatch(r"data_draws: 15 arrays bit-identical; evaluated again in \d+ s; its fresh sets scored by "
+                        r"the first 1 of 2 seeds alone \(--fresh-seeds 1\)", line) and identical(line)
+    assert sorted(calls) == [3] * 8 + [50] * 4  # every test-orbit rollout, half the fresh ones
+    calls.clear()
+    (line,) = reevaluate_check(["data_draws"])
+    assert identical(line) and "fresh-seeds" not in line and sorted(calls) == [3] * 8 + [50] * 8
+    real = sk.HeldOut.score_fresh
+    for seed, found_by_one in ((0, True), (1, False)):
+        def bumped(self, models, *a, seed=seed):
+            stacked, scored = real(self, models, *a)
+            drift = stacked["drift"].copy()
+            drift[seed] *= 1 + 2 ** -50
+            return {**stacked, "drift": drift}, scored
+        monkeypatch.setattr(sk.HeldOut, "score_fresh", bumped)
+        (one,) = reevaluate_check(["data_draws"], fresh_seeds=1)
+        (whole,) = reevaluate_check(["data_draws"])
+        assert identical(one) is not found_by_one and "(fresh_drift)" in whole and not identical(whole)
+    monkeypatch.setattr(sk.HeldOut, "score_fresh", real)
+    other = dataclasses.replace(C.data_draws(), fresh_seed=7)  # not in the store: it would be computed and written
+    with sk.fresh_seeds(1), pytest.raises(RuntimeError, match="data_draws: not written into the store"):
+        data_draws.run(other, progress=False)
+    with pytest.raises(ValueError, match=r"fresh_seeds=0 is invalid: allowed an integer >= 1"):
+        sk.fresh_seeds(0).__enter__()
+
+
 def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(store_dir, monkeypatch):
     """A result's sidecar records the inference field's revision it was computed at; ``verify
     --reevaluate`` evaluates it again at that revision (1 for a sidecar without one) and says so,

@@ -165,7 +165,7 @@ def _fresh(cfg, by, ts, n: int) -> dict:
     h0 = fresh.energy(fresh.ref[0])
     out = {"fresh_h0": np.array([h0.min(), h0.max()])}
     for m in cfg.models:
-        f, _ = fresh.score_seeds([by[m.kind, s].model for s in cfg.seeds], method_of(m.kind))
+        f, _ = fresh.score_fresh([by[m.kind, s].model for s in cfg.seeds], method_of(m.kind))
         out |= {f"fresh_drift_{m.kind}": metrics.nanmean(f["drift"], 1), f"fresh_mse_{m.kind}": metrics.nanmean(f["mse"], 1),
                 f"fresh_diverged_{m.kind}": np.isfinite(f["diverged"]).sum(1)}
     return out
@@ -182,5 +182,5 @@ LADDER_VERSION = {"pendulum": 3, "henon_heiles": 2, "kepler": 2}
 LADDER = {system: register(Experiment(f"ladder_{system}", partial(C.ladder, system), ladder_compute,
                                       doc=f"The ladder from the MLP to the HNN on {system.replace('_', '-')}: "
                                           "second-order and Newtonian nets between them.",
-                                      version=LADDER_VERSION[system]))
+                                      version=LADDER_VERSION[system], fresh_axis=0))
           for system in C.LADDER_WIDTHS}

@@ -42,6 +42,10 @@ class Experiment:
         doc: one line for ``python -m hnnbook list``.
         priority: ``reproduce`` evaluates a higher priority first: those whose evaluation takes
             longest, so that two workers finish together (0: in registration order, after them).
+        fresh_axis: the seed axis of its fresh sets' per-seed arrays
+            (:func:`~hnnbook.experiments.skeleton.fresh_arrays`), those ``verify --reevaluate
+            --fresh-seeds K`` scores and compares for the first K seeds alone; None: it scores no
+            fresh set.
     """
 
     name: str
@@ -52,6 +56,7 @@ class Experiment:
     version: int = 1
     doc: str = ""
     priority: int = 0
+    fresh_axis: int | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
@@ -64,6 +69,9 @@ class Experiment:
             raise ValueError(f"Experiment.version={self.version!r} is invalid: allowed an integer >= 1")
         if isinstance(self.priority, bool) or not isinstance(self.priority, int) or self.priority < 0:
             raise ValueError(f"Experiment.priority={self.priority!r} is invalid: allowed an integer >= 0")
+        if self.fresh_axis is not None and (isinstance(self.fresh_axis, bool) or not isinstance(self.fresh_axis, int)
+                                            or self.fresh_axis < 0):
+            raise ValueError(f"Experiment.fresh_axis={self.fresh_axis!r} is invalid: allowed None or an integer >= 0")
         object.__setattr__(self, "layout", dict(self.layout))
 
     @property

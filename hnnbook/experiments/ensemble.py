@@ -13,7 +13,7 @@ import torch
 from hnnbook import config as C
 from hnnbook import metrics
 from hnnbook.data import generate
-from hnnbook.experiments.skeleton import HeldOut, by_kind_seed, fit_mse, rollout
+from hnnbook.experiments.skeleton import HeldOut, by_kind_seed, fit_mse, pad_seeds, rollout
 from hnnbook.experiments.trained import Job, experiment_jobs
 
 
@@ -37,6 +37,8 @@ def fresh_set(n: int, seed: int, data_cfg: C.DataConfig, train_range: tuple[floa
 #: What :func:`score_member` returns per member, stacked by :func:`score_members` along the first axis.
 FIELDS = ("h0_test", "train_h0", "in_range", "test_drift", "test_mse", "test_diverged", "fresh_drift", "fresh_mse",
           "fresh_diverged", "fresh_h0", "val_mse", "fit_test_mse")
+#: The seed axis of the fresh-set arrays :func:`score_members` stacks: (members, kinds, seeds, ...).
+FRESH_AXIS = 2
 #: What it adds on a system with angular momentum: ``test_dL (M, S, N, H)`` and ``fresh_dL (M, S, H)``.
 ANGULAR = ("test_dL", "fresh_dL")
 
@@ -61,7 +63,7 @@ def score_member(exp: C.ExperimentConfig, by: dict, fresh_cfg: C.DrawsConfig) ->
         per["td"].append(test["drift"])
         per["tm"].append(test["mse"])
         per["tv"].append(test["diverged"])
-        f, fruns = fresh.score_seeds(models)
+        f, fruns = fresh.score_fresh(models)
         per["fd"].append(metrics.nanmean(f["drift"], 1))
         per["fm"].append(metrics.nanmean(f["mse"], 1))
         per["fv"].append(np.isfinite(f["diverged"]).sum(1))
@@ -69,7 +71,7 @@ def score_member(exp: C.ExperimentConfig, by: dict, fresh_cfg: C.DrawsConfig) ->
         per["fit"].append(fit_mse(models, x_te, y_te))
         if angular:
             per["tL"].append([ts.angular_drift(r) for r in runs])
-            per["fL"].append([metrics.nanmean(fresh.angular_drift(r), 0) for r in fruns])
+            per["fL"].append(pad_seeds([metrics.nanmean(fresh.angular_drift(r), 0) for r in fruns], len(models)))
         del runs, fruns
     fh0 = fresh.energy(fresh.ref[0])
     got = (h0, [lo, hi], (h0 >= lo) & (h0 <= hi), per["td"], per["tm"], per["tv"], per["fd"], per["fm"], per["fv"],

@@ -14,6 +14,8 @@ reads a run through :meth:`Result.rollout`, a typed :class:`Rollouts`.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -34,6 +36,42 @@ STRIDE = 5
 #: A prediction is valid while ``||x̂ - x|| <=`` VALID_THRESHOLD (:meth:`HeldOut.valid`); the
 #: true system's own horizon is measured from starts PERTURBATION away (:meth:`HeldOut.valid_true`).
 VALID_THRESHOLD, PERTURBATION = 0.1, 1e-8
+
+#: How many seeds' models score a fresh set (:meth:`HeldOut.score_fresh`); None: every seed.
+_FRESH_SEEDS: contextvars.ContextVar[int | None] = contextvars.ContextVar("fresh_seeds", default=None)
+
+
+@contextlib.contextmanager
+def fresh_seeds(k: int):
+    """Within it, a fresh set is scored by the models of the first ``k`` seeds alone, the other
+    seeds' entries NaN (:meth:`HeldOut.score_fresh`): ``verify --reevaluate --fresh-seeds K``,
+    which compares those seeds' entries alone. Nothing computed within it is written into the
+    store: :func:`evaluate` refuses to (it writes only into a folder it is given, the scratch store).
+
+    Raises:
+        ValueError: ``k`` is not an integer >= 1.
+    """
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise ValueError(f"fresh_seeds={k!r} is invalid: allowed an integer >= 1")
+    token = _FRESH_SEEDS.set(k)
+    try:
+        yield
+    finally:
+        _FRESH_SEEDS.reset(token)
+
+
+def fresh_arrays(names) -> list[str]:
+    """The names among ``names`` of a fresh set's per-seed arrays (``fresh_*``; ``fresh_h0``, the
+    set's energy range, is the same for every seed): what :func:`fresh_seeds` leaves NaN beyond
+    its first seeds, along the axis its experiment declares (``Experiment.fresh_axis``)."""
+    return [n for n in names if n.startswith("fresh_") and n != "fresh_h0"]
+
+
+def pad_seeds(rows, n: int) -> np.ndarray:
+    """``rows`` (one per scored seed, the first seeds) stacked and padded with NaN to ``n`` seeds
+    along the first axis: a fresh set's per-seed array under :func:`fresh_seeds`."""
+    got = np.stack(rows).astype(float)
+    return np.concatenate([got, np.full((n - len(got),) + got.shape[1:], np.nan)]) if len(got) < n else got
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,6 +259,9 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
     path, key = result_location(what, cfg_json, model_keys, root, version)
 
     def make(path: Path) -> dict:
+        if root is None and _FRESH_SEEDS.get() is not None:
+            raise RuntimeError(f"{what}: not written into the store: its fresh sets were scored by "
+                               f"{_FRESH_SEEDS.get()} seed(s) alone (fresh_seeds); evaluate into a scratch store")
         with torch_threads(1), threadpool_limits(1, user_api="blas"):
             arrays = compute()
         store.write_arrays(path, arrays)
@@ -338,6 +379,15 @@ class HeldOut:
         stacked = {"drift": np.stack([s.drift for s in scored]), "mse": np.stack([s.mse for s in scored]),
                    "diverged": np.stack([s.diverged for s in scored])}
         return stacked, scored
+
+    def score_fresh(self, models_by_seed, method=integrators.RK4_METHOD):
+        """:meth:`score_seeds` of a fresh set: every seed, or within :func:`fresh_seeds` the first
+        ``k`` alone, the stacked arrays NaN for the others (the list of :class:`Scored` holds the
+        scored seeds only)."""
+        n = len(models_by_seed)
+        k = min(_FRESH_SEEDS.get() or n, n)
+        stacked, scored = self.score_seeds(models_by_seed[:k], method)
+        return ({name: pad_seeds(v, n) for name, v in stacked.items()} if k < n else stacked), scored
 
 
 def fit_mse(model_list, x: torch.Tensor, y: torch.Tensor) -> list[float]:
