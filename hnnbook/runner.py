@@ -138,26 +138,33 @@ def reproduce(names: list[str], n_jobs: int, *, scheduler: str | None = None, de
             bar.update()
 
 
-def _reevaluate_job(args) -> tuple[str, str]:
+def _reevaluate_job(args) -> tuple[str, str, float]:
     from hnnbook.reproduction import _reevaluate
 
     name, scratch, fresh_seeds = args
-    return name, _reevaluate(name, scratch, fresh_seeds)
+    t0 = time.perf_counter()
+    line = _reevaluate(name, scratch, fresh_seeds)
+    return name, line, time.perf_counter() - t0
 
 
 def reevaluate(names: list[str] | None = None, jobs: int = 1, fresh_seeds: int | None = None) -> list[str]:
     """``verify --reevaluate``: :func:`hnnbook.reproduction.reevaluate_check`, the experiments in
     a pool of ``jobs`` spawned processes (the longest first), as :func:`reproduce` evaluates them,
-    so each array is computed as the stored one was. Lines come back in the order named.
-    ``fresh_seeds``: ``--fresh-seeds``, the fresh sets scored and compared for that many seeds alone."""
+    so each array is computed as the stored one was, a bar on the terminal counting the
+    experiments done (the last one's name and seconds beside it). Lines come back in the order
+    named. ``fresh_seeds``: ``--fresh-seeds``, the fresh sets scored and compared for that many
+    seeds alone."""
     from hnnbook import reproduction
 
     names = list(names or registry.EXPERIMENTS)
-    if jobs <= 1:
-        return reproduction.reevaluate_check(names, fresh_seeds)
-    with reproduction.scratch_store() as scratch:
-        order = sorted(names, key=lambda n: -registry.get(n).priority)  # the longest evaluations first
-        lines = dict(_local(_reevaluate_job, [(n, scratch, fresh_seeds) for n in order], jobs))
+    order = sorted(names, key=lambda n: -registry.get(n).priority) if jobs > 1 else names  # the longest first
+    lines = {}
+    with reproduction.scratch_store() as scratch, \
+            tqdm(total=len(order), desc="re-evaluating", unit="experiment", file=sys.stderr) as bar:
+        for name, line, secs in _local(_reevaluate_job, [(n, scratch, fresh_seeds) for n in order], max(jobs, 1)):
+            lines[name] = line
+            bar.set_postfix_str(f"{name} {secs:.0f}s")
+            bar.update()
     return [lines[n] for n in names]
 
 

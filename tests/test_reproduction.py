@@ -200,7 +200,7 @@ def test_judge_gives_each_outcome_of_both_promises():
     assert not reproduction.judge("x", other, state, h, 1e-4, here=here, **PEERS).ok
 
 
-def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_dir, monkeypatch):
+def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_dir, monkeypatch, capsys):
     """``verify --reevaluate``: a stored result evaluated again from its stored models is bit-identical;
     after a change of the evaluation's arithmetic (one ulp on the energy drift) it names the arrays."""
     import re
@@ -217,8 +217,11 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     # in a pool, as reproduce evaluates (issue 34): the same lines, in the order named
     from hnnbook.runner import reevaluate
 
+    capsys.readouterr()
     lines = reevaluate(["separable", "separable"], jobs=2)
     assert len(lines) == 2 and all(re.fullmatch(same, x) for x in lines)
+    bar = capsys.readouterr().err  # the terminal's bar: the experiments done, the last one's name and seconds
+    assert re.search(r"re-evaluating: 100%.*2/2 .*separable \d+s\]", bar), bar[-300:]
     import hnnbook.experiments.skeleton as sk
     real = sk.fit_mse
     monkeypatch.setattr(sk, "fit_mse", lambda *a: [v * (1 + 2 ** -50) for v in real(*a)])
