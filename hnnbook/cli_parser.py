@@ -73,9 +73,9 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
     ver.add_argument("--reevaluate", nargs="*", metavar="EXPERIMENT",
                      help="also evaluate the named stored results (default: all) again from their stored models, "
                           "in a scratch store, and compare every array bit for bit (the check that a refactor "
-                          "kept the numbers; all of them: 67-126 min of evaluation on the CPUs with AVX-512 seen, more "
-                          "without, spread over --jobs processes, 39-73 min with --jobs 2 there; name the experiments a change touches to check those "
-                          "alone, or see --fresh-seeds)")
+                          "kept the numbers; all of them: 67-126 min of evaluation on the CPUs with AVX-512 seen, "
+                          "more without, spread over --jobs processes, 39-73 min with --jobs 2 there; name the "
+                          "experiments a change touches to check those alone, or see --fresh-seeds)")
     ver.add_argument("--fresh-seeds", type=int, metavar="K",
                      help="with --reevaluate: score each 1,000-orbit fresh set (data_draws, kepler_draws, roundoff, "
                           "ladder_pendulum: most of the time) by the models of the first K seeds alone and compare "

@@ -280,8 +280,10 @@ def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alon
         assert identical(one) is not found_by_one and "(fresh_drift)" in whole and not identical(whole)
     monkeypatch.setattr(sk.HeldOut, "score_fresh", real)
     other = dataclasses.replace(C.data_draws(), fresh_seed=7)  # not in the store: it would be computed and written
-    with sk.fresh_seeds(1), pytest.raises(RuntimeError, match="data_draws: not written into the store"):
-        data_draws.run(other, progress=False)
+    from hnnbook import store
+    for root in (None, store.root()):  # the store, by default or named
+        with sk.fresh_seeds(1), pytest.raises(RuntimeError, match="data_draws: not written into the store"):
+            data_draws.run(other, root=root, progress=False)
     with pytest.raises(ValueError, match=r"fresh_seeds=0 is invalid: allowed an integer >= 1"):
         sk.fresh_seeds(0).__enter__()
 

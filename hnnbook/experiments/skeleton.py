@@ -259,7 +259,7 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
     path, key = result_location(what, cfg_json, model_keys, root, version)
 
     def make(path: Path) -> dict:
-        if root is None and _FRESH_SEEDS.get() is not None:
+        if _FRESH_SEEDS.get() is not None and (root is None or Path(root).resolve() == store.root().resolve()):
             raise RuntimeError(f"{what}: not written into the store: its fresh sets were scored by "
                                f"{_FRESH_SEEDS.get()} seed(s) alone (fresh_seeds); evaluate into a scratch store")
         with torch_threads(1), threadpool_limits(1, user_api="blas"):
