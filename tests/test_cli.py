@@ -354,7 +354,7 @@ def test_verify_reevaluate_says_to_unset_an_openblas_coretype_that_withheld_the_
     here = dict(host.describe(), openblas=["openblas 0.3.31 (X)"], openblas_coretype_env=forced)
     _, why = host.bit_promise(dict(here, openblas=["openblas 0.3.31 (SkylakeX)"], openblas_coretype_env=None), here)
     line = f"pendulum: 1 of 3 arrays differ (a), at most 1e-10 relative (a); bits not promised on this platform: {why[0]}; evaluated again in 1 s"
-    monkeypatch.setattr(cli, "reevaluate", lambda names, jobs: [line])
+    monkeypatch.setattr(cli, "reevaluate", lambda names, jobs, fresh_seeds=None: [line])
     assert cli.main(["verify", "--reevaluate", "pendulum", "--jobs", "1"]) == 0
     (summary,) = [x for x in capsys.readouterr().err.splitlines() if "result(s) were computed on a platform" in x]
     assert summary.endswith("(their sidecars' `platform`)") == (forced is None)

@@ -241,6 +241,7 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     assert not_promised(line) and not identical(line)
     assert reproduction._largest_difference({"a": np.ones(2)}, {"a": np.array([1.0, np.nan])}, ["a"]) == (np.inf, "a")
 
+@pytest.mark.slow  # 30 s: six evaluations of the quick profile's data draws
 def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alone(store_dir, monkeypatch):
     """``verify --reevaluate --fresh-seeds 1`` (issue 34): the fresh sets are scored by the first
     seed's models alone (fewer rollouts), their arrays compared on that seed and every other array
@@ -268,7 +269,7 @@ def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alon
     (line,) = reevaluate_check(["data_draws"])
     assert identical(line) and "fresh-seeds" not in line and sorted(calls) == [3] * 8 + [50] * 8
     real = sk.HeldOut.score_fresh
-    for seed, found_by_one in ((0, True), (1, False)):
+    for seed in (0, 1):
         def bumped(self, models, *a, seed=seed):
             stacked, scored = real(self, models, *a)
             drift = stacked["drift"].copy()
@@ -276,8 +277,11 @@ def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alon
             return {**stacked, "drift": drift}, scored
         monkeypatch.setattr(sk.HeldOut, "score_fresh", bumped)
         (one,) = reevaluate_check(["data_draws"], fresh_seeds=1)
-        (whole,) = reevaluate_check(["data_draws"])
-        assert identical(one) is not found_by_one and "(fresh_drift)" in whole and not identical(whole)
+        if seed == 0:
+            assert re.match(r"data_draws: 1 of 15 arrays differ \(fresh_drift\)", one), one
+        else:  # beyond the first seed: the whole check alone finds it
+            (whole,) = reevaluate_check(["data_draws"])
+            assert identical(one) and re.match(r"data_draws: 1 of 15 arrays differ \(fresh_drift\)", whole), whole
     monkeypatch.setattr(sk.HeldOut, "score_fresh", real)
     other = dataclasses.replace(C.data_draws(), fresh_seed=7)  # not in the store: it would be computed and written
     from hnnbook import store

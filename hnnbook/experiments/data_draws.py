@@ -13,9 +13,8 @@ from __future__ import annotations
 import dataclasses
 
 from hnnbook import config as C
-from hnnbook.experiments import ensemble
 from hnnbook.experiments.declare import Experiment, register
-from hnnbook.experiments.ensemble import member_jobs, score_members
+from hnnbook.experiments.ensemble import FRESH_AXIS, member_jobs, score_members
 from hnnbook.experiments.trained import Job
 
 
@@ -48,12 +47,12 @@ def compute(cfg: C.DrawsConfig, trained: dict) -> dict:
 
 #: The slowest evaluation (a 1,000-orbit fresh set per draw): evaluated first.
 EXPERIMENT = register(Experiment("data_draws", C.data_draws, compute, jobs, doc=__doc__, priority=3,
-                                 fresh_axis=ensemble.FRESH_AXIS))
+                                 fresh_axis=FRESH_AXIS))
 run, preset = EXPERIMENT.run, EXPERIMENT.preset
 
 #: The same on Kepler (issue 29): its first draw's models are the Kepler experiment's; the arrays
 #: add the angular-momentum drift, ``test_dL (D, M, S, N, H)`` and ``fresh_dL (D, M, S, H)``.
 KEPLER = register(Experiment(
-    "kepler_draws", C.kepler_draws, compute, jobs, priority=2, fresh_axis=ensemble.FRESH_AXIS,
+    "kepler_draws", C.kepler_draws, compute, jobs, priority=2, fresh_axis=FRESH_AXIS,
     doc="The Kepler experiment on 5 draws of the data, each model scored on its draw's test orbits and on "
         "1,000 fresh initial conditions within its training energies (angular-momentum drift included)."))

@@ -12,9 +12,8 @@ from __future__ import annotations
 import dataclasses
 
 from hnnbook import config as C
-from hnnbook.experiments import ensemble
 from hnnbook.experiments.declare import Experiment, register
-from hnnbook.experiments.ensemble import member_jobs, score_members
+from hnnbook.experiments.ensemble import FRESH_AXIS, member_jobs, score_members
 from hnnbook.experiments.trained import Job
 
 
@@ -40,5 +39,5 @@ def compute(cfg: C.RoundoffConfig, trained: dict) -> dict:
     return score_members(cfg, members(cfg), "engines", trained)
 
 
-EXPERIMENT = register(Experiment("roundoff", C.roundoff, compute, jobs, doc=__doc__, fresh_axis=ensemble.FRESH_AXIS))
+EXPERIMENT = register(Experiment("roundoff", C.roundoff, compute, jobs, doc=__doc__, fresh_axis=FRESH_AXIS))
 run, preset = EXPERIMENT.run, EXPERIMENT.preset
