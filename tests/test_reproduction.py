@@ -241,6 +241,7 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     assert not_promised(line) and not identical(line)
     assert reproduction._largest_difference({"a": np.ones(2)}, {"a": np.array([1.0, np.nan])}, ["a"]) == (np.inf, "a")
 
+
 @pytest.mark.slow  # 30 s: six evaluations of the quick profile's data draws
 def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alone(store_dir, monkeypatch):
     """``verify --reevaluate --fresh-seeds 1`` (issue 34): the fresh sets are scored by the first

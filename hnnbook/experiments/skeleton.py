@@ -46,7 +46,8 @@ def fresh_seeds(k: int):
     """Within it, a fresh set is scored by the models of the first ``k`` seeds alone, the other
     seeds' entries NaN (:meth:`HeldOut.score_fresh`): ``verify --reevaluate --fresh-seeds K``,
     which compares those seeds' entries alone. Nothing computed within it is written into the
-    store: :func:`evaluate` refuses to (it writes only into a folder it is given, the scratch store).
+    store: :func:`evaluate` refuses the store's folder (:func:`hnnbook.store.root`, by default or
+    named), so it reaches only another folder it is given, the scratch store.
 
     Raises:
         ValueError: ``k`` is not an integer >= 1.
