@@ -16,6 +16,14 @@
   execution-status page links it).
 - The repository, issues and edit buttons appear where ``repository.url`` in ``_config.yml`` is
   set (Jupyter Book refuses them without an address, so ``_config.yml`` leaves them off).
+- The chapters execute two (or as many as the build may use cores) at a time: Sphinx's parallel
+  read, which ``jupyter-book build`` has no option for, is switched on here (myst-nb executes a
+  notebook as it reads the page). Two extensions Jupyter Book loads do not declare themselves
+  safe for it and would force a serial read: ``sphinx_multitoc_numbering`` only replaces how
+  section numbers are assigned, which Sphinx runs once on the merged environment, and
+  ``sphinx_jupyterbook_latex``'s read-time transforms touch the page's own doctree alone, so both
+  are declared safe. The pages are dealt round-robin into Sphinx's chunks, so that neighbouring
+  (similar) chapters run side by side rather than one chunk holding all the book's first half.
 - The chapters' kernels run over IPC sockets in a private folder, not TCP (where ipykernel warns
   at every start that the kernel's traffic is unencrypted): myst-nb starts them through
   nbclient's default kernel manager, which is this one.
@@ -138,7 +146,42 @@ def _kernels_over_ipc(app):
     jupyter_client.AsyncKernelManager = IPCKernelManager
 
 
+#: Extensions that Jupyter Book loads which do not declare parallel reading safe, and are (module docstring).
+PARALLEL_SAFE = ("sphinx_multitoc_numbering", "sphinx_jupyterbook_latex")
+
+
+def workers() -> int:
+    """How many pages execute at a time: the cores this build may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def _declare_parallel_safe(app):
+    for name in PARALLEL_SAFE:
+        if name in app.extensions and app.extensions[name].parallel_read_safe is None:
+            app.extensions[name].parallel_read_safe = True
+
+
+def deal(docnames: list[str], nproc: int) -> list[str]:
+    """``docnames`` reordered so that Sphinx's contiguous chunks (``make_chunks``) each receive
+    every k-th page, k the number of chunks, rather than a run of neighbours."""
+    from sphinx.util.parallel import make_chunks
+
+    sizes = [len(c) for c in make_chunks(docnames, nproc)]
+    chunks = [[] for _ in sizes]
+    slots = (i for r in range(max(sizes, default=0)) for i in range(len(chunks)) if r < sizes[i])
+    for name, i in zip(docnames, slots, strict=True):
+        chunks[i].append(name)
+    return [name for chunk in chunks for name in chunk]
+
+
+def _deal_pages(app, env, docnames):
+    docnames[:] = deal(list(docnames), app.parallel)
+
+
 def setup(app):
+    app.parallel = max(app.parallel, workers())
+    app.connect("builder-inited", _declare_parallel_safe)
+    app.connect("env-before-read-docs", _deal_pages)
     _kernels_over_ipc(app)
     app.connect("config-inited", _repository_buttons)
     app.connect("source-read", _citation_page)

@@ -39,6 +39,7 @@ def html(tmp_path_factory):
     proc = subprocess.run([exe, "build", str(ROOT), "--path-output", str(out), "-W", "-n", "--keep-going"],
                           capture_output=True, text=True, timeout=3600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    (out / "build.log").write_text(proc.stdout)
     return out / "_build" / "html"
 
 
@@ -68,6 +69,11 @@ def test_book_builds_with_every_chapter(html):
     cite = re.sub(r"<[^>]+>", "", (html / "chapters" / "citation.html").read_text())  # highlighting's spans out
     assert "@software{hnnbook" in cite and cff["title"] in cite and str(cff["version"]) in cite
     assert "github.com" not in (html / "chapters" / "03_long_horizon.html").read_text()
+    # the chapters executed side by side: Sphinx reports a parallel read by chunks ("a .. b"), a
+    # serial one page by page (a build whose log was not kept, HNNBOOK_BUILT_BOOK, is not checked)
+    log = html.parent.parent / "build.log"
+    if log.exists():
+        assert re.search(r"reading sources.*chapters/\S+ \.\. chapters/", log.read_text()), "the chapters were read serially"
 
 
 @pytest.fixture(scope="module")
@@ -209,6 +215,23 @@ def _pages_extension():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def test_pages_are_dealt_round_robin_into_sphinxs_chunks():
+    """The parallel read's chunks each take every k-th page (k chunks) while the chunks keep
+    Sphinx's sizes, each page exactly once; a build may use as many workers as it has cores."""
+    from sphinx.util.parallel import make_chunks
+
+    ext = _pages_extension()
+    for n, nproc in ((20, 2), (7, 2), (3, 2), (0, 2), (20, 16), (17, 3)):
+        names = [f"p{i:02d}" for i in range(n)]
+        dealt = ext.deal(names, nproc)
+        assert sorted(dealt) == names
+        assert [len(c) for c in make_chunks(dealt, nproc)] == [len(c) for c in make_chunks(names, nproc)]
+    pages = [f"p{i:02d}" for i in range(20)]
+    assert make_chunks(ext.deal(pages, 2), 2) == [pages[0::2], pages[1::2]]
+    assert make_chunks(ext.deal(pages[:7], 2), 2) == [["p00", "p03", "p05"], ["p01", "p04", "p06"], ["p02"]]
+    assert ext.workers() >= 1
 
 
 def test_the_citation_is_made_from_citation_cff_and_the_buttons_follow_the_repository_url():
