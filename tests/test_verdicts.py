@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hnnbook.analyses.tables import boot, coverage, cv_est, mean_est, ratio_est
+from hnnbook.analyses.tables import boot, coverage, cv_est, log_t_mean, log_t_ratio, mean_est, ratio_est
 from hnnbook.book import HYPOTHESIS_TIERS, TIERS, Claim, Claims, Estimate, Sanity
 
 REPRO, SAME, INCONCLUSIVE, NOT, UNTESTABLE = TIERS
@@ -238,6 +238,24 @@ def test_the_intervals_cover_nearly_as_stated_at_five_seeds_and_the_old_bootstra
             assert coverage(cv, which=which, reps=1000) > coverage(cv, which=which, method="percentile", reps=1000)
     with pytest.raises(ValueError, match="method='bca' is invalid"):
         coverage(0.4, method="bca", reps=10)
+
+
+def test_the_coverage_study_scores_every_experiment_as_mean_est_and_ratio_est_would_one_by_one():
+    """The log-t intervals of many experiments at once (what the coverage study computes) are,
+    row by row and to the bit, what mean_est and ratio_est give each experiment alone; so the
+    simulated coverage is the coverage of the book's own intervals."""
+    rng = np.random.default_rng(3)
+    a, b = np.exp(0.7 * rng.standard_normal((200, 5))), np.exp(0.7 * rng.standard_normal((200, 5)))
+    batched = (log_t_mean(a), log_t_ratio(a, b))
+    for i in range(len(a)):
+        for (value, lo, hi), e in zip(batched, (mean_est(a[i]), ratio_est(a[i], b[i])), strict=True):
+            assert (e.value, e.lo, e.hi) == (value[i], lo[i], hi[i]), i
+    # the study's fraction is the fraction of experiments whose own interval covers the truth
+    z = np.random.default_rng(0).standard_normal((300, 5))
+    sigma = float(np.sqrt(np.log1p(0.85**2)))
+    truth = float(np.exp(sigma**2 / 2))
+    one_by_one = np.mean([mean_est(x).lo <= truth <= mean_est(x).hi for x in np.exp(sigma * z)])
+    assert coverage(0.85, which="mean", reps=300) == one_by_one
 
 
 def test_an_equivalence_hypothesis_is_supported_inside_its_band_contradicted_outside_and_else_inconclusive():

@@ -123,11 +123,20 @@ def mean_est(x, level: float = 0.95) -> Estimate:
         return Estimate.exact(m)
     if not np.all(np.isfinite(x)):
         return boot(np.mean, x, level=level)
-    q, s = _t_quantile(n, level), float(x.std(ddof=1))
     if np.all(x > 0):
-        half = q * s / (np.sqrt(n) * m)
-        return Estimate(m, m * float(np.exp(-half)), m * float(np.exp(half)))
+        _, lo, hi = log_t_mean(x, level)
+        return Estimate(m, float(lo), float(hi))
+    q, s = _t_quantile(n, level), float(x.std(ddof=1))
     return Estimate(m, m - q * s / np.sqrt(n), m + q * s / np.sqrt(n))
+
+
+def log_t_mean(x, level: float = 0.95) -> tuple:
+    """:func:`mean_est`'s interval of positive values, for every row of ``x`` at once (the mean
+    over the last axis): ``(mean, lo, hi)``, arrays of ``x``'s leading shape."""
+    n = x.shape[-1]
+    m, s = x.mean(-1), x.std(-1, ddof=1)
+    half = _t_quantile(n, level) * s / (np.sqrt(n) * m)
+    return m, m * np.exp(-half), m * np.exp(half)
 
 
 def ratio_est(a, b, level: float = 0.95) -> Estimate:
@@ -143,11 +152,21 @@ def ratio_est(a, b, level: float = 0.95) -> Estimate:
         return Estimate.exact(value)
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and np.all(a > 0) and np.all(b > 0)):
         return boot(lambda x, y: x.mean() / y.mean(), a, b, level=level)
-    ma, mb = a.mean(), b.mean()
-    cov = np.cov(a, b, ddof=1)
-    var = max(float(cov[0, 0] / ma**2 + cov[1, 1] / mb**2 - 2 * cov[0, 1] / (ma * mb)), 0.0) / n
+    _, lo, hi = log_t_ratio(a, b, level)
+    return Estimate(value, float(lo), float(hi))
+
+
+def log_t_ratio(a, b, level: float = 0.95) -> tuple:
+    """:func:`ratio_est`'s interval of positive values, for every pair of rows of ``a`` and ``b``
+    at once (seeds on the last axis): ``(ratio of means, lo, hi)``, arrays of the leading shape."""
+    n = a.shape[-1]
+    ma, mb = a.mean(-1), b.mean(-1)
+    value = ma / mb
+    da, db = a - ma[..., None], b - mb[..., None]
+    vaa, vbb, vab = ((u * v).sum(-1) / (n - 1) for u, v in ((da, da), (db, db), (da, db)))
+    var = np.maximum(vaa / ma**2 + vbb / mb**2 - 2 * vab / (ma * mb), 0.0) / n
     half = _t_quantile(n, level) * np.sqrt(var)
-    return Estimate(value, value * float(np.exp(-half)), value * float(np.exp(half)))
+    return value, value * np.exp(-half), value * np.exp(half)
 
 
 def coverage(cv: float, *, which: str = "ratio", method: str = "log-t", n: int = 5, reps: int = 2000,
@@ -165,14 +184,19 @@ def coverage(cv: float, *, which: str = "ratio", method: str = "log-t", n: int =
     b = np.exp(sigma * (rho * z + np.sqrt(1 - rho**2) * rng.standard_normal((reps, n))))
     truth = float(np.exp(sigma**2 / 2)) if which == "mean" else 1.0
     if method == "log-t":
-        ests = [mean_est(x, level) if which == "mean" else ratio_est(x, y, level) for x, y in zip(a, b, strict=True)]
-        lo, hi = np.array([e.lo for e in ests]), np.array([e.hi for e in ests])
+        # lognormal seeds are positive, finite and (almost surely) not all equal, so every
+        # experiment takes mean_est's or ratio_est's log-t branch: its function, on all at once
+        _, lo, hi = log_t_mean(a, level) if which == "mean" else log_t_ratio(a, b, level)
     elif method == "percentile":
         lo, hi = np.empty(reps), np.empty(reps)
+
+        def resampled_means(x, idx):  # x[:, idx].mean(-1) seed by seed (its order of sums for n < 8), no 3-D gather
+            return functools.reduce(np.add, (x[:, idx[:, j]] for j in range(1, n)), x[:, idx[:, 0]]) / n
+
         for start in range(0, reps, 100):  # 100 experiments x BOOT_N resamples at a time
             idx = rng.integers(0, n, size=(BOOT_N, n))
-            sa = a[start:start + 100][:, idx].mean(-1)
-            st = sa if which == "mean" else sa / b[start:start + 100][:, idx].mean(-1)
+            sa = resampled_means(a[start:start + 100], idx)
+            st = sa if which == "mean" else sa / resampled_means(b[start:start + 100], idx)
             lo[start:start + 100], hi[start:start + 100] = np.quantile(st, [(1 - level) / 2, (1 + level) / 2], axis=1)
     else:
         raise ValueError(f"method={method!r} is invalid: allowed 'log-t' or 'percentile'")
