@@ -219,12 +219,15 @@ def _largest_difference(old: dict, new: dict, names: list[str]) -> tuple[float, 
 
 def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     """One experiment evaluated again into ``scratch`` and compared, array by array, with the
-    stored result: the line :func:`reevaluate_check` reports. Where the platform that computed the
+    stored result: the line :func:`hnnbook.runner.reevaluate` reports. Where the platform that computed the
     stored result is not one that promises this machine its bits (:func:`hnnbook.host.bit_promise`),
     a difference is reported with its size and the platform field that explains it, as
-    :data:`NOT_PROMISED`, not as a failure. The experiment is evaluated at the inference revision
-    that computed the stored result (its sidecar's ``inference_revision``, 1 where it has none;
-    :mod:`hnnbook.models.inference`), so a result of an older revision keeps its bit check.
+    :data:`NOT_PROMISED`, not as a failure. Where the bits are promised, the experiment is
+    evaluated at the inference revision that computed the stored result (its sidecar's
+    ``inference_revision``, 1 where it has none; :mod:`hnnbook.models.inference`), so a result of
+    an older revision keeps its bit check; where they are not, the comparison can only be at
+    round-off, and it is made at the current revision (:data:`hnnbook.models.inference.REVISION`,
+    whose compiled ``tanh`` costs a third of revision 1's ``np.tanh`` on a CPU without AVX-512).
 
     ``fresh_seeds``: an experiment that scores fresh sets (``Experiment.fresh_axis``) scores them
     by the first that many seeds' models alone, and its fresh-set arrays are compared on those
@@ -240,7 +243,8 @@ def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     path, _ = exp.location(exp.preset())
     meta = store.read_json(store.stored_sidecar(path))
     promised, why = host.bit_promise(meta.get("platform"), host.describe())
-    revision = inference.stored_revision(meta)
+    stored_revision = inference.stored_revision(meta)
+    revision = stored_revision if promised else inference.REVISION
     sampled = skeleton.fresh_arrays(old) if fresh_seeds is not None and exp.fresh_axis is not None else []
     t0 = time.perf_counter()
     with inference.at_revision(revision), (skeleton.fresh_seeds(fresh_seeds) if sampled else contextlib.nullcontext()):
@@ -248,6 +252,9 @@ def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     took = f"; evaluated again in {time.perf_counter() - t0:.0f} s"
     if revision != inference.REVISION:
         took += f" at inference revision {revision}, which computed it"
+    elif revision != stored_revision:
+        took += (f" at inference revision {revision}; revision {stored_revision} computed it, on a platform "
+                 "that does not promise this one its bits")
     if sampled:
         n = old[sampled[0]].shape[exp.fresh_axis]
         k = min(fresh_seeds, n)
@@ -268,7 +275,7 @@ def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     return f"{head}, at most {rel:.1e} relative ({where}); {NOT_PROMISED}: {why[0]}{took}"
 
 
-#: What a line of :func:`reevaluate_check` says of an experiment whose arrays all came back the same.
+#: What a line of :func:`hnnbook.runner.reevaluate` says of an experiment whose arrays all came back the same.
 IDENTICAL = "bit-identical"
 #: What it says where arrays differ but the stored result was computed on a platform that does not
 #: promise this machine its bits: the check a refactor needs can only be made on one like it.
@@ -276,19 +283,19 @@ NOT_PROMISED = "bits not promised on this platform"
 
 
 def identical(line: str) -> bool:
-    """Whether a line of :func:`reevaluate_check` found every array of its experiment bit-identical."""
+    """Whether a line of :func:`hnnbook.runner.reevaluate` found every array of its experiment bit-identical."""
     return f" arrays {IDENTICAL}; " in line
 
 
 def not_promised(line: str) -> bool:
-    """Whether a line of :func:`reevaluate_check` found differences where bits are not promised
+    """Whether a line of :func:`hnnbook.runner.reevaluate` found differences where bits are not promised
     (the stored result's platform differs from this one in a field that decides them)."""
     return f"; {NOT_PROMISED}: " in line
 
 
 def scratch_store():
     """A scratch store holding a copy of the store's models and no results (a context manager
-    yielding its folder): where :func:`reevaluate_check` evaluates again."""
+    yielding its folder): where :func:`hnnbook.runner.reevaluate` evaluates again."""
     import contextlib
     import shutil
     import tempfile
@@ -300,19 +307,3 @@ def scratch_store():
             shutil.copytree(store.root() / "models", Path(d) / "models")
             yield Path(d)
     return scratch()
-
-
-def reevaluate_check(names=None, fresh_seeds: int | None = None) -> list[str]:
-    """Evaluate every stored experiment (default: all) again from its stored models into a scratch
-    store (the models copied there, no results) and compare every array with the stored result
-    (in this process; :func:`hnnbook.runner.reevaluate` runs the same in reproduce's pool);
-    ``fresh_seeds``: the fresh sets scored and compared for that many seeds alone (:func:`_reevaluate`).
-
-    Returns one line per experiment: ``"<name>: <n> arrays bit-identical; evaluated again in <s> s"``
-    or what differs (:func:`identical` tells the two apart; :func:`not_promised` tells a difference
-    on a platform without the bit promise, with its size, from a failure).
-    """
-    from hnnbook.experiments import registry
-
-    with scratch_store() as scratch:
-        return [_reevaluate(name, scratch, fresh_seeds) for name in names or registry.EXPERIMENTS]

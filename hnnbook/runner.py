@@ -148,12 +148,18 @@ def _reevaluate_job(args) -> tuple[str, str, float]:
 
 
 def reevaluate(names: list[str] | None = None, jobs: int = 1, fresh_seeds: int | None = None) -> list[str]:
-    """``verify --reevaluate``: :func:`hnnbook.reproduction.reevaluate_check`, the experiments in
-    a pool of ``jobs`` spawned processes (the longest first), as :func:`reproduce` evaluates them,
-    so each array is computed as the stored one was, a bar on the terminal counting the
-    experiments done (the last one's name and seconds beside it). Lines come back in the order
-    named. ``fresh_seeds``: ``--fresh-seeds``, the fresh sets scored and compared for that many
-    seeds alone."""
+    """``verify --reevaluate``: every stored experiment named (default: all) evaluated again from
+    its stored models into a scratch store (the models copied there, no results) and compared,
+    array by array, with the stored result (:func:`hnnbook.reproduction._reevaluate`), in this
+    process (``jobs=1``) or a pool of ``jobs`` spawned processes (the longest first), as
+    :func:`reproduce` evaluates them, so each array is computed as the stored one was; a bar on the
+    terminal counts the experiments done (the last one's name and seconds beside it).
+    ``fresh_seeds``: ``--fresh-seeds``, the fresh sets scored and compared for that many seeds alone.
+
+    Returns one line per experiment, in the order named: ``"<name>: <n> arrays bit-identical;
+    evaluated again in <s> s"`` or what differs (:func:`hnnbook.reproduction.identical` tells the
+    two apart; :func:`hnnbook.reproduction.not_promised` tells a difference on a platform without
+    the bit promise, with its size, from a failure)."""
     from hnnbook import reproduction
 
     names = list(names or registry.EXPERIMENTS)

@@ -207,16 +207,15 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
 
     from hnnbook import config as C
     from hnnbook.experiments import separable
-    from hnnbook.reproduction import identical, not_promised, reevaluate_check
+    from hnnbook.reproduction import identical, not_promised
+    from hnnbook.runner import reevaluate
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     separable.run(C.separable(), progress=False)
     same = r"separable: 3 arrays bit-identical; evaluated again in \d+ s"
-    (line,) = reevaluate_check(["separable"])
+    (line,) = reevaluate(["separable"])
     assert re.fullmatch(same, line) and identical(line)
     # in a pool, as reproduce evaluates (issue 34): the same lines, in the order named
-    from hnnbook.runner import reevaluate
-
     capsys.readouterr()
     lines = reevaluate(["separable", "separable"], jobs=2)
     assert len(lines) == 2 and all(re.fullmatch(same, x) for x in lines)
@@ -226,14 +225,14 @@ def test_reevaluation_finds_identical_results_and_names_a_changed_array(store_di
     real = sk.fit_mse
     monkeypatch.setattr(sk, "fit_mse", lambda *a: [v * (1 + 2 ** -50) for v in real(*a)])
     monkeypatch.setattr(separable, "fit_mse", sk.fit_mse)
-    (line,) = reevaluate_check(["separable"])
+    (line,) = reevaluate(["separable"])
     assert re.fullmatch(r"separable: 1 of 3 arrays differ \(test_mse\); evaluated again in \d+ s", line)
     assert not identical(line) and not not_promised(line)
     # the stored result computed on a platform that does not promise this one its bits: the same
     # difference is reported with its size and the field that explains it, not as a failure
     from hnnbook import host, reproduction
     monkeypatch.setattr(host, "bit_promise", lambda there, here: (False, ["numpy_simd: ['AVX512_SKX'] -> []"]))
-    (line,) = reevaluate_check(["separable"])
+    (line,) = reevaluate(["separable"])
     assert re.fullmatch(r"separable: 1 of 3 arrays differ \(test_mse\), at most (\S+) relative \(test_mse\); "
                         r"bits not promised on this platform: numpy_simd: \['AVX512_SKX'\] -> \[\]; "
                         r"evaluated again in \d+ s", line)
@@ -255,19 +254,20 @@ def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alon
     from hnnbook import config as C
     from hnnbook.experiments import data_draws
     from hnnbook.experiments import skeleton as sk
-    from hnnbook.reproduction import identical, reevaluate_check
+    from hnnbook.reproduction import identical
+    from hnnbook.runner import reevaluate
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")  # 2 draws x 2 kinds x 2 seeds, 3 test and 50 fresh orbits
     data_draws.run(progress=False)
     calls = []
     score = sk.HeldOut.score
     monkeypatch.setattr(sk.HeldOut, "score", lambda self, *a: calls.append(len(self.x0)) or score(self, *a))
-    (line,) = reevaluate_check(["data_draws"], fresh_seeds=1)
+    (line,) = reevaluate(["data_draws"], fresh_seeds=1)
     assert re.fullmatch(r"data_draws: 15 arrays bit-identical; evaluated again in \d+ s; its fresh sets scored by "
                         r"the first 1 of 2 seeds alone \(--fresh-seeds 1\)", line) and identical(line)
     assert sorted(calls) == [3] * 8 + [50] * 4  # every test-orbit rollout, half the fresh ones
     calls.clear()
-    (line,) = reevaluate_check(["data_draws"])
+    (line,) = reevaluate(["data_draws"])
     assert identical(line) and "fresh-seeds" not in line and sorted(calls) == [3] * 8 + [50] * 8
     real = sk.HeldOut.score_fresh
     for seed in (0, 1):
@@ -277,11 +277,11 @@ def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alon
             drift[seed] *= 1 + 2 ** -50
             return {**stacked, "drift": drift}, scored
         monkeypatch.setattr(sk.HeldOut, "score_fresh", bumped)
-        (one,) = reevaluate_check(["data_draws"], fresh_seeds=1)
+        (one,) = reevaluate(["data_draws"], fresh_seeds=1)
         if seed == 0:
             assert re.match(r"data_draws: 1 of 15 arrays differ \(fresh_drift\)", one), one
         else:  # beyond the first seed: the whole check alone finds it
-            (whole,) = reevaluate_check(["data_draws"])
+            (whole,) = reevaluate(["data_draws"])
             assert identical(one) and re.match(r"data_draws: 1 of 15 arrays differ \(fresh_drift\)", whole), whole
     monkeypatch.setattr(sk.HeldOut, "score_fresh", real)
     other = dataclasses.replace(C.data_draws(), fresh_seed=7)  # not in the store: it would be computed and written
@@ -296,7 +296,8 @@ def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alon
 def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(store_dir, monkeypatch):
     """A result's sidecar records the inference field's revision it was computed at; ``verify
     --reevaluate`` evaluates it again at that revision (1 for a sidecar without one) and says so,
-    so an older result keeps its bit check; a revision that does not exist is a bad artifact."""
+    so an older result keeps its bit check, where this platform is promised its bits (at the
+    current revision where it is not); a revision that does not exist is a bad artifact."""
     import json
     import re
 
@@ -305,7 +306,8 @@ def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(st
     from hnnbook.experiments import separable
     from hnnbook.experiments import skeleton as sk
     from hnnbook.models import inference
-    from hnnbook.reproduction import identical, reevaluate_check
+    from hnnbook.reproduction import identical
+    from hnnbook.runner import reevaluate
 
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")
     separable.run(C.separable(), progress=False)
@@ -318,15 +320,25 @@ def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(st
     seen = []
     real = sk.fit_mse
     monkeypatch.setattr(separable, "fit_mse", lambda *a: seen.append(inference.current_revision()) or real(*a))
-    (line,) = reevaluate_check(["separable"])
+    (line,) = reevaluate(["separable"])
     assert identical(line) and "inference revision" not in line and set(seen) == {inference.REVISION}
     del meta["inference_revision"]  # as written before the revision was recorded
     side.write_text(json.dumps(meta))
     seen.clear()
-    (line,) = reevaluate_check(["separable"])
+    (line,) = reevaluate(["separable"])
     assert re.fullmatch(r"separable: 3 arrays bit-identical; evaluated again in \d+ s at inference revision 1, "
                         r"which computed it", line) and identical(line)
     assert set(seen) == {1} and inference.current_revision() == inference.REVISION
+    # computed on a platform that does not promise this one its bits: the comparison can only be
+    # at round-off, so it is made at the current revision (a third of revision 1's cost without
+    # AVX-512), and the line says which revision computed the result
+    from hnnbook import host
+    monkeypatch.setattr(host, "bit_promise", lambda there, here: (False, ["numpy_simd: ['AVX512_SKX'] -> []"]))
+    seen.clear()
+    (line,) = reevaluate(["separable"])
+    assert set(seen) == {inference.REVISION}, seen
+    assert re.search(rf"evaluated again in \d+ s at inference revision {inference.REVISION}; revision 1 computed it, "
+                     r"on a platform that does not promise this one its bits$", line), line
     side.write_text(json.dumps({**meta, "inference_revision": 7}))
     with pytest.raises(store.StoreError, match=r"inference_revision=7 is invalid: allowed one of \[1, 2, 3\]"):
         sk.check_result(path, json.loads(side.read_text()))

@@ -214,8 +214,9 @@ def older_inference(sidecars: list[Path]) -> list[str]:
             counts.setdefault(then, []).append(meta["what"])
     folders = ", ".join(sorted({str(p.parent) for p in sidecars}))
     return [f"{folders}: {len(names)} result(s) computed at inference revision {then} (now {inference.REVISION}): "
-            f"{', '.join(sorted(names))}; `verify --reevaluate` checks their bits at revision {then}, and one "
-            "evaluated afresh agrees with them to round-off, not bits (hnnbook/models/inference.py)"
+            f"{', '.join(sorted(names))}; `verify --reevaluate` checks their bits at revision {then} on a "
+            "platform promised them (elsewhere, at round-off and the current revision), and one evaluated afresh "
+            "agrees with them to round-off, not bits (hnnbook/models/inference.py)"
             for then, names in sorted(counts.items())]
 
 
