@@ -146,7 +146,8 @@ def _kernels_over_ipc(app):
     jupyter_client.AsyncKernelManager = IPCKernelManager
 
 
-#: Extensions that Jupyter Book loads which do not declare parallel reading safe, and are (module docstring).
+#: Extensions Jupyter Book loads that do not declare parallel reading safe, though they are (the
+#: module's docstring says why).
 PARALLEL_SAFE = ("sphinx_multitoc_numbering", "sphinx_jupyterbook_latex")
 
 
