@@ -30,5 +30,5 @@ fi
 # The test files run on the machine's cores (at most 4 workers; pytest-xdist), each file whole on
 # one worker (its module fixtures built once, a notebook's cells in one kernel); the longest files
 # are collected first (tests/conftest.py). HNNBOOK_TEST_WORKERS=0, or -n 0 among the arguments, runs
-# them in this process.
-exec python -m pytest -n "${HNNBOOK_TEST_WORKERS:-auto}" --maxprocesses 4 --dist loadfile "$@"
+# them in this process. The 20 slowest tests are listed at the end (where the minutes go).
+exec python -m pytest -n "${HNNBOOK_TEST_WORKERS:-auto}" --maxprocesses 4 --dist loadfile --durations 20 "$@"
