@@ -37,6 +37,8 @@ class Chapter:
         inputs: the arguments of ``analysis.report``, read from the store.
         hypotheses: its checks are hypotheses of ours (the paper proposes these and reports no
             numbers, so no table has paper values); otherwise it shows the paper's values beside ours.
+        claims_only: keywords of ``analysis.report`` that leave out what no claim reads, as
+            ``(name, value)`` pairs: the scorecard passes them (its claims are the chapter's).
     """
 
     stem: str
@@ -45,6 +47,7 @@ class Chapter:
     analysis: object = None
     inputs: Callable[[], tuple] | None = None
     hypotheses: bool = False
+    claims_only: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self):
         if self.part not in PARTS:
@@ -52,6 +55,14 @@ class Chapter:
         if (self.analysis is None) != (self.inputs is None):
             raise ValueError(f"Chapter.inputs={self.inputs!r} is invalid: allowed a function exactly where "
                              "an analysis is given")
+        if self.claims_only:
+            import inspect
+
+            params = inspect.signature(self.analysis.report).parameters if self.analysis is not None else {}
+            allowed = [k for k, p in params.items() if p.kind is inspect.Parameter.KEYWORD_ONLY]
+            if not all(isinstance(pair, tuple) and len(pair) == 2 and pair[0] in allowed for pair in self.claims_only):
+                raise ValueError(f"Chapter.claims_only={self.claims_only!r} is invalid: allowed (name, value) pairs "
+                                 f"naming keyword-only parameters of its analysis' report ({', '.join(allowed) or 'none'})")
 
     @property
     def page(self) -> str:
@@ -95,7 +106,7 @@ CHAPTERS = (
             lambda: (E.henon_heiles.run(C.henon_heiles()),), hypotheses=True),
     Chapter("13_statistics", "Statistics (beyond)", "beyond", A.statistics,
             lambda: (_pendulum(), E.kepler.run(C.kepler()), _draws(), E.roundoff.run(C.roundoff()),
-                     _kepler_draws())),
+                     _kepler_draws()), claims_only=(("coverage", False),)),
     Chapter("14_double_pendulum", "Double pendulum (beyond)", "beyond", A.double_pendulum,
             lambda: (E.double_pendulum.run(C.double_pendulum_bands()), E.chaos.run(C.chaos())), hypotheses=True),
     Chapter("15_baselines", "Baselines (beyond)", "beyond", A.baselines,
@@ -109,8 +120,9 @@ SCORED = tuple(c for c in CHAPTERS if c.analysis is not None)
 
 
 def collect() -> list[tuple[str, Claims]]:
-    """Each scored chapter's title and claim checks (every analysis of :data:`SCORED` run once)."""
-    return [(c.title, c.analysis.report(*c.inputs()).claims) for c in SCORED]
+    """Each scored chapter's title and claim checks (every analysis of :data:`SCORED` run once,
+    without what its claims do not read: :attr:`Chapter.claims_only`)."""
+    return [(c.title, c.analysis.report(*c.inputs(), **dict(c.claims_only)).claims) for c in SCORED]
 
 
 def _page(slug: str) -> str:

@@ -237,3 +237,29 @@ def test_a_finding_that_names_a_verdict_reads_it_from_the_check():
                     typed.append(f"{path.name}: {sentence[:120]}")
     assert typed == [], typed
     assert words.search("the check is inconclusive") and not words.search("it holds fixed")
+
+
+@pytest.mark.slow  # 15 s: the statistics chapter's report twice
+def test_the_scorecard_reads_the_same_claims_without_what_no_claim_reads():
+    """A chapter's ``claims_only`` keywords leave tables out of the report the scorecard collects
+    (the statistics chapter's coverage study, 8 s of the front page), never a claim: its claims
+    are the chapter's, check for check."""
+    from hnnbook.scorecard import SCORED
+
+    chapters = [ch for ch in SCORED if ch.claims_only]
+    assert [ch.stem for ch in chapters] == ["13_statistics"]
+    for ch in chapters:
+        inputs = ch.inputs()
+        full, lean = ch.analysis.report(*inputs), ch.analysis.report(*inputs, **dict(ch.claims_only))
+        assert lean.claims == full.claims and "coverage" in full.tables and "coverage" not in lean.tables
+
+
+def test_a_chapter_refuses_claims_only_keywords_its_report_does_not_take():
+    from hnnbook import analyses as A
+    from hnnbook.scorecard import Chapter
+
+    for bad in ((("coverage", False),), (("cover", False),), ("coverage",)):
+        analysis = A.statistics if bad[0] != ("coverage", False) else A.method
+        with pytest.raises(ValueError, match=r"Chapter\.claims_only=.* is invalid: allowed \(name, value\) pairs"):
+            Chapter("13_statistics", "Statistics", "beyond", analysis, lambda: (), claims_only=bad)
+    assert Chapter("13_statistics", "S", "beyond", A.statistics, lambda: (), claims_only=(("coverage", False),))

@@ -24,11 +24,13 @@ from hnnbook.metrics import cv, mean_std, nanmean
 SLUG = "statistics"
 
 
-def report(pend, kep, draws=None, roundoff=None, kepler_draws=None, *, seed: int = 0) -> Report:
+def report(pend, kep, draws=None, roundoff=None, kepler_draws=None, *, seed: int = 0, coverage: bool = True) -> Report:
     """``pend``, ``kep``: the pendulum and Kepler results; ``draws``: the data-draw ensemble
     (:mod:`hnnbook.experiments.data_draws`), ``roundoff`` the round-off ensemble
     (:mod:`hnnbook.experiments.roundoff`) and ``kepler_draws`` Kepler's data-draw ensemble, each
-    optional; ``seed``: the bootstrap generator's."""
+    optional; ``seed``: the bootstrap generator's; ``coverage``: with the coverage study's table
+    and values (:func:`coverage_table`, most of this report's cost; no claim reads it, so the
+    scorecard leaves it out)."""
     rows = []
     ss = pend.config.seeds
     listed = f"{ss[0]}-{ss[-1]}" if list(ss) == list(range(ss[0], ss[-1] + 1)) else ", ".join(map(str, ss))
@@ -89,8 +91,9 @@ def report(pend, kep, draws=None, roundoff=None, kepler_draws=None, *, seed: int
     if roundoff is not None:
         tables["roundoff"], tables["roundoff_spread"], more = draws_tables(roundoff, member="engines")
         values |= {f"roundoff_{k}": v for k, v in more.items()}
-    tables["coverage"], more = coverage_table(len(pend.config.seeds))
-    values |= more
+    if coverage:
+        tables["coverage"], more = coverage_table(len(pend.config.seeds))
+        values |= more
     return Report(SLUG, tables=tables, claims=claims, values=values)
 
 
