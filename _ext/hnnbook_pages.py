@@ -176,7 +176,8 @@ def deal(docnames: list[str], nproc: int) -> list[str]:
 
 
 def _deal_pages(app, env, docnames):
-    docnames[:] = deal(list(docnames), app.parallel)
+    if app.parallel > 1:  # a serial read keeps Sphinx's order
+        docnames[:] = deal(list(docnames), app.parallel)
 
 
 def setup(app):

@@ -232,6 +232,12 @@ def test_pages_are_dealt_round_robin_into_sphinxs_chunks():
     assert make_chunks(ext.deal(pages, 2), 2) == [pages[0::2], pages[1::2]]
     assert make_chunks(ext.deal(pages[:7], 2), 2) == [["p00", "p03", "p05"], ["p01", "p04", "p06"], ["p02"]]
     assert ext.workers() >= 1
+    import types
+
+    for nproc, expect in ((1, pages), (2, pages[0::2] + pages[1::2])):  # a serial read keeps Sphinx's order
+        docnames = list(pages)
+        ext._deal_pages(types.SimpleNamespace(parallel=nproc), None, docnames)
+        assert docnames == expect
 
 
 def test_the_citation_is_made_from_citation_cff_and_the_buttons_follow_the_repository_url():
