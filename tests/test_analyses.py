@@ -258,8 +258,9 @@ def test_a_chapter_refuses_claims_only_keywords_its_report_does_not_take():
     from hnnbook import analyses as A
     from hnnbook.scorecard import Chapter
 
-    for bad in ((("coverage", False),), (("cover", False),), ("coverage",)):
-        analysis = A.statistics if bad[0] != ("coverage", False) else A.method
+    # a keyword another chapter's report takes; one no report takes; a name without its value
+    for analysis, bad in ((A.method, (("coverage", False),)), (A.statistics, (("cover", False),)),
+                          (A.statistics, ("coverage",))):
         with pytest.raises(ValueError, match=r"Chapter\.claims_only=.* is invalid: allowed \(name, value\) pairs"):
             Chapter("13_statistics", "Statistics", "beyond", analysis, lambda: (), claims_only=bad)
     assert Chapter("13_statistics", "S", "beyond", A.statistics, lambda: (), claims_only=(("coverage", False),))
