@@ -188,6 +188,40 @@ def test_inference_revisions_differ_by_round_off_and_are_chosen_by_context(kind)
             inference.FastField(m, revision=bad)
 
 
+@pytest.mark.parametrize("revision", [1, 2, 3])
+@pytest.mark.parametrize("kind, dim", [("mlp", 1), ("hnn", 1), ("separable_hnn", 1), ("hnn", 3),
+                                       ("second_order", 1), ("newtonian", 2)])
+def test_stacked_field_gives_each_model_the_bits_of_its_own_field(kind, dim, revision):
+    """Several models' small batches evaluated as one (:class:`~hnnbook.models.inference.StackedField`,
+    what the test-orbit rollouts use): each model's rows equal its own :class:`FastField`'s bit for
+    bit, at every revision and batch size, so stacking never moves a stored result."""
+    from hnnbook.models import inference
+
+    ms = [_build(kind, dim, seed=s) for s in (3, 5, 8)]
+    for N in (1, 2, 15, 64):
+        x = torch.randn(3 * N, 2 * dim, dtype=torch.float64, generator=torch.Generator().manual_seed(N)).numpy()
+        with inference.at_revision(revision):
+            st = inference.stack(ms)
+            one = [inference.FastField(m).field_numpy(x[s * N:(s + 1) * N]) for s, m in enumerate(ms)]
+        assert isinstance(st, inference.StackedField) and (st.n, st.revision, st.separable) == (3, revision, ms[0].separable)
+        got = st.field_numpy(x)
+        assert got.shape == x.shape
+        for s in range(3):
+            assert np.array_equal(got[s * N:(s + 1) * N], one[s]), (kind, revision, N, s)
+
+
+def test_stack_only_models_of_one_kind_and_shape_with_a_numpy_field():
+    from hnnbook.models import inference
+
+    a, b = _build("hnn", seed=1), _build("hnn", seed=2)
+    assert inference.stack([a, b]) is not None
+    wide = models.build(ModelConfig.of("hnn", (32, 32)), 1, generator=torch.Generator().manual_seed(0))
+    maps = [models.build(ModelConfig(kind="la_sympnet"), 1, dt=0.1) for _ in range(2)]
+    for refused in ([a], [a, _build("mlp")], [a, wide], maps,
+                    [inference.FastField(a), inference.FastField(b)]):
+        assert inference.stack(refused) is None
+
+
 def test_revisions_name_the_field_and_the_runnable_revisions():
     from hnnbook.models.revisions import Revisions
 

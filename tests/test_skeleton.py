@@ -78,6 +78,36 @@ def test_score_keeps_the_solvers_evaluation_count():
     assert 2 < im < 10
 
 
+@pytest.mark.parametrize("kind, method", [("hnn", "rk4"), ("mlp", "rk4"), ("separable_hnn", "verlet"),
+                                          ("hnn", "tao"), ("hnn", "implicit_midpoint")])
+def test_seeds_rolled_out_together_score_the_bits_of_one_by_one(kind, method, monkeypatch):
+    """``score_seeds`` rolls a run's seeds out as one stacked batch where the method steps each
+    row by itself (not implicit midpoint, whose iterations stop on the whole batch): every array
+    of every seed is the one-by-one rollout's bit for bit, a seed that diverges included."""
+    from hnnbook import integrators, models
+    from hnnbook.models import inference
+
+    methods = {"rk4": integrators.RK4_METHOD, "verlet": integrators.VERLET, "tao": integrators.Tao(),
+               "implicit_midpoint": integrators.ImplicitMidpoint()}
+    held = skeleton.HeldOut.of(config.ExperimentConfig(horizons=(0.5, 2.0)))
+    ms = [models.build(config.ModelConfig(kind=kind), 1, generator=torch.Generator().manual_seed(s)) for s in range(3)]
+    poisoned = method != "implicit_midpoint"  # which does not converge on NaN, stacked or not
+    with torch.no_grad():  # seed 1's field is NaN from the first step: its rows must not reach the others
+        list(ms[1].parameters())[0][0, 0] = float("nan") if poisoned else list(ms[1].parameters())[0][0, 0]
+    seen = []
+    stack = inference.stack
+    monkeypatch.setattr(inference, "stack", lambda ml: seen.append(stack(ml)) or seen[-1])
+    stacked, together = held.score_seeds(ms, methods[method])
+    apart = [held.score(m, methods[method]) for m in ms]
+    assert [f is not None for f in seen] == ([True] if poisoned else [])
+    assert (together[1].diverged == held.dt).all() == poisoned and np.isinf(together[0].diverged).all()
+    for t, a in zip(together, apart, strict=True):
+        for f in ("traj", "energy", "first", "drift", "mse", "diverged"):
+            assert np.array_equal(getattr(t, f), getattr(a, f), equal_nan=True), f
+        assert t.evals_per_step == a.evals_per_step
+    assert np.array_equal(stacked["mse"], np.stack([a.mse for a in apart]), equal_nan=True)
+
+
 def test_older_inference_names_the_results_of_each_earlier_revision(tmp_path):
     """A result sidecar without ``inference_revision`` (written before it was recorded) is
     revision 1: one note naming those results; none for a result of the current revision."""

@@ -51,7 +51,7 @@ def compute(cfg: C.BandsConfig, trained: dict) -> dict:
                 f"{p}valid_true": ts.valid_true(band.data.seed)}
         out["t_fig"] = ts.t_fig
         for name, kind, method in runs(band):
-            scored = [ts.score(by[band.name][kind, s], method) for s in band.seeds]
+            _, scored = ts.score_seeds([by[band.name][kind, s] for s in band.seeds], method)
             out |= {f"{p}drift_{name}": np.stack([s.drift for s in scored]),
                     f"{p}mse_{name}": np.stack([s.mse for s in scored]),
                     f"{p}diverged_{name}": np.stack([s.diverged for s in scored]),

@@ -56,9 +56,9 @@ def compute(cfg: C.GridConfig, trained: dict) -> dict:
     for r, kind in enumerate(rows):
         hamiltonian = kind != "mlp"
         for c, column in enumerate(METHODS):
-            for si, s in enumerate(main.seeds):
-                method = method_for(column, by[kind, s])
-                sc = ts.score(by[kind, s], method)
+            seeds = [by[kind, s] for s in main.seeds]
+            method = method_for(column, seeds[0])  # a kind's seeds are all separable or none is
+            for si, sc in enumerate(ts.score_seeds(seeds, method)[1]):
                 drift[r, c, si], mse[r, c, si], diverged[r, c, si] = sc.drift, sc.mse, sc.diverged
                 if si == 0:
                     curve[r, c] = metrics.nanmean(metrics.running_drift(sc.energy), 1)[::STRIDE]

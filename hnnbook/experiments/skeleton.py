@@ -279,11 +279,8 @@ def evaluate(what: str, cfg, trained: dict[Job, TrainedModel], compute, root: Pa
 
 
 def rollout(dynamics, x0: torch.Tensor, t_max: float, dt: float, method=integrators.RK4_METHOD) -> np.ndarray:
-    """States of ``dynamics`` from ``x0`` to ``t_max``, shape ``(n_points, n_traj, 2*dim)``.
-
-    A learned model is rolled out through its NumPy inference field (:func:`hnnbook.models.fast`),
-    the same closed-form field to round-off, several times faster at rollout batch sizes.
-    """
+    """States of ``dynamics`` from ``x0`` to ``t_max``, shape ``(n_points, n_traj, 2*dim)``; a learned
+    model is rolled out through its NumPy inference field (:func:`hnnbook.models.fast`)."""
     if isinstance(dynamics, torch.nn.Module):
         dynamics = models.fast(dynamics)
     return integrators.integrate(dynamics, x0, dt=dt, n_steps=int(round(t_max / dt)), method=method).states.numpy()
@@ -324,9 +321,8 @@ class HeldOut:
     def of(cls, cfg: C.ExperimentConfig) -> "HeldOut":
         data = generate(cfg.data)
         x0 = data.initial_conditions("test")
-        return cls(data=data, system=data.system, dt=cfg.data.dt, x0=x0,
-                   idx=metrics.horizon_indices(cfg.horizons, cfg.data.dt), ref=rollout(data.system, x0, cfg.t_max,
-                                                                                       cfg.data.dt))
+        return cls(data=data, system=data.system, dt=cfg.data.dt, x0=x0, idx=metrics.horizon_indices(cfg.horizons,
+                   cfg.data.dt), ref=rollout(data.system, x0, cfg.t_max, cfg.data.dt))
 
     def energy(self, states: np.ndarray) -> np.ndarray:
         """True H along ``states`` (``(..., 2*dim)`` -> ``(...)``)."""
@@ -344,13 +340,16 @@ class HeldOut:
             dynamics = models.fast(dynamics)
         with np.errstate(all="ignore"):
             sol = integrators.integrate(dynamics, self.x0, dt=self.dt, n_steps=len(self.ref) - 1, method=method)
-            traj = sol.states.numpy()
-            first = metrics.divergence_index(traj, r_min=self.system.divergence_radius)
-            e = self.energy(traj)
-            drift = metrics.mask_diverged(metrics.max_energy_drift(e, self.idx), first, self.idx)
-            err = metrics.mask_diverged(metrics.trajectory_mse(traj, self.ref, self.idx), first, self.idx)
+            return self._scored(sol.states.numpy(), sol.evals_per_step)
+
+    def _scored(self, traj: np.ndarray, evals_per_step: float) -> Scored:
+        """:meth:`score`'s metrics of one rollout ``traj`` from :attr:`x0` (inside ``np.errstate(all="ignore")``)."""
+        first = metrics.divergence_index(traj, r_min=self.system.divergence_radius)
+        e = self.energy(traj)
+        drift = metrics.mask_diverged(metrics.max_energy_drift(e, self.idx), first, self.idx)
+        err = metrics.mask_diverged(metrics.trajectory_mse(traj, self.ref, self.idx), first, self.idx)
         return Scored(traj=traj, energy=e, first=first, drift=drift, mse=err,
-                      diverged=np.where(first < len(traj), first * self.dt, np.inf), evals_per_step=sol.evals_per_step)
+                      diverged=np.where(first < len(traj), first * self.dt, np.inf), evals_per_step=evals_per_step)
 
     def angular_drift(self, scored: Scored) -> np.ndarray | None:
         """``max_{t <= T} ||L(t) - L(0)||`` of a scored rollout ``(N, H)``, NaN once it had diverged;
@@ -376,10 +375,13 @@ class HeldOut:
 
     def score_seeds(self, models_by_seed, method=integrators.RK4_METHOD):
         """:meth:`score` of one run over its seeds (in order): the stacked ``drift``, ``mse``,
-        ``diverged`` and the list of :class:`Scored` (for what a run keeps beyond them)."""
-        scored = [self.score(m, method) for m in models_by_seed]
-        stacked = {"drift": np.stack([s.drift for s in scored]), "mse": np.stack([s.mse for s in scored]),
-                   "diverged": np.stack([s.diverged for s in scored])}
+        ``diverged`` and the list of :class:`Scored` (for what a run keeps beyond them); rolled out
+        as one batch where they can be (:func:`hnnbook.models.inference.together`: the same bits)."""
+        with np.errstate(all="ignore"):
+            got = inference.together(models_by_seed, self.x0, dt=self.dt, n_steps=len(self.ref) - 1, method=method)
+            scored = ([self.score(m, method) for m in models_by_seed] if got is None
+                      else [self._scored(traj, got[1]) for traj in got[0]])
+        stacked = {k: np.stack([getattr(s, k) for s in scored]) for k in ("drift", "mse", "diverged")}
         return stacked, scored
 
     def score_fresh(self, models_by_seed, method=integrators.RK4_METHOD):

@@ -20,6 +20,10 @@ class Method:
     symplectic_extended = False
     #: A method that iterates a learned map (:class:`~hnnbook.integrators.learned_map.LearnedMap`).
     uses_map = False
+    #: Whether each row of the batch is stepped by its own arithmetic alone, so that rows stepped
+    #: together get the bits they get stepped apart (false for implicit midpoint, whose
+    #: iterations stop when the whole batch has converged).
+    rows_independent = False
 
     @staticmethod
     def lift(x0: torch.Tensor) -> torch.Tensor:

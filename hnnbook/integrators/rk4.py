@@ -19,6 +19,7 @@ class RK4(Method):
     symplectic: bool = False
     needs_separable: bool = False
     evals_per_step: int = 4
+    rows_independent = True
 
     @staticmethod
     def step(f, x, dt: float):

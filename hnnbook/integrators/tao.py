@@ -40,6 +40,7 @@ class Tao(Method):
     symplectic_extended: bool = True
     needs_separable: bool = False
     evals_per_step: int = 4
+    rows_independent = True
 
     def __post_init__(self):
         if not (isinstance(self.omega, (int, float)) and not isinstance(self.omega, bool)

@@ -29,6 +29,7 @@ class VelocityVerlet(Method):
     diagnostic: bool = False
     order: int = 2
     evals_per_step: int = 3
+    rows_independent = True
 
     @property
     def name(self) -> str:
