@@ -48,6 +48,8 @@ class Kind:
         describe: its architecture in words from ``(sizes, dim)`` (``"2→64→64→64→1"``).
         rollout: how it is rolled out, one of :data:`ROLLOUTS` (a map's own step, or the matched RK4).
         numpy_field: it has a closed-form NumPy inference field (:class:`hnnbook.models.FastField`).
+        numpy_map: it is a map with a NumPy map (the model's ``numpy_map()``), which rollouts use
+            from inference revision 4 on (:class:`hnnbook.models.inference.FastMap`).
         guard: its default singular-Hessian guard (an LNN's), None for a kind without one.
         default_sizes: its sizes when a config names none.
     """
@@ -63,6 +65,7 @@ class Kind:
     describe: Callable[[tuple, int], str]
     rollout: str = "RK4"
     numpy_field: bool = False
+    numpy_map: bool = False
     guard: float | None = None
     default_sizes: tuple[int, ...] = (64, 64, 64)
 
@@ -108,11 +111,11 @@ register(Kind("lnn", "LNN", "LNN", "#882255", (0, (3, 1, 1, 1)), "*", "hnnbook.m
               _layers(lambda d: 1), guard=LNN_GUARD))  # Paul Tol's wine
 register(Kind("g_sympnet", "G-SympNet", "G-SympNet", "#E69F00", (0, (5, 2)), "P", "hnnbook.models.sympnet:GSympNet",
               "module_widths", lambda h, d: f"{len(h)} gradient modules of width {h[0]}", rollout="its learned map",
-              default_sizes=(360,) * 8))
+              default_sizes=(360,) * 8, numpy_map=True))
 register(Kind("la_sympnet", "LA-SympNet", "LA-SympNet", "#999933", (0, (1, 1)), "X",  # Paul Tol's olive
               "hnnbook.models.sympnet:LASympNet", "sublayer_counts",
               lambda h, d: f"{len(h)} layers of {h[0]} linear sublayers + activation", rollout="its learned map",
-              default_sizes=(4,) * 16))
+              default_sizes=(4,) * 16, numpy_map=True))
 register(Kind("second_order", "second-order net", "second-order net", "#332288", (0, (4, 1, 1, 1, 1, 1)), "p",
               "hnnbook.models.second_order:SecondOrder", "hidden",
               lambda h, d: f"q̇ = p, ṗ = {2 * d}→{'→'.join(map(str, h))}→{d}", numpy_field=True))  # Paul Tol's indigo

@@ -175,16 +175,17 @@ def test_inference_revisions_differ_by_round_off_and_are_chosen_by_context(kind)
 
     m = _build(kind, 1, seed=4)
     x = torch.randn(64, 2, dtype=torch.float64)
-    fields = {r: inference.FastField(m, revision=r).field_numpy(x.numpy()) for r in (1, 2, 3)}
+    fields = {r: inference.FastField(m, revision=r).field_numpy(x.numpy()) for r in (1, 2, 3, 4)}
     for a, b in ((1, 2), (2, 3), (1, 3)):
         assert np.abs(fields[a] - fields[b]).max() < 1e-14 and not np.array_equal(fields[a], fields[b])
-    assert models.fast(m).revision == inference.REVISION == 3
-    assert np.array_equal(models.fast(m).field_numpy(x.numpy()), fields[3])
+    assert np.array_equal(fields[3], fields[4])  # revision 4 changed the SympNets' maps alone
+    assert models.fast(m).revision == inference.REVISION == 4
+    assert np.array_equal(models.fast(m).field_numpy(x.numpy()), fields[4])
     with inference.at_revision(1):
         assert models.fast(m).revision == 1 and np.array_equal(models.fast(m).field_numpy(x.numpy()), fields[1])
-    assert inference.current_revision() == 3
-    for bad in (0, 4, "2", True):
-        with pytest.raises(ValueError, match=r"inference_revision=.* is invalid: allowed one of \[1, 2, 3\]"):
+    assert inference.current_revision() == 4
+    for bad in (0, 5, "2", True):
+        with pytest.raises(ValueError, match=r"inference_revision=.* is invalid: allowed one of \[1, 2, 3, 4\]"):
             inference.FastField(m, revision=bad)
 
 
@@ -220,6 +221,26 @@ def test_stack_only_models_of_one_kind_and_shape_with_a_numpy_field():
     for refused in ([a], [a, _build("mlp")], [a, wide], maps,
                     [inference.FastField(a), inference.FastField(b)]):
         assert inference.stack(refused) is None
+
+
+@pytest.mark.parametrize("kind, dim", [("g_sympnet", 1), ("la_sympnet", 1), ("g_sympnet", 2), ("la_sympnet", 2)])
+def test_sympnet_maps_roll_out_through_numpy_from_revision_4(kind, dim):
+    """From inference revision 4 a SympNet's map is rolled out by its NumPy kernel's map
+    (:class:`~hnnbook.models.inference.FastMap`), equal to the model's own to round-off, step by
+    step and over a rollout; at an earlier revision ``fast`` leaves the model as it is (torch), so a
+    result of revisions 1-3 is still evaluated as it was computed."""
+    from hnnbook.models import inference
+
+    m = models.build(ModelConfig.of(kind, (6, 5, 4)), dim, generator=torch.Generator().manual_seed(3), dt=0.1)
+    x = torch.randn(15, 2 * dim, dtype=torch.float64, generator=torch.Generator().manual_seed(4))
+    f = models.fast(m)
+    assert isinstance(f, inference.FastMap) and f.is_map and f.dt == m.dt and inference.MAPS_IN_NUMPY == 4
+    with torch.no_grad():
+        assert float((f.flow_map(x) - m.flow_map(x)).abs().max()) < 1e-14
+        roll = [I.integrate(g, x, dt=0.1, n_steps=20, method=I.LEARNED_MAP).states for g in (f, m)]
+    assert float((roll[0] - roll[1]).abs().max()) < 1e-12
+    with inference.at_revision(3):
+        assert models.fast(m) is m
 
 
 def test_revisions_name_the_field_and_the_runnable_revisions():

@@ -340,5 +340,5 @@ def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(st
     assert re.search(rf"evaluated again in \d+ s at inference revision {inference.REVISION}; revision 1 computed it, "
                      r"on a platform that does not promise this one its bits$", line), line
     side.write_text(json.dumps({**meta, "inference_revision": 7}))
-    with pytest.raises(store.StoreError, match=r"inference_revision=7 is invalid: allowed one of \[1, 2, 3\]"):
+    with pytest.raises(store.StoreError, match=r"inference_revision=7 is invalid: allowed one of \[1, 2, 3, 4\]"):
         sk.check_result(path, json.loads(side.read_text()))

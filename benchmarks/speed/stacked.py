@@ -3,7 +3,7 @@ interleaved: what stacking buys the test-orbit rollouts, and the batch where it 
 (:data:`hnnbook.models.inference.STACK_ROWS`).
 
 Usage: ``python benchmarks/speed/stacked.py [--repeats 7] [--steps 200] [--out DIR]``, or
-``python benchmarks/speed/stacked.py --experiments pendulum henon_heiles [--repeats 2]``
+``python benchmarks/speed/stacked.py --experiments pendulum henon_heiles [--repeats 2] [--against revision3]``
 
 Each row is ``--steps`` RK4 steps of ``N`` orbits under each of five seeds' models of one kind
 (the pendulum ladder's kinds with a NumPy field, at their configured widths, initialised from
@@ -16,13 +16,16 @@ says whether the two gave the same bits (they must: ``tests/test_skeleton.py`` h
 ``<out>/machine.json``.
 
 With ``--experiments``, each named experiment is evaluated whole (``Experiment.run`` into a scratch
-store holding the store's models, at the current inference revision), with stacking off
-(``STACK_ROWS = 0``) and on, in turn, ``--repeats`` times: the seconds of each and whether every
-array came out the same (``stacked_experiments.jsonl``).
+store holding the store's models) two ways in turn, ``--repeats`` times: with ``--against
+stacking`` (the default, at the current inference revision) with stacking off (``STACK_ROWS =
+0``) and on; with ``--against revision3`` at inference revision 3 and 4 (the SympNets' maps by
+torch and by NumPy). It prints the seconds of each, how many arrays differ and by how much
+(``stacked_experiments.jsonl``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 
@@ -43,8 +46,24 @@ def _roll(fields, x0, steps: int) -> list[torch.Tensor]:
     return [integrators.integrate(f, x0, dt=0.01, n_steps=steps, method=integrators.RK4_METHOD).states for f in fields]
 
 
-def experiments(names: list[str], repeats: int, out) -> None:
-    """Each experiment evaluated whole with stacking off and on, in turn (module docstring)."""
+@contextlib.contextmanager
+def _stack_rows(n: int):
+    """Inside the block, :data:`hnnbook.models.inference.STACK_ROWS` is ``n`` (0: nothing stacks)."""
+    keep, inference.STACK_ROWS = inference.STACK_ROWS, n
+    try:
+        yield
+    finally:
+        inference.STACK_ROWS = keep
+
+
+#: What ``--experiments`` compares, ``--against`` it: (before, now) as (label, context) pairs.
+AGAINST = {"stacking": (("apart", lambda: _stack_rows(0)), ("together", contextlib.nullcontext)),
+           "revision3": (("revision 3", lambda: inference.at_revision(3)),
+                         ("revision 4", lambda: inference.at_revision(4)))}
+
+
+def experiments(names: list[str], repeats: int, out, against: str) -> None:
+    """Each experiment evaluated whole both ways of ``AGAINST[against]``, in turn (module docstring)."""
     import statistics
     import time
 
@@ -54,24 +73,24 @@ def experiments(names: list[str], repeats: int, out) -> None:
     rows = []
     for name in names:
         exp = registry.get(name)
-        per, arrays = {0: [], inference.STACK_ROWS: []}, {}
+        sides = AGAINST[against]
+        per, arrays = {label: [] for label, _ in sides}, {}
         for _ in range(repeats):
-            for rows_max in per:
-                with reproduction.scratch_store() as scratch:
-                    inference.STACK_ROWS, keep = rows_max, inference.STACK_ROWS
-                    try:
-                        t = time.perf_counter()
-                        arrays[rows_max] = exp.run(exp.preset(), root=scratch, progress=False).arrays
-                        per[rows_max].append(time.perf_counter() - t)
-                    finally:
-                        inference.STACK_ROWS = keep
+            for label, context in sides:
+                with reproduction.scratch_store() as scratch, context():
+                    t = time.perf_counter()
+                    arrays[label] = exp.run(exp.preset(), root=scratch, progress=False).arrays
+                    per[label].append(time.perf_counter() - t)
         a, b = arrays.values()
-        same = a.keys() == b.keys() and all(np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind in "fc") for k in a)
-        apart, together = (statistics.median(v) for v in per.values())
-        rows.append({"name": name, "apart_s": per[0], "together_s": per[inference.STACK_ROWS],
-                     "apart_over_together": apart / together, "same_bits": bool(same)})
-        print(f"{name:<22} apart {apart:7.1f} s   together {together:7.1f} s   {apart / together:5.2f}×   "
-              f"same bits: {same}   (rounds: {per[0]} / {per[inference.STACK_ROWS]})", flush=True)
+        differ = sorted(k for k in a.keys() | b.keys() if k not in a or k not in b or a[k].shape != b[k].shape
+                        or not np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind in "fc"))
+        rel = reproduction._largest_difference(a, b, differ)[0] if differ else 0.0
+        before, now = (statistics.median(v) for v in per.values())
+        rows.append({"name": f"{name}/{against}", "experiment": name, "against": against, "before_s": per[sides[0][0]],
+                     "now_s": per[sides[1][0]], "before_over_now": before / now, "arrays_differ": len(differ),
+                     "max_relative_difference": rel})
+        print(f"{name:<22} {sides[0][0]} {before:7.1f} s   {sides[1][0]} {now:7.1f} s   {before / now:5.2f}×   "
+              f"{len(differ)} of {len(a)} arrays differ, at most {rel:.1e} relative   (rounds: {per})", flush=True)
     out.mkdir(parents=True, exist_ok=True)
     _common.write_rows(out / "stacked_experiments.jsonl", rows, partial=True)
 
@@ -80,10 +99,11 @@ def main() -> None:
     ap = _common.parser(__doc__, 7)
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--experiments", nargs="+")
+    ap.add_argument("--against", choices=sorted(AGAINST), default="stacking")
     args = ap.parse_args()
     _common.one_thread()
     if args.experiments:
-        return experiments(args.experiments, args.repeats, args.out)
+        return experiments(args.experiments, args.repeats, args.out, args.against)
     cfg = C.ladder("pendulum")
     rows = []
     print(f"{'model':<14} {'N':>5} {'apart':>10} {'together':>10} {'apart / together [IQR]':>24} {'same bits':>10}")

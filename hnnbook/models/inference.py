@@ -16,9 +16,13 @@ round-off gets a new revision, not a new key, so nothing stored is evaluated aga
   1)``, within 4e-16 of it). NumPy's float64 ``tanh`` is vectorised only with AVX-512; without it,
   an RK4 step of 1,000 states through the pendulum ladder's fields is 1.7-2.0x faster
   (``benchmarks/speed/fields.py``).
-- Revision 3 (:data:`REVISION`) evaluates the same formula in one compiled pass with its own
-  ``exp`` (:mod:`hnnbook.models.nptanh`), as the training kernels now do: NumPy's float64 ``exp``
-  is scalar without AVX-512 too, and this one gives the same bits on every CPU.
+- Revision 3 evaluates the same formula in one compiled pass with its own ``exp``
+  (:mod:`hnnbook.models.nptanh`), as the training kernels now do: NumPy's float64 ``exp`` is
+  scalar without AVX-512 too, and this one gives the same bits on every CPU.
+- Revision 4 (:data:`REVISION`) rolls the SympNets' learned maps out through their NumPy training
+  kernels' map (:class:`FastMap`) instead of torch: at the 15 test orbits a step of torch's map is
+  dispatch, 7-8x the G-SympNet's NumPy map and 35-55x the LA-SympNet's compiled one (AMD EPYC,
+  AVX2). The fields of the other kinds are revision 3's, bit for bit.
 
 A computation runs at :data:`REVISION` unless :func:`at_revision` says otherwise: ``verify
 --reevaluate`` evaluates each stored result at the revision that computed it, so its bits stay
@@ -40,7 +44,9 @@ from hnnbook.models.revisions import Revisions
 
 #: The inference field's revisions, each still runnable (see the module's docstring): how each
 #: evaluates a hidden layer's ``tanh`` (:data:`hnnbook.models.npkernels.TANH`).
-FIELD = Revisions("inference_revision", {1: "numpy", 2: "exp", 3: "compiled"}, 3)
+FIELD = Revisions("inference_revision", {1: "numpy", 2: "exp", 3: "compiled", 4: "compiled"}, 4)
+#: The first revision that rolls the SympNets' maps out through :class:`FastMap`.
+MAPS_IN_NUMPY = 4
 #: The current revision.
 REVISION = FIELD.latest
 #: The revision a field built now evaluates at: :data:`REVISION`, or :func:`at_revision`'s.
@@ -134,7 +140,7 @@ def _product(x: np.ndarray, W: np.ndarray, out: np.ndarray, transposed: bool) ->
 
 def _bias_tanh(z: np.ndarray, b: np.ndarray, way: str) -> None:
     """``z = tanh(z + b)`` in place, ``b`` of ``z``'s shape, by ``way``
-    (:data:`hnnbook.models.npkernels.TANH`): the operations of :func:`npkernels._hidden`'s, in its order."""
+    (:data:`hnnbook.models.npkernels.TANH`): the operations of :func:`npkernels._hidden`, in its order."""
     np.add(z, b, out=z)
     if way == "compiled":
         nptanh.tanh_(z)
@@ -241,9 +247,31 @@ def together(model_list, x0: torch.Tensor, *, dt: float, n_steps: int, method):
     return [np.ascontiguousarray(states[:, s * N:(s + 1) * N]) for s in range(field.n)], sol.evals_per_step
 
 
+class FastMap:
+    """A learned map Φ̂ by its NumPy training kernel's map (the model's ``numpy_map()``: the
+    SympNets', :mod:`hnnbook.models.npsympnet` and :mod:`hnnbook.models.nplasympnet`), the model's
+    ``flow_map`` to round-off, with its contract (``flow_map``, ``is_map``, ``dt``) for ``integrate``
+    and ``LEARNED_MAP``."""
+
+    is_map = True
+    separable = False
+
+    def __init__(self, model):
+        self.kind, self.dim, self.dt = model.kind, model.dim, model.dt
+        self._map = model.numpy_map()
+
+    def flow_map(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.from_numpy(self._map(np.ascontiguousarray(x.numpy())))
+
+
 def fast(model):
     """The NumPy inference field of ``model`` where its kind has one
     (:attr:`hnnbook.kinds.Kind.numpy_field`: the MLP, the HNNs, the second-order and Newtonian
-    nets), or the model itself (SympNets, LNN, a kind without a record), rolled out through torch."""
+    nets), a SympNet's :class:`FastMap` from revision :data:`MAPS_IN_NUMPY` on, or the model
+    itself (the LNN, a SympNet at an earlier revision, a kind without a record), rolled out through torch."""
     kind = kinds.KINDS.get(getattr(model, "kind", None))
-    return FastField(model) if kind is not None and kind.numpy_field else model
+    if kind is not None and kind.numpy_field:
+        return FastField(model)
+    if kind is not None and kind.numpy_map and current_revision() >= MAPS_IN_NUMPY:
+        return FastMap(model)
+    return model

@@ -279,3 +279,9 @@ class LAKernel:
         out = np.empty_like(x)
         _la_out(x, self.dt, self._map(theta, x)[0], out)
         return out
+
+    def flow_map(self, theta, x) -> np.ndarray:
+        """Φ̂(x) itself (a new array ``(B, 2d)``), the state one step later, for the flat parameter
+        vector ``theta``: what a rollout iterates."""
+        S = self._map(theta, x)[0]
+        return np.concatenate([S[0].T, S[1].T], axis=1)

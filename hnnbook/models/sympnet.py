@@ -160,6 +160,11 @@ class GSympNet(_SympNet):
 
         return loss_and_grad, forward
 
+    def numpy_map(self):
+        """Φ̂ on NumPy states by :func:`hnnbook.models.npsympnet.g_forward`, on a copy of the weights."""
+        P, ws, dim = [p.detach().numpy().copy() for p in self.parameters()], npsympnet.GWorkspace(self.dim, self.sizes), self.dim
+        return lambda x: npsympnet.g_forward(P, x, dim, ws)
+
 
 class LASympNet(_SympNet):
     """An LA-SympNet: per entry m of ``sublayer_counts``, a linear module of m sublayers and an
@@ -190,6 +195,12 @@ class LASympNet(_SympNet):
         (the CPU training path; autograd's dispatch is most of its step at these sizes)."""
         k = nplasympnet.LAKernel(self.dim, self.sizes, self.dt)
         return k.loss_and_grad, k.forward
+
+    def numpy_map(self):
+        """Φ̂ on NumPy states by :meth:`hnnbook.models.nplasympnet.LAKernel.flow_map`, on a copy of the weights."""
+        k, theta = nplasympnet.LAKernel(self.dim, self.sizes, self.dt), torch.cat(
+            [p.detach().reshape(-1) for p in self.parameters()]).numpy().copy()
+        return lambda x: k.flow_map(theta, x)
 
 
 def g_count(dim: int, module_widths: tuple[int, ...]) -> int:
