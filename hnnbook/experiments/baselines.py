@@ -105,7 +105,8 @@ def _scored(cfg: C.ExperimentConfig, trained: dict, ts: HeldOut, keep: bool = Fa
 
 
 EXPERIMENT = register(Experiment("baselines_pendulum", C.baselines_pendulum, compute,
-                                 doc="The baselines on the pendulum: MLP, HNN, separable HNN, SympNets and LNN."))
+                                 doc="The baselines on the pendulum: MLP, HNN, separable HNN, SympNets and LNN.",
+                                 priority=3))
 run, jobs, preset = EXPERIMENT.run, EXPERIMENT.jobs, EXPERIMENT.preset
 #: ``baselines_kepler``: the baselines on Kepler (:func:`hnnbook.config.baselines_kepler`).
 KEPLER = register(Experiment("baselines_kepler", C.baselines_kepler, compute,
@@ -113,7 +114,8 @@ KEPLER = register(Experiment("baselines_kepler", C.baselines_kepler, compute,
 #: ``baselines_double_pendulum_<band>``: the SympNets on the double pendulum, one per energy band.
 DOUBLE_PENDULUM = {band: register(Experiment(f"baselines_double_pendulum_{band}",
                                              partial(C.baselines_double_pendulum, band), compute,
-                                             doc=f"The SympNets on the double pendulum ({band} band) beside chapter 14's models."))
+                                             doc=f"The SympNets on the double pendulum ({band} band) beside chapter 14's models.",
+                                             priority=1))
                    for band in C.DOUBLE_PENDULUM_BANDS}
 
 
@@ -182,5 +184,5 @@ LADDER_VERSION = {"pendulum": 3, "henon_heiles": 2, "kepler": 2}
 LADDER = {system: register(Experiment(f"ladder_{system}", partial(C.ladder, system), ladder_compute,
                                       doc=f"The ladder from the MLP to the HNN on {system.replace('_', '-')}: "
                                           "second-order and Newtonian nets between them.",
-                                      version=LADDER_VERSION[system], fresh_axis=0))
+                                      version=LADDER_VERSION[system], fresh_axis=0, priority=4 if system == "pendulum" else 0))
           for system in C.LADDER_WIDTHS}

@@ -46,7 +46,7 @@ def compute(cfg: C.DrawsConfig, trained: dict) -> dict:
 
 
 #: The slowest evaluation (a 1,000-orbit fresh set per draw): evaluated first.
-EXPERIMENT = register(Experiment("data_draws", C.data_draws, compute, jobs, doc=__doc__, priority=3,
+EXPERIMENT = register(Experiment("data_draws", C.data_draws, compute, jobs, doc=__doc__, priority=5,
                                  fresh_axis=FRESH_AXIS))
 run, preset = EXPERIMENT.run, EXPERIMENT.preset
 

@@ -40,8 +40,12 @@ class Experiment:
         layout: :class:`~hnnbook.experiments.skeleton.Rollouts` fields stored under another prefix.
         version: of ``compute``; bump it when the arrays it returns change.
         doc: one line for ``python -m hnnbook list``.
-        priority: ``reproduce`` evaluates a higher priority first: those whose evaluation takes
-            longest, so that two workers finish together (0: in registration order, after them).
+        priority: ``reproduce`` and ``verify --reevaluate --jobs N`` evaluate a higher priority
+            first: a rank of how long its evaluation takes, longest first, so that the workers
+            finish together (0: in registration order, after them). The ranks follow the times
+            measured on 2 cores (``benchmarks/speed/results/amd_epyc_2026-12-25/``): 5
+            ``data_draws``, 4 ``ladder_pendulum``, 3 ``double_pendulum``, ``baselines_pendulum``
+            and ``roundoff``, 2 ``kepler_draws`` and ``integrator_grid``, 1 the double pendulum's baselines.
         fresh_axis: the seed axis of its fresh sets' per-seed arrays
             (:func:`~hnnbook.experiments.skeleton.fresh_arrays`), those ``verify --reevaluate
             --fresh-seeds K`` scores and compares for the first K seeds alone; None: it scores no

@@ -61,5 +61,5 @@ def compute(cfg: C.BandsConfig, trained: dict) -> dict:
     return out
 
 
-EXPERIMENT = register(Experiment("double_pendulum", C.double_pendulum_bands, compute, jobs, doc=__doc__))
+EXPERIMENT = register(Experiment("double_pendulum", C.double_pendulum_bands, compute, jobs, doc=__doc__, priority=3))
 run, preset = EXPERIMENT.run, EXPERIMENT.preset

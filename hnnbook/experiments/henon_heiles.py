@@ -46,5 +46,5 @@ def compute(cfg: C.ExperimentConfig, trained: dict) -> dict:
 #: ``energy_<run>`` holds the running drift |H(t) - H(0)| along the first seed's rollout.
 EXPERIMENT = register(Experiment("henon_heiles", C.henon_heiles, compute,
                                  layout={"running_drift": "energy", "valid": "valid", "section": "section"},
-                                 doc=__doc__, priority=1))
+                                 doc=__doc__))
 run, jobs, preset = EXPERIMENT.run, EXPERIMENT.jobs, EXPERIMENT.preset

@@ -39,5 +39,5 @@ def compute(cfg: C.RoundoffConfig, trained: dict) -> dict:
     return score_members(cfg, members(cfg), "engines", trained)
 
 
-EXPERIMENT = register(Experiment("roundoff", C.roundoff, compute, jobs, doc=__doc__, fresh_axis=FRESH_AXIS))
+EXPERIMENT = register(Experiment("roundoff", C.roundoff, compute, jobs, doc=__doc__, fresh_axis=FRESH_AXIS, priority=3))
 run, preset = EXPERIMENT.run, EXPERIMENT.preset
