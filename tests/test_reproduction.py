@@ -260,8 +260,8 @@ def test_reevaluation_of_the_fresh_sets_by_their_first_seeds_compares_those_alon
     monkeypatch.setenv("HNNBOOK_PROFILE", "quick")  # 2 draws x 2 kinds x 2 seeds, 3 test and 50 fresh orbits
     data_draws.run(progress=False)
     calls = []
-    score = sk.HeldOut.score
-    monkeypatch.setattr(sk.HeldOut, "score", lambda self, *a: calls.append(len(self.x0)) or score(self, *a))
+    scored = sk.HeldOut._scored  # once per model's rollout, stacked with its seeds' or alone
+    monkeypatch.setattr(sk.HeldOut, "_scored", lambda self, traj, *a: calls.append(traj.shape[1]) or scored(self, traj, *a))
     (line,) = reevaluate(["data_draws"], fresh_seeds=1)
     assert re.fullmatch(r"data_draws: 15 arrays bit-identical; evaluated again in \d+ s; its fresh sets scored by "
                         r"the first 1 of 2 seeds alone \(--fresh-seeds 1\)", line) and identical(line)
