@@ -22,7 +22,8 @@ round-off gets a new revision, not a new key, so nothing stored is evaluated aga
 - Revision 4 (:data:`REVISION`) rolls the SympNets' learned maps out through their NumPy training
   kernels' map (:class:`FastMap`) instead of torch: at the 15 test orbits a step of torch's map is
   dispatch, 7-8x the G-SympNet's NumPy map and 35-55x the LA-SympNet's compiled one (AMD EPYC,
-  AVX2). The fields of the other kinds are revision 3's, bit for bit.
+  AVX2, both cores busy; ``benchmarks/speed/README.md``). The fields of the other kinds are
+  revision 3's, bit for bit.
 
 A computation runs at :data:`REVISION` unless :func:`at_revision` says otherwise: ``verify
 --reevaluate`` evaluates each stored result at the revision that computed it, so its bits stay
