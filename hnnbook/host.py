@@ -167,6 +167,36 @@ def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
     return not diffs, diffs
 
 
+def _float64_targets() -> frozenset[str] | None:
+    """The SIMD targets to which one of this NumPy's ufunc loops on float64, integer or boolean
+    types can dispatch (``numpy.lib.introspect.opt_func_info``): the targets that can decide the
+    book's bits. None where this NumPy cannot say (before 2.0)."""
+    try:
+        from numpy.lib.introspect import opt_func_info
+    except ImportError:
+        return None
+    narrow = set("eEfF")  # float16 and float32 (real and complex) loops
+    return frozenset(t.removeprefix("baseline(").removesuffix(")")
+                     for sigs in opt_func_info().values() for sig, v in sigs.items()
+                     if not narrow & set(sig) for t in v["available"].split())
+
+
+def may_agree(there: dict | None, here: dict) -> bool:
+    """Whether a computation on ``here`` can still give the bits it gave on ``there`` where
+    :func:`bit_promise` does not promise them: every field of :data:`DECIDES_BITS` agrees but
+    ``numpy_simd``, and that differs only in targets that no float64, integer or boolean loop of
+    this NumPy dispatches to (``AVX512_SPR``, which NumPy 2.4 uses for float16 alone, between an
+    Intel Xeon and an AMD EPYC with AVX-512). Not a promise, since NumPy's dispatch table is read,
+    not measured: ``verify --reevaluate`` uses it to keep a bit comparison where one can still
+    come out identical, and reports a difference as not promised."""
+    if not there or any(there.get(k) != here.get(k) for k in DECIDES_BITS if k != "numpy_simd"):
+        return False
+    wide = _float64_targets()
+    if wide is None:
+        return False
+    return {t for t in there.get("numpy_simd") or () if t in wide} == {t for t in here.get("numpy_simd") or () if t in wide}
+
+
 def source_files() -> dict[str, str]:
     """The SHA-256 of every source file of the ``hnnbook`` package this process runs, by path
     relative to the package (``training.py``, ``models/npkernels.py``, ...)."""

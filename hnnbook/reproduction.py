@@ -225,9 +225,11 @@ def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     :data:`NOT_PROMISED`, not as a failure. Where the bits are promised, the experiment is
     evaluated at the inference revision that computed the stored result (its sidecar's
     ``inference_revision``, 1 where it has none; :mod:`hnnbook.models.inference`), so a result of
-    an older revision keeps its bit check; where they are not, the comparison can only be at
-    round-off, and it is made at the current revision (:data:`hnnbook.models.inference.REVISION`,
-    whose compiled ``tanh`` costs a third of revision 1's ``np.tanh`` on a CPU without AVX-512).
+    an older revision keeps its bit check; so is it where they are not promised but may still agree
+    (:func:`hnnbook.host.may_agree`: an Intel Xeon's result on an AMD EPYC, both with AVX-512), so
+    that bits which do agree are seen. Elsewhere the comparison can only be at round-off, and it
+    is made at the current revision (:data:`hnnbook.models.inference.REVISION`, whose compiled
+    ``tanh`` costs a third of revision 1's ``np.tanh`` on a CPU without AVX-512).
 
     ``fresh_seeds``: an experiment that scores fresh sets (``Experiment.fresh_axis``) scores them
     by the first that many seeds' models alone, and its fresh-set arrays are compared on those
@@ -242,9 +244,11 @@ def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     old = exp.run(exp.preset(), progress=False).arrays
     path, _ = exp.location(exp.preset())
     meta = store.read_json(store.stored_sidecar(path))
-    promised, why = host.bit_promise(meta.get("platform"), host.describe())
+    here = host.describe()
+    promised, why = host.bit_promise(meta.get("platform"), here)
     stored_revision = inference.stored_revision(meta)
-    revision = stored_revision if promised else inference.REVISION
+    replay = promised or host.may_agree(meta.get("platform"), here)
+    revision = stored_revision if replay else inference.REVISION
     sampled = skeleton.fresh_arrays(old) if fresh_seeds is not None and exp.fresh_axis is not None else []
     t0 = time.perf_counter()
     with inference.at_revision(revision), (skeleton.fresh_seeds(fresh_seeds) if sampled else contextlib.nullcontext()):

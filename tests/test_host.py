@@ -59,3 +59,25 @@ def test_bit_promise_says_when_openblas_coretype_chose_the_kernel():
     assert not promised and why.startswith("openblas:") and why.endswith("(OPENBLAS_CORETYPE=Haswell is set here and chose that kernel)")
     assert host.bit_promise(forced, dict(forced)) == (True, [])  # the same setting on both sides decides nothing
     assert host.bit_promise(d, dict(d, openblas=forced["openblas"]))[1][0].endswith("(Haswell)']")  # unset: no hint
+
+
+def test_platforms_may_agree_where_they_differ_only_in_simd_no_float64_loop_uses():
+    """``may_agree`` reads NumPy's dispatch table (compiled targets, the same on every CPU for one
+    build): an Intel Xeon's ``AVX512_SPR`` (float16 loops alone) leaves an AMD EPYC's float64 bits
+    free to agree, while ``X86_V4`` (the AVX-512 ``tanh`` and ``exp``) or any other field does not."""
+    import pytest
+    from numpy.lib.introspect import opt_func_info
+
+    tanh = opt_func_info(func_name="tanh")["tanh"]["dd"]["available"].split()
+    if "X86_V4" not in tanh:  # a NumPy built without AVX-512 loops: nothing to tell apart
+        pytest.skip(f"this NumPy's float64 tanh has no AVX-512 loop ({tanh})")
+    zen5 = dict(host.describe(), numpy_simd=["X86_V3", "X86_V4", "AVX512_ICL"], openblas=["openblas 0.3.31 (SkylakeX)"])
+    xeon = dict(zen5, numpy_simd=["X86_V3", "X86_V4", "AVX512_ICL", "AVX512_SPR"], cpu="Intel(R) Xeon(R) Processor")
+    assert not host.bit_promise(xeon, zen5)[0]
+    assert host.may_agree(xeon, zen5) and host.may_agree(zen5, xeon) and host.may_agree(zen5, dict(zen5))
+    assert "AVX512_SPR" not in host._float64_targets() and "X86_V4" in host._float64_targets()
+    avx2 = dict(zen5, numpy_simd=["X86_V3"])
+    assert not host.may_agree(xeon, avx2) and not host.may_agree(avx2, zen5)
+    assert not host.may_agree(xeon, dict(zen5, openblas=["openblas 0.3.31 (Haswell)"]))
+    assert not host.may_agree(xeon, dict(zen5, aten_capability="AVX2"))
+    assert not host.may_agree(None, zen5)

@@ -329,11 +329,20 @@ def test_reevaluation_runs_at_the_inference_revision_that_computed_the_result(st
     assert re.fullmatch(r"separable: 3 arrays bit-identical; evaluated again in \d+ s at inference revision 1, "
                         r"which computed it", line) and identical(line)
     assert set(seen) == {1} and inference.current_revision() == inference.REVISION
-    # computed on a platform that does not promise this one its bits: the comparison can only be
-    # at round-off, so it is made at the current revision (a third of revision 1's cost without
-    # AVX-512), and the line says which revision computed the result
+    # computed on a platform that does not promise this one its bits but may agree with it (an
+    # Intel Xeon's result on an AMD EPYC, both with AVX-512): replayed at its revision, so that
+    # bits which do agree are seen
     from hnnbook import host
+    monkeypatch.setattr(host, "bit_promise", lambda there, here: (False, ["numpy_simd: ['AVX512_SPR'] -> []"]))
+    monkeypatch.setattr(host, "may_agree", lambda there, here: True)
+    seen.clear()
+    (line,) = reevaluate(["separable"])
+    assert set(seen) == {1} and identical(line) and line.endswith("at inference revision 1, which computed it"), line
+    # where they cannot agree, the comparison can only be at round-off, so it is made at the
+    # current revision (a third of revision 1's cost without AVX-512), and the line says which
+    # revision computed the result
     monkeypatch.setattr(host, "bit_promise", lambda there, here: (False, ["numpy_simd: ['AVX512_SKX'] -> []"]))
+    monkeypatch.setattr(host, "may_agree", lambda there, here: False)
     seen.clear()
     (line,) = reevaluate(["separable"])
     assert set(seen) == {inference.REVISION}, seen
