@@ -68,7 +68,7 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
                          description="Check every artifact the experiments need (present, checksum, key, sidecar) "
                                      "without training; exit 1 naming each bad file and the command that fixes it.")
     ver.add_argument("--retrain", action="store_true",
-                     help="also retrain the seed-42 pendulum models (about 2 min on 2 quiet cores) and check them "
+                     help="also retrain the seed-42 pendulum models (1-2.5 min on 2 quiet cores) and check them "
                           "against the reproduction promise that applies on this machine")
     ver.add_argument("--reevaluate", nargs="*", metavar="EXPERIMENT",
                      help="also evaluate the named stored results (default: all) again from their stored models, "
@@ -79,7 +79,8 @@ def parser(experiments=None, devices=None) -> argparse.ArgumentParser:
     ver.add_argument("--fresh-seeds", type=int, metavar="K",
                      help="with --reevaluate: score each 1,000-orbit fresh set (data_draws, kepler_draws, roundoff, "
                           "ladder_pendulum: most of the time) by the models of the first K seeds alone and compare "
-                          "those seeds' fresh-set arrays; every other array is compared whole (default: every seed)")
+                          "those seeds' fresh-set arrays; every other array is compared whole (default: every seed; "
+                          "1: 12 min with --jobs 2 on a Zen 5 EPYC, 33 on an AVX2 EPYC)")
     ver.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                      help="with --reevaluate: experiments evaluated in parallel, as reproduce evaluates them "
                           "(default: cores)")
