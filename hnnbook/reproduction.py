@@ -217,6 +217,14 @@ def _largest_difference(old: dict, new: dict, names: list[str]) -> tuple[float, 
     return worst
 
 
+def differing(old: dict, new: dict) -> list[str]:
+    """The names of the arrays (name -> array) that differ between ``old`` and ``new``, sorted: on
+    one side alone, of another shape, or of other bits (NaN equal to NaN in float arrays)."""
+    return [k for k in sorted(set(old) | set(new))
+            if k not in old or k not in new or old[k].shape != new[k].shape
+            or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
+
+
 def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
     """One experiment evaluated again into ``scratch`` and compared, array by array, with the
     stored result: the line :func:`hnnbook.runner.reevaluate` reports. Where the platform that computed the
@@ -267,9 +275,7 @@ def _reevaluate(name: str, scratch, fresh_seeds: int | None = None) -> str:
         old = {a: v.take(first, exp.fresh_axis) if a in sampled else v for a, v in old.items()}
         new = {a: v.take(first, exp.fresh_axis) if a in sampled and v.ndim > exp.fresh_axis else v
                for a, v in new.items()}
-    diffs = [k for k in sorted(set(old) | set(new))
-             if k not in old or k not in new or old[k].shape != new[k].shape
-             or not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind in "fc")]
+    diffs = differing(old, new)
     if not diffs:
         return f"{name}: {len(old)} arrays {IDENTICAL}{took}"
     head = f"{name}: {len(diffs)} of {len(old)} arrays differ ({', '.join(diffs[:5])})"

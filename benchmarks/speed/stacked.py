@@ -82,8 +82,7 @@ def experiments(names: list[str], repeats: int, out, against: str) -> None:
                     arrays[label] = exp.run(exp.preset(), root=scratch, progress=False).arrays
                     per[label].append(time.perf_counter() - t)
         a, b = arrays.values()
-        differ = sorted(k for k in a.keys() | b.keys() if k not in a or k not in b or a[k].shape != b[k].shape
-                        or not np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind in "fc"))
+        differ = reproduction.differing(a, b)
         rel = reproduction._largest_difference(a, b, differ)[0] if differ else 0.0
         before, now = (statistics.median(v) for v in per.values())
         rows.append({"name": f"{name}/{against}", "experiment": name, "against": against, "before_s": per[sides[0][0]],
