@@ -321,9 +321,8 @@ class HeldOut:
     def of(cls, cfg: C.ExperimentConfig) -> "HeldOut":
         data = generate(cfg.data)
         x0 = data.initial_conditions("test")
-        idx = metrics.horizon_indices(cfg.horizons, cfg.data.dt)
-        return cls(data=data, system=data.system, dt=cfg.data.dt, x0=x0, idx=idx,
-                   ref=rollout(data.system, x0, cfg.t_max, cfg.data.dt))
+        return cls(data=data, system=data.system, dt=cfg.data.dt, x0=x0, idx=metrics.horizon_indices(cfg.horizons,
+                   cfg.data.dt), ref=rollout(data.system, x0, cfg.t_max, cfg.data.dt))
 
     def energy(self, states: np.ndarray) -> np.ndarray:
         """True H along ``states`` (``(..., 2*dim)`` -> ``(...)``)."""
