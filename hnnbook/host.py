@@ -149,6 +149,11 @@ def forced_kernel(line: str) -> bool:
     return head in line and tail in line
 
 
+def _differing(there: dict, here: dict) -> list[str]:
+    """The fields of :data:`DECIDES_BITS` on which two platform records differ."""
+    return [k for k in DECIDES_BITS if there.get(k) != here.get(k)]
+
+
 def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
     """Whether a computation on ``here`` is promised the bits it gave on ``trained_on``.
 
@@ -158,7 +163,7 @@ def bit_promise(trained_on: dict | None, here: dict) -> tuple[bool, list[str]]:
     """
     if not trained_on:
         return False, ["no platform recorded for the committed artifact"]
-    diffs = [f"{k}: {trained_on.get(k)!r} -> {here.get(k)!r}" for k in DECIDES_BITS if trained_on.get(k) != here.get(k)]
+    diffs = [f"{k}: {trained_on.get(k)!r} -> {here.get(k)!r}" for k in _differing(trained_on, here)]
     forced = here.get("openblas_coretype_env")
     if forced and trained_on.get("openblas") != here.get("openblas") and forced != trained_on.get("openblas_coretype_env"):
         # some machines set it for old OpenBLAS builds; it, not the CPU, then chose the kernel
@@ -189,7 +194,7 @@ def may_agree(there: dict | None, here: dict) -> bool:
     Intel Xeon and an AMD EPYC with AVX-512). Not a promise, since NumPy's dispatch table is read,
     not measured: ``verify --reevaluate`` uses it to keep a bit comparison where one can still
     come out identical, and reports a difference as not promised."""
-    if not there or any(there.get(k) != here.get(k) for k in DECIDES_BITS if k != "numpy_simd"):
+    if not there or set(_differing(there, here)) - {"numpy_simd"}:
         return False
     wide = _float64_targets()
     if wide is None:

@@ -42,10 +42,9 @@ class Experiment:
         doc: one line for ``python -m hnnbook list``.
         priority: ``reproduce`` and ``verify --reevaluate --jobs N`` evaluate a higher priority
             first: a rank of how long its evaluation takes, longest first, so that the workers
-            finish together (0: in registration order, after them). The ranks follow the times
-            measured on 2 cores (``benchmarks/speed/results/amd_epyc_2026-12-25/``): 5
-            ``data_draws``, 4 ``ladder_pendulum``, 3 ``double_pendulum``, ``baselines_pendulum``
-            and ``roundoff``, 2 ``kepler_draws`` and ``integrator_grid``, 1 the double pendulum's baselines.
+            finish together (0: in registration order, after them). Each experiment's module
+            declares its rank from the times measured on 2 cores
+            (``benchmarks/speed/results/amd_epyc_2026-12-25/``).
         fresh_axis: the seed axis of its fresh sets' per-seed arrays
             (:func:`~hnnbook.experiments.skeleton.fresh_arrays`), those ``verify --reevaluate
             --fresh-seeds K`` scores and compares for the first K seeds alone; None: it scores no
