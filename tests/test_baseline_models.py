@@ -335,7 +335,7 @@ def test_lnn_kernel_at_one_degree_of_freedom_equals_autograd_on_both_sides_of_th
     compiled pass (revision 5); with the guard at the median |∂²L̂/∂q̇²| of a strongly nonlinear
     network, half the rows take the exact solve and half the clamped one, and the loss and its
     gradient equal autograd through the torch field on every row, the field's values to the bit."""
-    from hnnbook.models import lnn, nplnn
+    from hnnbook.models import lnn, npeuler, nplnn
 
     m = _big(models.build(C.ModelConfig(kind="lnn", hidden=(9, 8)), 1, generator=_gen()))
     x = torch.randn(64, 2, dtype=torch.float64, generator=_gen(1))
@@ -362,7 +362,38 @@ def test_lnn_kernel_at_one_degree_of_freedom_equals_autograd_on_both_sides_of_th
     P = [p.detach().numpy() for p in params]
     g_, h_, _ = nplnn.derivatives(P, x.numpy(), 1)
     field = lnn.euler_lagrange(torch.from_numpy(g_), torch.from_numpy(h_), x, 1, m.guard).numpy()
-    assert nplnn.el1_loss(g_, h_, x.numpy(), field, m.guard, 1.0, np.empty((64, 2)), np.empty((64, 1, 2))) == 0.0
+    assert npeuler.el1_loss(g_, h_, x.numpy(), field, m.guard, 1.0, np.empty((64, 2)), np.empty((64, 1, 2))) == 0.0
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_lnn_kernel_in_several_dimensions_equals_autograd_where_the_guard_acts_and_where_not(d):
+    """At d > 1 the kernel solves Euler–Lagrange and differentiates it in closed form (revision
+    6): exactly where every |eigenvalue| of ∂²L̂/∂q̇² is above the guard, through its Jacobi
+    eigendecomposition elsewhere; with the guard at the median of the rows' smallest |eigenvalue|
+    half the rows go each way, and the loss and its gradient equal autograd through the torch
+    field (LAPACK's eigh and solve), as they do with every row solved exactly (guard 0) and with
+    none (a guard above every eigenvalue)."""
+    from hnnbook.models import lnn
+
+    m = _big(models.build(C.ModelConfig(kind="lnn", hidden=(9, 8)), d, generator=_gen()))
+    x = torch.randn(64, 2 * d, dtype=torch.float64, generator=_gen(1))
+    y = torch.randn(64, 2 * d, dtype=torch.float64, generator=_gen(2))
+    params = list(m.net.parameters())
+    _, h = lnn.tanh_lagrangian_derivatives(params, x, d)
+    low = torch.linalg.eigvalsh(h[:, :, d:].detach()).abs().min(1).values.sort().values
+    shapes = [tuple(p.shape) for p in m.parameters()]
+    theta = torch.cat([p.detach().reshape(-1) for p in m.parameters()]).numpy().copy()
+    for guard, n_solved in ((0.0, 64), (float(low[31:33].mean()), 32), (2.0 * float(low[-1]), 0)):
+        m.guard = guard
+        assert int((low >= guard).sum()) == n_solved
+        grad = np.zeros_like(theta)
+        lg, _ = m.numpy_kernel()
+        loss = lg(npkernels.views(theta, shapes), npkernels.views(grad, shapes), x.numpy(), y.numpy())
+        ref = ((m.vector_field(x) - y) ** 2).sum() / 64
+        ref_flat = torch.cat([(g if g is not None else torch.zeros_like(p)).reshape(-1) for g, p in
+                              zip(torch.autograd.grad(ref, params, allow_unused=True), params, strict=True)])
+        assert loss == pytest.approx(float(ref.detach()), rel=1e-12)
+        np.testing.assert_allclose(grad, ref_flat.numpy(), rtol=1e-9, atol=1e-12)
 
 
 def test_lnn_kernel_on_its_workspace_is_the_kernel_on_new_arrays_and_refuses_an_overwritten_tape():

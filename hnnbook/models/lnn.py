@@ -35,7 +35,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from hnnbook.models import autodiff, nplnn
+from hnnbook.models import autodiff, npeuler, nplnn
 from hnnbook.models.network import tanh_mlp, widths
 
 
@@ -130,8 +130,10 @@ class LNN(nn.Module):
     #: (:mod:`hnnbook.models.nptanh`; NumPy's exp is scalar without AVX-512 too); 4: the derivatives
     #: forward over reverse, 6 (1 + d) product columns a layer against 3 (1 + 2d + 2d²); 5: at
     #: d = 1 the Euler–Lagrange solve, the loss and their gradient in one compiled pass
-    #: (:func:`hnnbook.models.nplnn.el1_loss`) instead of torch's autograd; d > 1 as 4.
-    kernel_revision = 5
+    #: (:func:`hnnbook.models.npeuler.el1_loss`) instead of torch's autograd; d > 1 as 4; 6: the
+    #: same at d > 1, the guard's eigendecompositions by Jacobi rotations
+    #: (:func:`hnnbook.models.npeuler.eln_loss`); d = 1 as 5.
+    kernel_revision = 6
     #: Trained on the central-difference derivative targets, like the MLP and the HNN.
     target = "derivative"
 
@@ -167,13 +169,11 @@ class LNN(nn.Module):
 
     def numpy_kernel(self):
         """The CPU training path: the derivatives and their gradient in closed form
-        (:mod:`hnnbook.models.nplnn`), the Euler–Lagrange solve by autograd, or at d = 1 in
-        closed form too (:func:`hnnbook.models.nplnn.el1_loss_and_grad`)."""
+        (:mod:`hnnbook.models.nplnn`), and the Euler–Lagrange solve with its gradient too
+        (:func:`hnnbook.models.npeuler.loss_and_grad`): no autograd."""
         ws = nplnn.Workspace()  # the kernel's arrays, made once for the training
-        by_autograd, forward = autodiff.numpy_kernel(lambda params, x: self._predict_numpy(params, x, ws))
-        if self.dim != 1:
-            return by_autograd, forward
-        return (lambda P, G, x, y: nplnn.el1_loss_and_grad(P, G, x, y, self.guard, ws)), forward
+        _, forward = autodiff.numpy_kernel(lambda params, x: self._predict_numpy(params, x, ws))
+        return (lambda P, G, x, y: npeuler.loss_and_grad(P, G, x, y, self.guard, ws)), forward
 
     def widths(self) -> dict[str, list[int]]:
         return {"net": widths(self.net)}

@@ -20,12 +20,11 @@ tangents), so every product is one OpenBLAS call over the whole batch and every 
 one Numba pass. A step costs 6 (1 + d) columns of products a hidden-to-hidden layer, where the
 forward propagation of every unit's first and second derivatives that revisions 1 to 3 used
 costs 3 (1 + 2d + 2d²): 24 against 75 at Kepler's d = 3, 12 against 15 at d = 1. The
-Euler–Lagrange solve after it, with the loss, stays in torch's autograd for d > 1 (the guard's
-eigendecompositions); at d = 1 it is one compiled pass with its gradient, :func:`el1_loss`.
+Euler–Lagrange solve after it, with the loss and their gradient, is :mod:`hnnbook.models.npeuler`.
 
-(Revision 5 of the kernel, :attr:`hnnbook.models.lnn.LNN.kernel_revision`: at d = 1 the
-solve, the loss and their gradient in :func:`el1_loss`, its derivatives as revision 4's; revision
-4: forward over reverse; revisions 1 to 3 propagated J ``(n, B, 2d)`` and T ``(n, B, d, 2d)`` forward, with
+(Revision 6 of the kernel, :attr:`hnnbook.models.lnn.LNN.kernel_revision`: at d > 1 that solve
+in closed form where the guard is silent (:func:`hnnbook.models.npeuler.eln_loss`); 5: at d = 1
+(:func:`hnnbook.models.npeuler.el1_loss`), d > 1 by torch's autograd; 4: forward over reverse; revisions 1 to 3 propagated J ``(n, B, 2d)`` and T ``(n, B, d, 2d)`` forward, with
 ``np.tanh`` (1), ``tanh`` from NumPy's ``exp`` (2) and from :mod:`hnnbook.models.nptanh` (3). Each
 moves round-off only, ``benchmarks/speed/revisions.py``.)
 """
@@ -312,50 +311,6 @@ def backward(P, tape, g_grad: np.ndarray, g_hess: np.ndarray, dim: int) -> list[
             gW[0][:, dim:] += Zh[:, 1:, :].sum(2)
         grads[2 * l], grads[2 * l + 1] = gW[l], gb
     return grads
-
-
-@jit
-def el1_loss(grad, hess, x, y, guard, scale, g_grad, g_hess):
-    """At one degree of freedom: the Euler–Lagrange field's squared error ``Σ ‖(q̇, q̈) − y‖²`` and
-    its cotangents ``g_grad = ∂/∂(∂L̂/∂x)``, ``g_hess = ∂/∂(∂²L̂/∂q̇∂x)`` times ``scale``.
-
-    ``q̈ = m rhs / max(m², g²)`` with ``m = ∂²L̂/∂q̇²``, ``rhs = ∂L̂/∂q − (∂²L̂/∂q̇∂q) q̇`` and
-    ``g = guard``, the arithmetic of :func:`hnnbook.models.lnn.euler_lagrange` at ``dim == 1`` in its
-    order (so the field's bits are the same); the gradient passes through ``m²`` where
-    ``m² >= g²``, as ``torch.clamp``'s does."""
-    gg = guard * guard
-    total = 0.0
-    for i in range(x.shape[0]):
-        v = x[i, 1]
-        c, m = hess[i, 0, 0], hess[i, 0, 1]
-        rhs = grad[i, 0] - c * v
-        mm = m * m
-        live = mm >= gg
-        D = mm if live else gg
-        acc = (m * rhs) / D
-        r0, r1 = v - y[i, 0], acc - y[i, 1]
-        total += r0 * r0 + r1 * r1
-        t = (scale * r1) / D  # ∂/∂(m rhs)
-        drhs = t * m
-        dm = t * rhs
-        if live:
-            dm -= t * acc * (2.0 * m)  # through D = m²: ∂acc/∂D = −acc / D
-        g_grad[i, 0], g_grad[i, 1] = drhs, 0.0
-        g_hess[i, 0, 0], g_hess[i, 0, 1] = -drhs * v, dm
-    return total
-
-
-def el1_loss_and_grad(P, G, x, y, guard: float, ws: Workspace) -> float:
-    """The LNN's training loss at one degree of freedom, ``mean ‖(q̇, q̈) − y‖²``, with its gradient
-    written into ``G`` (``P``'s layout): :func:`derivatives`, :func:`el1_loss`, :func:`backward`;
-    no autograd."""
-    B = x.shape[0]
-    grad, hess, tape = derivatives(P, x, 1, ws)
-    g_grad, g_hess = ws.get("el1_grad", (B, 2)), ws.get("el1_hess", (B, 1, 2))
-    total = el1_loss(grad, hess, x, y, guard, 2.0 / B, g_grad, g_hess)
-    for g, o in zip(G, backward(P, tape, g_grad, g_hess, 1), strict=True):
-        g[...] = o
-    return total / B
 
 
 class LagrangianDerivatives(torch.autograd.Function):
