@@ -9,7 +9,8 @@ its previous revision, interleaved round by round, with their largest gradient d
 revisions change only round-off). The G-SympNet's revision 1 is ``hnnbook/models/npsympnet.py`` at
 git revision ``--before``, and the LA-SympNet's revision 2 the same file at ``--la-before`` (now
 ``hnnbook/models/nplasympnet.py``), and the LNN's revision 1 ``hnnbook/models/nplnn.py`` at
-``--lnn-before``, each written to a temporary module (Numba compiles it there). The MLP-shaped
+``--lnn-before`` (its Euler–Lagrange solve by torch's autograd, or at d = 1 its own compiled one
+where that module has it: revision 5), each written to a temporary module (Numba compiles it there). The MLP-shaped
 kinds keep their kernel's revisions runnable (:data:`hnnbook.models.npkernels.KERNEL`), so their
 revision 1 runs in this code, inside ``KERNEL.at(1)``.
 Output: ``<out>/revisions.jsonl`` and a table on stdout.
@@ -46,6 +47,8 @@ def _sides(kind, model, old):
         ws = (old["lnn"].Workspace(),) if hasattr(old["lnn"], "Workspace") else ()
         before, _ = autodiff.numpy_kernel(lambda params, x: lnn.euler_lagrange(
             *derivatives.apply(x, model.dim, *ws, *params), x, model.dim, model.guard))
+        if model.dim == 1 and hasattr(old["lnn"], "el1_loss_and_grad"):  # revision 5: its d = 1 solve compiled
+            before = lambda P, G, x, y: old["lnn"].el1_loss_and_grad(P, G, x, y, model.guard, ws[0])  # noqa: E731
     else:
         ws, dim, dt = old["g"].GWorkspace(model.dim, model.sizes), model.dim, model.dt
         before = lambda P, G, x, y: old["g"].g_loss_and_grad(P, G, x, y, dim, dt, ws)  # noqa: E731
