@@ -396,6 +396,43 @@ def test_lnn_kernel_in_several_dimensions_equals_autograd_where_the_guard_acts_a
         np.testing.assert_allclose(grad, ref_flat.numpy(), rtol=1e-9, atol=1e-12)
 
 
+def test_lnn_euler_lagrange_cotangents_equal_finite_differences_at_repeated_eigenvalues():
+    """Where autograd through ``eigh`` is undefined (repeated eigenvalues of ∂²L̂/∂q̇²), the closed
+    form's cotangents are the derivatives of its own loss: central differences of the summed
+    error over every entry of both derivative arrays agree with them, on rows with a repeated
+    eigenvalue beside a guarded one, two of equal size and opposite sign, all three equal (the
+    exact solve) and none repeated. A row's M is rotated by one orthogonal matrix, so the Jacobi
+    rotations have work to do."""
+    from hnnbook.models import npeuler
+
+    rng = np.random.default_rng(3)
+    d, guard = 3, 0.01
+    Q, _ = np.linalg.qr(rng.standard_normal((d, d)))
+    lams = [(0.02, 0.02, 0.005), (0.03, -0.03, 0.001), (0.02, 0.02, 0.02), (0.5, 0.2, -0.3)]
+    B = len(lams)
+    hess = rng.standard_normal((B, d, 2 * d)) * 0.01
+    for i, lam in enumerate(lams):
+        hess[i, :, d:] = Q @ np.diag(lam) @ Q.T
+    grad, x, y = (rng.standard_normal((B, 2 * d)) for _ in range(3))
+
+    def total(gr, he, g_grad=None, g_hess=None):  # scale 2: the cotangents of the sum itself
+        g_grad = np.empty((B, 2 * d)) if g_grad is None else g_grad
+        g_hess = np.empty((B, d, 2 * d)) if g_hess is None else g_hess
+        return npeuler.eln_loss(gr, he, x, y, guard, 2.0, g_grad, g_hess)
+
+    g_grad, g_hess = np.empty((B, 2 * d)), np.empty((B, d, 2 * d))
+    total(grad, hess, g_grad, g_hess)
+    h = 1e-9
+    for arr, cot, f in ((hess, g_hess, lambda a: total(grad, a)), (grad, g_grad, lambda a: total(a, hess))):
+        fd = np.empty_like(arr)
+        for idx in np.ndindex(arr.shape):
+            up, down = arr.copy(), arr.copy()
+            up[idx] += h
+            down[idx] -= h
+            fd[idx] = (f(up) - f(down)) / (2 * h)
+        np.testing.assert_allclose(cot, fd, rtol=0, atol=1e-5 * np.abs(cot).max())
+
+
 def test_lnn_kernel_on_its_workspace_is_the_kernel_on_new_arrays_and_refuses_an_overwritten_tape():
     """The workspace only keeps the arrays: derivatives and gradient equal those on new arrays to
     the bit, step after step; a backward whose tape a later forward overwrote raises."""
