@@ -142,8 +142,8 @@ def eln_loss(grad, hess, x, y, guard, scale, g_grad, g_hess):
     B, d = x.shape[0], x.shape[1] // 2
     gg = guard * guard
     A, S, V = np.empty((d, d)), np.empty((d, d)), np.empty((d, d))
-    W = np.empty((9, d))  # rows: rhs, ∂/∂q̈, q̈, w, λ, φ(λ), φ'(λ), Vᵀ rhs, Vᵀ ∂/∂q̈
-    rhs, b, acc, wv, lam, ph, dph, u, be = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8]
+    W = np.empty((10, d))  # rows: rhs, ∂/∂q̈, q̈, w, λ, φ(λ), φ'(λ), Vᵀ rhs, Vᵀ ∂/∂q̈, a solve's right side
+    rhs, b, acc, wv, lam, ph, dph, u, be, t = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9]
     total = 0.0
     for i in range(B):
         for j in range(d):
@@ -160,7 +160,8 @@ def eln_loss(grad, hess, x, y, guard, scale, g_grad, g_hess):
             for j in range(d):
                 for k in range(d):
                     A[j, k] = hess[i, j, d + k]
-            _lu_solve(A, rhs.copy(), acc)
+            t[:] = rhs  # the solve overwrites its right side
+            _lu_solve(A, t, acc)
         else:
             for j in range(d):
                 ph[j], dph[j] = _phi(lam[j], gg)
@@ -183,7 +184,8 @@ def eln_loss(grad, hess, x, y, guard, scale, g_grad, g_hess):
             for j in range(d):
                 for k in range(d):
                     A[j, k] = hess[i, k, d + j]  # Mᵀ
-            _lu_solve(A, b.copy(), wv)
+            t[:] = b
+            _lu_solve(A, t, wv)
             for j in range(d):
                 for k in range(d):
                     g_hess[i, j, d + k] = -wv[j] * acc[k]  # ∂/∂M = −w q̈ᵀ

@@ -23,8 +23,9 @@ costs 3 (1 + 2d + 2d²): 24 against 75 at Kepler's d = 3, 12 against 15 at d = 1
 Euler–Lagrange solve after it, with the loss and their gradient, is :mod:`hnnbook.models.npeuler`.
 
 (Revision 6 of the kernel, :attr:`hnnbook.models.lnn.LNN.kernel_revision`: at d > 1 that solve
-in closed form where the guard is silent (:func:`hnnbook.models.npeuler.eln_loss`); 5: at d = 1
-(:func:`hnnbook.models.npeuler.el1_loss`), d > 1 by torch's autograd; 4: forward over reverse; revisions 1 to 3 propagated J ``(n, B, 2d)`` and T ``(n, B, d, 2d)`` forward, with
+in closed form on both sides of the guard (:func:`hnnbook.models.npeuler.eln_loss`); 5: at d = 1
+(:func:`hnnbook.models.npeuler.el1_loss`), d > 1 by torch's autograd; 4: forward over reverse;
+revisions 1 to 3 propagated J ``(n, B, 2d)`` and T ``(n, B, d, 2d)`` forward, with
 ``np.tanh`` (1), ``tanh`` from NumPy's ``exp`` (2) and from :mod:`hnnbook.models.nptanh` (3). Each
 moves round-off only, ``benchmarks/speed/revisions.py``.)
 """
