@@ -25,7 +25,6 @@ import functools
 import json
 import os
 import statistics
-import time
 
 import _common
 import numpy as np
@@ -57,13 +56,7 @@ def field_seconds(m_cfg, dim: int, batch: int, repeats: int, revision: int) -> t
         field = models.fast(model)
     x = np.random.default_rng(0).standard_normal((batch, 2 * dim)) * 0.5
     h = np.random.default_rng(1).standard_normal((batch, sum(m_cfg.sizes) * (2 if m_cfg.kind == "separable_hnn" else 1)))
-    times = {"field": [], "tanh": []}
-    for _ in range(repeats):
-        for k, f in (("field", lambda: field.field_numpy(x)), ("tanh", lambda: np.tanh(h, out=h))):
-            t = time.perf_counter()
-            for _ in range(20):
-                f()
-            times[k].append((time.perf_counter() - t) / 20)
+    times = _common.interleaved({"field": lambda: field.field_numpy(x), "tanh": lambda: np.tanh(h, out=h)}, repeats, 20)
     return statistics.median(times["field"]), statistics.median(times["tanh"])
 
 
